@@ -1,0 +1,50 @@
+"""Poses and angles in the map frame (SPEC §3): metres, radians, x right, y down, θ clockwise."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+
+def wrap_angle(theta: float) -> float:
+    """The same angle in (-π, π]."""
+    wrapped = math.remainder(theta, math.tau)
+    return math.pi if wrapped == -math.pi else wrapped
+
+
+@dataclass(frozen=True, slots=True)
+class Pose:
+    """Where the robot (or a marker) stands: x, y in metres, heading θ in radians from +x toward +y."""
+
+    x: float
+    y: float
+    theta: float = 0.0
+
+    def distance_to(self, other: Pose) -> float:
+        """Straight-line distance in metres between the two positions."""
+        return math.hypot(other.x - self.x, other.y - self.y)
+
+    def advanced(self, distance: float) -> Pose:
+        """This pose moved `distance` metres along its heading (odometry: x += d·cos θ, y += d·sin θ)."""
+        return Pose(
+            self.x + distance * math.cos(self.theta),
+            self.y + distance * math.sin(self.theta),
+            self.theta,
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class Detection:
+    """A marker seen by the phone camera.
+
+    `range_m`, `bearing` and `yaw` are optional (the seed's phone API sends only the id):
+    - range_m: camera-to-marker distance in metres;
+    - bearing: direction of the marker from the robot's heading, radians, positive clockwise;
+    - yaw: the marker's turn as the camera sees it, radians, 0 when it faces the camera
+      squarely, positive clockwise. The marker's facing in the map is then θ + π + yaw.
+    """
+
+    marker_id: int
+    range_m: float | None = None
+    bearing: float | None = None
+    yaw: float | None = None
