@@ -1,0 +1,1 @@
+"""Running the parts together: the lock-step simulation, the real-time shells, the supervisor."""
