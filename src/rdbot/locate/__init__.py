@@ -1,0 +1,16 @@
+"""Where the robot is: IMU and odometry dead reckoning, recalibrated on ArUco markers (SPEC §3)."""
+
+from rdbot.locate.localiser import Localiser, LocaliserConfig, Uncertainty, imu_delta_deg
+from rdbot.locate.markers import MarkerLike, Recalibration, RecalKind, check_detection, solve_pose
+
+__all__ = [
+    "Localiser",
+    "LocaliserConfig",
+    "MarkerLike",
+    "RecalKind",
+    "Recalibration",
+    "Uncertainty",
+    "check_detection",
+    "imu_delta_deg",
+    "solve_pose",
+]

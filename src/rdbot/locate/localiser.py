@@ -1,0 +1,135 @@
+"""Dead reckoning from the base's telemetry, recalibrated on markers, with its own uncertainty."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from rdbot.geometry import Detection, Pose, wrap_angle
+from rdbot.locate.markers import MarkerLike, Recalibration, RecalKind, check_detection, solve_pose
+
+
+def imu_delta_deg(previous: int, current: int) -> int:
+    """The turn between two int16 IMU readings, whole degrees, across the -32768..32767 wrap."""
+    return (current - previous + 32768) % 65536 - 32768
+
+
+@dataclass(frozen=True, slots=True)
+class LocaliserConfig:
+    """How fast the estimate's 1-sigma errors grow, and what a marker fix resets them to."""
+
+    position_per_m: float = 0.05  # position sigma grows 5 cm per metre travelled since the last fix
+    heading_per_rad: float = 0.02  # gyro scale error: heading sigma per radian turned
+    heading_per_s: float = math.radians(0.05)  # gyro bias drift: heading sigma per second
+    id_only_position_m: float = 0.20  # the calibrated pose is where the robot *should* stand
+    id_only_heading: float = math.radians(5.0)
+    measured_position_m: float = 0.05  # range and bearing measured by the camera
+    measured_heading: float = math.radians(3.0)  # heading from the measured yaw
+
+
+@dataclass(frozen=True, slots=True)
+class Uncertainty:
+    """1-sigma errors of the estimate and the distance driven since the last marker fix."""
+
+    position_m: float
+    heading: float  # radians
+    since_fix_m: float
+
+    def as_dict(self) -> dict[str, float]:
+        """JSON-able form (heading in degrees) for the status snapshot."""
+        return {
+            "position_m": self.position_m,
+            "heading_deg": math.degrees(self.heading),
+            "since_fix_m": self.since_fix_m,
+        }
+
+
+class Localiser:
+    """Pose estimate in the map frame: IMU heading deltas, odometry deltas, marker recalibration.
+
+    The first IMU reading only sets the reference; each later reading turns θ by its delta
+    (positive clockwise, so θ increases). Each odometry delta advances the position along the
+    heading midway through the packet's turn (x += d·cos θ, y += d·sin θ).
+    """
+
+    def __init__(self, pose: Pose, config: LocaliserConfig | None = None, *, now: float = 0.0) -> None:
+        self._config = config or LocaliserConfig()
+        self._pose = Pose(pose.x, pose.y, wrap_angle(pose.theta))
+        self._imu: int | None = None
+        self._sigma_fix_m = self._config.id_only_position_m
+        self._sigma_fix_heading = self._config.id_only_heading
+        self._since_fix_m = 0.0
+        self._turned_since_fix = 0.0
+        self._fix_time = now
+        self._now = now
+
+    @property
+    def pose(self) -> Pose:
+        """The current estimate."""
+        return self._pose
+
+    @property
+    def uncertainty(self) -> Uncertainty:
+        """The estimate's 1-sigma errors now."""
+        c = self._config
+        heading = (
+            self._sigma_fix_heading
+            + c.heading_per_rad * self._turned_since_fix
+            + c.heading_per_s * max(0.0, self._now - self._fix_time)
+        )
+        position = self._sigma_fix_m + c.position_per_m * self._since_fix_m
+        return Uncertainty(position, heading, self._since_fix_m)
+
+    def update(self, imu_deg: int, delta_cm: int, now: float) -> Pose:
+        """Apply one telemetry packet's IMU angle (int16 degrees) and odometry delta (cm)."""
+        turn = 0.0 if self._imu is None else math.radians(imu_delta_deg(self._imu, imu_deg))
+        self._imu = imu_deg
+        distance = delta_cm / 100.0
+        mid = self._pose.theta + turn / 2.0
+        self._pose = Pose(
+            self._pose.x + distance * math.cos(mid),
+            self._pose.y + distance * math.sin(mid),
+            wrap_angle(self._pose.theta + turn),
+        )
+        self._since_fix_m += abs(distance)
+        self._turned_since_fix += abs(turn)
+        self._now = max(self._now, now)
+        return self._pose
+
+    def reset(self, pose: Pose, now: float) -> None:
+        """Place the robot at a known pose (start-up, restore) with the id-only fix's uncertainty."""
+        self._pose = Pose(pose.x, pose.y, wrap_angle(pose.theta))
+        self._fix(self._config.id_only_position_m, self._config.id_only_heading, now)
+
+    def recalibrate(
+        self, detection: Detection, registry: Mapping[int, MarkerLike], now: float | None = None
+    ) -> Recalibration:
+        """Correct the pose from a marker detection; an unknown id changes nothing but is reported.
+
+        Raises ValueError (naming the field) for a detection whose measurements are not usable.
+        """
+        check_detection(detection)
+        when = self._now if now is None else now
+        before = self._pose
+        marker = registry.get(detection.marker_id)
+        if marker is None:
+            return Recalibration(detection.marker_id, RecalKind.UNKNOWN_MARKER, before, before)
+        self._pose = solve_pose(detection, marker, before.theta)
+        c = self._config
+        if detection.range_m is None:
+            kind = RecalKind.ID_ONLY
+            self._fix(c.id_only_position_m, c.id_only_heading, when)
+        else:
+            kind = RecalKind.RANGE_BEARING
+            heading = c.measured_heading if detection.yaw is not None else self.uncertainty.heading
+            self._fix(c.measured_position_m + detection.range_m * heading, heading, when)
+        return Recalibration(detection.marker_id, kind, before, self._pose)
+
+    def _fix(self, position_m: float, heading: float, now: float) -> None:
+        self._sigma_fix_m = position_m
+        self._sigma_fix_heading = heading
+        self._since_fix_m = 0.0
+        self._turned_since_fix = 0.0
+        self._fix_time = now
+        self._now = max(self._now, now)
