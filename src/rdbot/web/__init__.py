@@ -1,0 +1,1 @@
+"""The web: the dashboard, its API and WebSocket, staff and patient accounts."""
