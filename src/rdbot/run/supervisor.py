@@ -1,0 +1,130 @@
+"""The brain's 30 s watchdog: a parent process restarts a worker whose loop stops beating."""
+
+from __future__ import annotations
+
+import os
+import select
+import signal
+import subprocess
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from rdbot.run.sdnotify import Notifier
+
+HEARTBEAT_ENV = "RDBOT_HEARTBEAT_FD"
+
+
+class Heartbeat:
+    """The worker's side: `beat()` after each healthy loop turn (cheap; throttled to 4 per second)."""
+
+    def __init__(self, fd: int | None, clock: Callable[[], float] = time.monotonic) -> None:
+        self._fd = fd
+        self._clock = clock
+        self._last = float("-inf")
+
+    @classmethod
+    def from_env(cls) -> Heartbeat:
+        """The heartbeat pipe the supervisor passed down, or a silent one when run unsupervised."""
+        value = os.environ.get(HEARTBEAT_ENV)
+        return cls(int(value) if value and value.isdigit() else None)
+
+    def beat(self) -> None:
+        """Say "still alive" to the supervisor."""
+        if self._fd is None:
+            return
+        now = self._clock()
+        if now - self._last < 0.25:
+            return
+        self._last = now
+        try:
+            os.write(self._fd, b".")
+        except BlockingIOError:
+            pass  # the pipe is full of beats the supervisor has not read yet: it knows we live
+        except OSError:
+            self._fd = None  # the supervisor is gone
+
+
+@dataclass(frozen=True, slots=True)
+class Exit:
+    """How a supervised worker ended."""
+
+    returncode: int
+    hung: bool
+
+
+def run_once(argv: Sequence[str], watchdog_s: float, notifier: Notifier, log: Callable[[str], None]) -> Exit:
+    """Start the worker, feed systemd while it beats, SIGKILL it if it is silent for `watchdog_s`."""
+    read_fd, write_fd = os.pipe()
+    os.set_blocking(write_fd, False)
+    env = {**os.environ, HEARTBEAT_ENV: str(write_fd)}
+    env.pop("NOTIFY_SOCKET", None)  # the supervisor speaks to systemd, not the worker
+    child = subprocess.Popen(list(argv), pass_fds=(write_fd,), env=env)
+    os.close(write_fd)
+    ready = False
+    last_beat = time.monotonic()
+    try:
+        while True:
+            readable, _, _ = select.select([read_fd], [], [], 1.0)
+            if readable:
+                if not os.read(read_fd, 4096):  # EOF: the worker exited
+                    return Exit(child.wait(), hung=False)
+                last_beat = time.monotonic()
+                if not ready:
+                    notifier.ready("brain running")
+                    ready = True
+                notifier.watchdog()
+            elif time.monotonic() - last_beat > watchdog_s:
+                log(f"brain loop silent for {watchdog_s:.0f} s: panic reset (SIGKILL pid {child.pid})")
+                child.kill()
+                return Exit(child.wait(), hung=True)
+            elif child.poll() is not None:
+                return Exit(child.returncode, hung=False)
+    finally:
+        os.close(read_fd)
+        if child.poll() is None:
+            child.kill()
+            child.wait()
+
+
+def supervise(
+    argv: Sequence[str],
+    *,
+    watchdog_s: float = 30.0,
+    max_restarts: int | None = None,
+    log: Callable[[str], None] = lambda text: print(f"rdbot supervisor: {text}", file=sys.stderr),
+) -> int:
+    """Run `argv` until it exits cleanly, restarting it after a crash or a hang.
+
+    Returns the worker's last exit status. SIGTERM/SIGINT to the supervisor stop the worker too.
+    """
+    notifier = Notifier()
+    restarts = 0
+    stopping = False
+
+    def _stop(signum: int, _frame: object) -> None:
+        nonlocal stopping
+        stopping = True
+        raise KeyboardInterrupt
+
+    previous = {s: signal.signal(s, _stop) for s in (signal.SIGTERM, signal.SIGINT)}
+    try:
+        while True:
+            try:
+                result = run_once(argv, watchdog_s, notifier, log)
+            except KeyboardInterrupt:
+                return 0
+            if stopping or (result.returncode == 0 and not result.hung):
+                return result.returncode
+            restarts += 1
+            if max_restarts is not None and restarts > max_restarts:
+                log(f"giving up after {max_restarts} restarts")
+                return result.returncode or 1
+            why = "hung" if result.hung else f"exited with status {result.returncode}"
+            log(f"brain {why}; restart {restarts}, resuming from the store")
+            time.sleep(min(5.0, 0.5 * restarts))
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        notifier.close()
