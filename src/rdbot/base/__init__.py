@@ -1,0 +1,43 @@
+"""The base (Arduino role): its controller, the hardware interfaces it talks through, and its pinout."""
+
+from rdbot.base.hal import (
+    NO_ECHO_CM,
+    BatteryGauge,
+    ByteLink,
+    Controller,
+    Hardware,
+    HatchServo,
+    Imu,
+    Lcd,
+    Motors,
+    Outputs,
+    PayloadButton,
+    Readings,
+    Ultrasonics,
+    WheelDrive,
+    apply_outputs,
+    read_sensors,
+    run_once,
+)
+from rdbot.base.pins import Pinout
+
+__all__ = [
+    "NO_ECHO_CM",
+    "BatteryGauge",
+    "ByteLink",
+    "Controller",
+    "Hardware",
+    "HatchServo",
+    "Imu",
+    "Lcd",
+    "Motors",
+    "Outputs",
+    "PayloadButton",
+    "Pinout",
+    "Readings",
+    "Ultrasonics",
+    "WheelDrive",
+    "apply_outputs",
+    "read_sensors",
+    "run_once",
+]
