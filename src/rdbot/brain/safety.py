@@ -1,0 +1,195 @@
+"""Safety behaviour (SPEC §4): wait for an obstacle to move, evade toward the freer side, or hold."""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections import deque
+from dataclasses import dataclass
+
+from rdbot.brain.config import BrainConfig
+from rdbot.geometry import wrap_angle
+from rdbot.protocol import Action, Command, Telemetry
+
+STOP = Command(Action.STOP)
+HEARTBEAT = Command(Action.HEARTBEAT)
+CRUISE = Command(Action.FWD)  # argument 0: the base's cruise PWM
+
+
+@dataclass(frozen=True, slots=True)
+class Ranges:
+    """The base's four ultrasonic distances, metres."""
+
+    left: float
+    right: float
+    front: float
+    back: float
+
+    @classmethod
+    def from_telemetry(cls, telemetry: Telemetry) -> Ranges:
+        """The packet's distances converted from centimetres."""
+        return cls(telemetry.left / 100, telemetry.right / 100, telemetry.front / 100, telemetry.back / 100)
+
+    def as_cm(self) -> dict[str, int]:
+        """The distances as the base measured them, cm, for the status snapshot."""
+        return {k: round(getattr(self, k) * 100) for k in ("left", "right", "front", "back")}
+
+
+OPEN_RANGES = Ranges(2.0, 2.0, 2.0, 2.0)  # no echo on any side: what the base reports in the open
+
+
+class GuardPhase(enum.Enum):
+    """Where the guard is in its behaviour; CLEAR means the pilot drives."""
+
+    CLEAR = "clear"
+    WAITING = "waiting"  # stopped before an obstacle, waiting for it to move
+    PIVOTING = "pivoting"  # evasion: turning 90° toward the freer side
+    ADVANCING = "advancing"  # evasion: a short drive forward, watching the front
+    HOLDING = "holding"  # repeated evasions without progress: staff alerted, waiting for the way to clear
+
+
+class GuardEvent(enum.Enum):
+    """What the guard reports to the pilot (and the pilot to dashboards)."""
+
+    OBSTACLE = "obstacle"  # stopped before an obstacle
+    CLEARED = "cleared"  # it moved away during the wait: drive on
+    EVADING = "evading"  # still blocked after the wait: evading (detail: "left" or "right")
+    EVADED = "evaded"  # the evasion is done: replan from the new pose
+    HOLDING = "holding"  # too many evasions without progress: holding
+    RESUMED = "resumed"  # the way cleared during the hold: drive on
+
+
+@dataclass(frozen=True, slots=True)
+class GuardNotice:
+    """One guard event with its detail for people."""
+
+    event: GuardEvent
+    detail: str
+
+
+@dataclass(frozen=True, slots=True)
+class GuardStep:
+    """The guard's command for this step (None: it is done, the pilot drives) and its notices."""
+
+    command: Command | None
+    notices: tuple[GuardNotice, ...] = ()
+
+
+class ObstacleGuard:
+    """The obstacle behaviour as a small state machine driven by ranges, heading and time."""
+
+    def __init__(self, config: BrainConfig) -> None:
+        self._config = config
+        self._phase = GuardPhase.CLEAR
+        self._since = 0.0
+        self._clear_since: float | None = None
+        self._pivot_from = 0.0
+        self._pivot_target = 0.0
+        self._evasions: deque[tuple[float, float]] = deque()  # (time, distance to goal then)
+
+    @property
+    def phase(self) -> GuardPhase:
+        """The current phase."""
+        return self._phase
+
+    @property
+    def active(self) -> bool:
+        """Whether the guard, not the pilot, commands the base."""
+        return self._phase is not GuardPhase.CLEAR
+
+    def blocked(self, ranges: Ranges) -> bool:
+        """Whether the front reading is inside the base's stopping distance."""
+        return ranges.front < self._config.obstacle_m
+
+    def reset(self) -> None:
+        """Forget the current behaviour and the evasion history (a new destination)."""
+        self._phase = GuardPhase.CLEAR
+        self._evasions.clear()
+
+    def trigger(self, ranges: Ranges, now: float) -> tuple[GuardNotice, ...]:
+        """The base stopped before an obstacle: wait for it to move (ignored while already handling one)."""
+        if self._phase not in (GuardPhase.CLEAR, GuardPhase.ADVANCING):
+            return ()
+        self._enter(GuardPhase.WAITING, now)
+        return (GuardNotice(GuardEvent.OBSTACLE, f"obstacle {ranges.front:.2f} m ahead: stopped, waiting"),)
+
+    def step(self, ranges: Ranges, heading: float, to_goal_m: float, now: float) -> GuardStep:
+        """One navigation step while active; `to_goal_m` measures progress between evasions."""
+        self._track_clear(ranges, now)
+        if self._phase is GuardPhase.WAITING:
+            return self._wait(ranges, heading, to_goal_m, now)
+        if self._phase is GuardPhase.PIVOTING:
+            return self._pivot(ranges, heading, now)
+        if self._phase is GuardPhase.ADVANCING:
+            return self._advance(ranges, now)
+        if self._phase is GuardPhase.HOLDING:
+            return self._hold(now)
+        return GuardStep(None)
+
+    def _enter(self, phase: GuardPhase, now: float) -> None:
+        self._phase = phase
+        self._since = now
+
+    def _done(self, event: GuardEvent, detail: str) -> GuardStep:
+        self._phase = GuardPhase.CLEAR
+        return GuardStep(None, (GuardNotice(event, detail),))
+
+    def _track_clear(self, ranges: Ranges, now: float) -> None:
+        if ranges.front < self._config.clear_m:
+            self._clear_since = None
+        elif self._clear_since is None:
+            self._clear_since = now
+
+    def _clear_for(self, now: float) -> bool:
+        return self._clear_since is not None and now - self._clear_since >= self._config.clear_s
+
+    def _wait(self, ranges: Ranges, heading: float, to_goal_m: float, now: float) -> GuardStep:
+        c = self._config
+        if self._clear_for(now):
+            return self._done(GuardEvent.CLEARED, "the way cleared: driving on")
+        if now - self._since < c.obstacle_wait_s:
+            return GuardStep(HEARTBEAT)
+        while self._evasions and now - self._evasions[0][0] > c.evade_window_s:
+            self._evasions.popleft()
+        if len(self._evasions) >= c.evade_limit and self._evasions[0][1] - to_goal_m < c.progress_m:
+            self._enter(GuardPhase.HOLDING, now)
+            detail = (
+                f"{len(self._evasions)} evasions in {c.evade_window_s:.0f} s without getting"
+                f" {c.progress_m:.1f} m closer: holding until the way clears"
+            )
+            return GuardStep(STOP, (GuardNotice(GuardEvent.HOLDING, detail),))
+        self._evasions.append((now, to_goal_m))
+        if ranges.left >= ranges.right:
+            side, action, sign = "left", Action.LEFT, -1.0  # counter-clockwise: θ decreases
+        else:
+            side, action, sign = "right", Action.RIGHT, 1.0
+        self._pivot_from = heading
+        self._pivot_target = sign * math.radians(c.evade_pivot_deg)
+        self._enter(GuardPhase.PIVOTING, now)
+        detail = (
+            f"still blocked after {c.obstacle_wait_s:.0f} s: evading {side}"
+            f" (left {ranges.left:.2f} m, right {ranges.right:.2f} m)"
+        )
+        pivot = Command(action, round(c.evade_pivot_deg))
+        return GuardStep(pivot, (GuardNotice(GuardEvent.EVADING, detail),))
+
+    def _pivot(self, ranges: Ranges, heading: float, now: float) -> GuardStep:
+        c = self._config
+        turned = wrap_angle(heading - self._pivot_from)
+        done = abs(turned - self._pivot_target) <= math.radians(c.pivot_tolerance_deg)
+        if not done and now - self._since < c.pivot_timeout_s:
+            return GuardStep(HEARTBEAT)
+        if ranges.front < c.clear_m:
+            return self._done(GuardEvent.EVADED, "pivoted, no room to advance: replanning from here")
+        self._enter(GuardPhase.ADVANCING, now)
+        return GuardStep(CRUISE)
+
+    def _advance(self, ranges: Ranges, now: float) -> GuardStep:
+        if ranges.front >= self._config.clear_m and now - self._since < self._config.evade_advance_s:
+            return GuardStep(CRUISE)
+        return self._done(GuardEvent.EVADED, "evasion done: replanning from here")
+
+    def _hold(self, now: float) -> GuardStep:
+        if now - self._since >= self._config.hold_min_s and self._clear_for(now):
+            return self._done(GuardEvent.RESUMED, "the way cleared: resuming")
+        return GuardStep(HEARTBEAT)
