@@ -1,5 +1,7 @@
 """The base (Arduino role): its controller, the hardware interfaces it talks through, and its pinout."""
 
+from rdbot.base.config import BaseConfig
+from rdbot.base.controller import LCD_MESSAGES, BaseController, BaseMode, BaseStats, Steer, steer_for
 from rdbot.base.hal import (
     NO_ECHO_CM,
     BatteryGauge,
@@ -22,6 +24,13 @@ from rdbot.base.hal import (
 from rdbot.base.pins import Pinout
 
 __all__ = [
+    "LCD_MESSAGES",
+    "BaseConfig",
+    "BaseController",
+    "BaseMode",
+    "BaseStats",
+    "Steer",
+    "steer_for",
     "NO_ECHO_CM",
     "BatteryGauge",
     "ByteLink",

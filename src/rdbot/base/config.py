@@ -1,0 +1,85 @@
+"""Every figure of the base (SPEC §2) as one frozen, validated configuration, and its speed model."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from rdbot.base.pins import Pinout
+from rdbot.base.settings import from_settings
+
+
+def _check(ok: bool, name: str, expected: str, value: object) -> None:
+    if not ok:
+        raise ValueError(f"base setting {name} must be {expected}, got {value!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class BaseConfig:
+    """The base controller's figures; defaults are the first deployment's firmware (SPEC §2).
+
+    Speeds are PWM duty 0..255; distances whole cm as the ultrasonic driver reports them; times in
+    seconds. The odometry estimate uses `wheel_speed_mps`: 0 up to `dead_pwm`, then linear up to
+    `full_speed_mps` at PWM 255 (the simulator's motors are calibrated to the same model).
+    """
+
+    cruise_pwm: int = 180
+    inner_pwm: int = 130  # the inner wheel when steering, at cruise; scaled for other speeds
+    pivot_pwm: int = 180
+    ramp_step_pwm: int = 6
+    ramp_period_s: float = 0.012
+    telemetry_period_s: float = 0.05
+    sensor_max_cm: int = 200
+    front_stop_cm: int = 20
+    back_stop_cm: int = 15
+    intersection_cm: int = 50
+    wall_close_cm: int = 15
+    centered_cm: int = 4
+    gyro_lsb_per_dps: float = 131.0
+    calibration_samples: int = 500
+    gyro_dead_band_dps: float = 1.0
+    servo_locked_deg: int = 0
+    servo_unlocked_deg: int = 90
+    watchdog_s: float = 3.0
+    event_repeats: int = 3
+    full_speed_mps: float = 0.45
+    dead_pwm: int = 30
+    max_pivot_deg: int = 360
+    pins: Pinout = field(default_factory=Pinout)
+
+    def __post_init__(self) -> None:
+        for name in ("cruise_pwm", "inner_pwm", "pivot_pwm", "ramp_step_pwm"):
+            value = getattr(self, name)
+            _check(1 <= value <= 255, name, "a PWM in 1..255", value)
+        _check(self.inner_pwm <= self.cruise_pwm, "inner_pwm", f"at most cruise_pwm ({self.cruise_pwm})",
+               self.inner_pwm)
+        _check(0 <= self.dead_pwm < 255, "dead_pwm", "a PWM in 0..254", self.dead_pwm)
+        for name in ("ramp_period_s", "telemetry_period_s", "watchdog_s", "gyro_lsb_per_dps",
+                     "full_speed_mps"):
+            value = getattr(self, name)
+            _check(value > 0, name, "a positive number", value)
+        _check(self.gyro_dead_band_dps >= 0, "gyro_dead_band_dps", "0 or more", self.gyro_dead_band_dps)
+        for name in ("sensor_max_cm", "front_stop_cm", "back_stop_cm", "intersection_cm", "wall_close_cm",
+                     "centered_cm"):
+            value = getattr(self, name)
+            _check(0 <= value <= 255, name, "a distance in 0..255 cm", value)
+        for name in ("servo_locked_deg", "servo_unlocked_deg"):
+            value = getattr(self, name)
+            _check(0 <= value <= 180, name, "an angle in 0..180", value)
+        for name in ("calibration_samples", "event_repeats", "max_pivot_deg"):
+            value = getattr(self, name)
+            _check(value >= 1, name, "1 or more", value)
+
+    @classmethod
+    def from_settings(cls, settings: Mapping[str, Any]) -> BaseConfig:
+        """The defaults with a site's [base] table applied (its [base.pins] sub-table sets `pins`)."""
+        return from_settings(cls, settings, "base")
+
+    def wheel_speed_mps(self, signed_pwm: int) -> float:
+        """Ground speed of a wheel driven at `signed_pwm` (negative backwards), by the calibrated model."""
+        duty = abs(signed_pwm)
+        if duty <= self.dead_pwm:
+            return 0.0
+        speed = self.full_speed_mps * (duty - self.dead_pwm) / (255 - self.dead_pwm)
+        return speed if signed_pwm > 0 else -speed

@@ -1,0 +1,482 @@
+"""The base controller (Arduino role, SPEC §2), sans-I/O: bytes, readings and time in; wheels, servo, LCD out.
+
+One `tick` does, in order: integrate the gyro (or calibrate it) and the odometry estimate over the
+interval just elapsed, clear obstacle holds whose sensor now reads clear, act on the commands
+received, run the safety checks (front and back obstacle, watchdog, pivot reached, tray taken),
+steer and ramp the wheels, and emit telemetry when its 50 ms period is due.
+
+Decisions where SPEC §2 leaves room:
+- A front obstacle (< 20 cm) while going forward stops at once and reports event 1; FWD is refused
+  until the front reads clear, and the base never resumes on its own: it waits for the next motion
+  command. The same holds behind while reversing (< 15 cm), also reported as event 1. Pivots and
+  the other direction stay allowed, so the brain can evade.
+- Wall centering: a wall closer than 15 cm is steered away from first (safety before the
+  intersection rule); then |L-R| > 50 cm is an intersection (straight), |L-R| <= 4 cm is centred
+  (straight), else the robot steers toward the larger side.
+- Delivery mode (UNLOCK) ends when the tray is taken (event 2) or on CLOSE_SERVO (a cancelled
+  delivery); motion commands are refused while it lasts.
+- The watchdog trips once per silence; any valid packet (HEARTBEAT included) re-arms it.
+- Calibration takes one gyro sample per tick; motion commands are refused until it is done.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections import deque
+from dataclasses import dataclass
+
+from rdbot.base.config import BaseConfig
+from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
+from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Event, Telemetry, UnknownActionError
+
+_EPS = 1e-9  # seconds: tolerance for comparing float times built by different sums
+_NO_TX = b""
+
+LCD_MESSAGES: dict[int, tuple[str, str]] = {
+    1: ("Code OK!", ""),
+    2: ("Code faux!", ""),
+    3: ("Entrez le code", ""),
+    4: ("Robot pret", "En attente..."),
+    5: ("Bon appetit !", ""),
+    6: ("Obstacle !", ""),
+    7: ("Batterie faible", ""),
+}
+LCD_STARS_BASE = 100  # LCD_MSG 100+n: "Code: " and n stars, n = 0..6
+LCD_MAX_STARS = 6
+UNLOCK_CODE_MAX = 999_999
+
+
+class BaseMode(enum.Enum):
+    """What the base is doing, as a dashboard would show it."""
+
+    CALIBRATING = "calibrating"
+    STOPPED = "stopped"
+    FORWARD = "forward"
+    BACKWARD = "backward"
+    PIVOT_LEFT = "pivot_left"
+    PIVOT_RIGHT = "pivot_right"
+    OBSTACLE_STOP = "obstacle_stop"
+    WATCHDOG_STOP = "watchdog_stop"
+    DELIVERY = "delivery"
+
+
+class Steer(enum.Enum):
+    """The wall-centering decision while going forward."""
+
+    STRAIGHT = "straight"
+    LEFT = "left"
+    RIGHT = "right"
+
+
+_MOTIONS = (BaseMode.FORWARD, BaseMode.BACKWARD, BaseMode.PIVOT_LEFT, BaseMode.PIVOT_RIGHT)
+
+
+@dataclass(frozen=True, slots=True)
+class BaseStats:
+    """Counters since start: commands acted on, refused or ignored for a bad argument; safety stops."""
+
+    commands: int = 0
+    refused: int = 0
+    bad_arguments: int = 0
+    obstacle_stops: int = 0
+    watchdog_trips: int = 0
+    unknown_actions: int = 0
+    dropped_bytes: int = 0
+
+
+def steer_for(left_cm: int, right_cm: int, config: BaseConfig) -> Steer:
+    """Wall centering (SPEC §2) from the side distances: away from a close wall, else the corridor rules."""
+    if min(left_cm, right_cm) < config.wall_close_cm:
+        if left_cm == right_cm:
+            return Steer.STRAIGHT
+        return Steer.RIGHT if left_cm < right_cm else Steer.LEFT
+    gap = left_cm - right_cm
+    if abs(gap) > config.intersection_cm or abs(gap) <= config.centered_cm:
+        return Steer.STRAIGHT
+    return Steer.LEFT if gap > 0 else Steer.RIGHT
+
+
+def _ramp_step(current: int, target: int, step: int) -> int:
+    """One ramp step of a wheel's signed PWM; a wheel changing direction passes through 0 first."""
+    goal = 0 if current and (target == 0 or (current > 0) != (target > 0)) else target
+    if goal > current:
+        return min(current + step, goal)
+    return max(current - step, goal)
+
+
+def _lcd_line(text: str) -> str:
+    return text[:LCD_WIDTH].ljust(LCD_WIDTH)
+
+
+def _int16(value: float) -> int:
+    return ((math.floor(value + 0.5) + 32768) & 0xFFFF) - 32768
+
+
+class _CommandFrames:
+    """Splits received bytes into 6-byte commands, resynchronising on 0xAA (until the Decoder lands)."""
+
+    def __init__(self) -> None:
+        self._buffer = bytearray()
+        self.unknown_actions = 0
+        self.dropped_bytes = 0
+
+    def feed(self, chunk: bytes) -> list[Command]:
+        buffer = self._buffer
+        buffer += chunk
+        commands = []
+        while buffer:
+            start = buffer.find(Command.HEADER)
+            if start < 0:
+                start = len(buffer)
+            self.dropped_bytes += start
+            del buffer[:start]
+            if len(buffer) < Command.SIZE:
+                break
+            try:
+                commands.append(Command.from_bytes(buffer[: Command.SIZE]))
+            except UnknownActionError:
+                self.unknown_actions += 1
+            del buffer[: Command.SIZE]
+        return commands
+
+
+class BaseController:
+    """The Arduino's firmware logic: call `tick` every loop with the time, the bytes and the sensors."""
+
+    def __init__(self, config: BaseConfig | None = None) -> None:
+        self._cfg = cfg = config or BaseConfig()
+        self._frames = _CommandFrames()
+        self._handlers = {
+            Action.HEARTBEAT: self._on_heartbeat,
+            Action.FWD: self._on_drive,
+            Action.BACK: self._on_drive,
+            Action.LEFT: self._on_pivot,
+            Action.RIGHT: self._on_pivot,
+            Action.STOP: self._on_stop,
+            Action.UNLOCK: self._on_unlock,
+            Action.OPEN_SERVO: self._on_servo,
+            Action.CLOSE_SERVO: self._on_servo,
+            Action.LCD_MSG: self._on_lcd,
+        }
+        self._inner_ratio = cfg.inner_pwm / cfg.cruise_pwm
+        self._t0: float | None = None
+        self._t_last = 0.0
+        self._telemetry_index = -1
+        self._last_packet_t = 0.0
+        self._watchdog_tripped = False
+        self._motion = BaseMode.STOPPED
+        self._speed = 0  # PWM of the current motion command
+        self._pivot_goal: float | None = None  # yaw (deg) at which the pivot stops
+        self._left = 0  # ramped signed PWM actually commanded, per wheel
+        self._right = 0
+        self._ramping = False
+        self._next_step_t = -math.inf
+        self._front_hold = False
+        self._back_hold = False
+        self._delivery = False
+        self._hatch_open = False
+        self._servo_deg = cfg.servo_locked_deg
+        self._lcd = (_lcd_line("Robot pret"), _lcd_line("En attente..."))
+        self._samples = 0
+        self._sample_sum = 0
+        self._bias = 0.0
+        self._yaw = 0.0
+        self._odometry_cm = 0.0  # estimated distance not yet reported
+        self._events: deque[list] = deque()  # [event, packets left to carry it]
+        self._counts = dict.fromkeys(("commands", "refused", "bad_arguments", "obstacle_stops",
+                                      "watchdog_trips"), 0)
+        self._left_target = self._right_target = 0
+        self._drives: dict[tuple[int, int], WheelDrive] = {}
+        self._outputs: Outputs | None = None
+
+    # -- read-only state ---------------------------------------------------------------------------
+
+    @property
+    def config(self) -> BaseConfig:
+        """The figures this controller runs with."""
+        return self._cfg
+
+    @property
+    def mode(self) -> BaseMode:
+        """What the base is doing now."""
+        if self._samples < self._cfg.calibration_samples:
+            return BaseMode.CALIBRATING
+        if self._delivery:
+            return BaseMode.DELIVERY
+        if self._watchdog_tripped:
+            return BaseMode.WATCHDOG_STOP
+        if self._motion is BaseMode.STOPPED and (self._front_hold or self._back_hold):
+            return BaseMode.OBSTACLE_STOP
+        return self._motion
+
+    @property
+    def calibrated(self) -> bool:
+        """Whether the gyro bias is known (motion is refused until it is)."""
+        return self._samples >= self._cfg.calibration_samples
+
+    @property
+    def gyro_bias_raw(self) -> float:
+        """The gyro Z bias measured at start-up, raw units (0 until calibrated)."""
+        return self._bias
+
+    @property
+    def yaw_deg(self) -> float:
+        """Integrated yaw since start, degrees, positive clockwise seen from above (not wrapped)."""
+        return self._yaw
+
+    @property
+    def wheels_pwm(self) -> tuple[int, int]:
+        """The ramped signed PWM of the left and right wheels (negative backwards)."""
+        return self._left, self._right
+
+    @property
+    def stats(self) -> BaseStats:
+        """Protocol and safety counters since start."""
+        return BaseStats(**self._counts, unknown_actions=self._frames.unknown_actions,
+                         dropped_bytes=self._frames.dropped_bytes)
+
+    # -- the loop ----------------------------------------------------------------------------------
+
+    def tick(self, now: float, received: bytes, readings: Readings) -> Outputs:
+        """Advance to `now` (seconds, monotonic) with the bytes received since the last tick and a sensor
+        sample; returns what to send and how to drive the actuators until the next tick."""
+        cfg = self._cfg
+        if self._t0 is None:
+            self._t0 = self._t_last = self._last_packet_t = now
+        dt = now - self._t_last
+        if dt < 0:
+            raise ValueError(f"tick time went backwards: {now} s after {self._t_last} s; pass monotonic time")
+        self._t_last = now
+        self._integrate(dt, readings.gyro_z_raw)
+
+        maximum = cfg.sensor_max_cm
+        front = min(readings.front_cm, maximum)
+        back = min(readings.back_cm, maximum)
+        if self._front_hold and front >= cfg.front_stop_cm:
+            self._front_hold = False
+        if self._back_hold and back >= cfg.back_stop_cm:
+            self._back_hold = False
+
+        if received:
+            commands = self._frames.feed(received)
+            if commands:
+                self._last_packet_t = now
+                self._watchdog_tripped = False
+                for command in commands:
+                    self._handlers[command.action](command)
+
+        self._safety(now, front, back, readings.button)
+        self._drive_wheels(now, readings)
+        tx = self._telemetry(now, readings, front, back)
+        return self._output(tx)
+
+    # -- commands ----------------------------------------------------------------------------------
+
+    def _accept(self) -> None:
+        self._counts["commands"] += 1
+
+    def _refuse(self) -> None:
+        self._counts["refused"] += 1
+
+    def _bad_argument(self) -> None:
+        self._counts["bad_arguments"] += 1
+
+    def _motion_allowed(self) -> bool:
+        return self.calibrated and not self._delivery
+
+    def _on_heartbeat(self, command: Command) -> None:
+        self._accept()
+
+    def _on_drive(self, command: Command) -> None:
+        forward = command.action is Action.FWD
+        if not 0 <= command.arg <= 255:
+            self._bad_argument()
+        elif not self._motion_allowed() or (self._front_hold if forward else self._back_hold):
+            self._refuse()
+        else:
+            self._accept()
+            self._motion = BaseMode.FORWARD if forward else BaseMode.BACKWARD
+            self._speed = command.arg or self._cfg.cruise_pwm
+            self._pivot_goal = None
+
+    def _on_pivot(self, command: Command) -> None:
+        clockwise = command.action is Action.RIGHT
+        if not 0 <= command.arg <= self._cfg.max_pivot_deg:
+            self._bad_argument()
+        elif not self._motion_allowed():
+            self._refuse()
+        else:
+            self._accept()
+            self._motion = BaseMode.PIVOT_RIGHT if clockwise else BaseMode.PIVOT_LEFT
+            self._speed = self._cfg.pivot_pwm
+            angle = command.arg if clockwise else -command.arg
+            self._pivot_goal = self._yaw + angle if angle else None
+
+    def _on_stop(self, command: Command) -> None:
+        self._accept()
+        self._halt()
+
+    def _on_unlock(self, command: Command) -> None:
+        if not 0 <= command.arg <= UNLOCK_CODE_MAX:
+            self._bad_argument()
+            return
+        self._accept()
+        self._halt()
+        self._delivery = True
+        self._show(*LCD_MESSAGES[3])
+
+    def _on_servo(self, command: Command) -> None:
+        opening = command.action is Action.OPEN_SERVO
+        if not 0 <= command.arg <= 180:
+            self._bad_argument()
+            return
+        self._accept()
+        if opening:
+            self._servo_deg = command.arg or self._cfg.servo_unlocked_deg
+        else:
+            self._servo_deg = command.arg or self._cfg.servo_locked_deg
+            self._delivery = False
+        self._hatch_open = opening
+
+    def _on_lcd(self, command: Command) -> None:
+        message_id = command.arg
+        stars = message_id - LCD_STARS_BASE
+        if message_id in LCD_MESSAGES:
+            self._show(*LCD_MESSAGES[message_id])
+        elif 0 <= stars <= LCD_MAX_STARS:
+            self._show(LCD_MESSAGES[3][0], "Code: " + "*" * stars)
+        else:
+            self._bad_argument()
+            return
+        self._accept()
+
+    # -- behaviour ---------------------------------------------------------------------------------
+
+    def _show(self, line1: str, line2: str) -> None:
+        self._lcd = (_lcd_line(line1), _lcd_line(line2))
+
+    def _halt(self) -> None:
+        """Emergency stop: both wheels to 0 at once, no ramp."""
+        self._motion = BaseMode.STOPPED
+        self._pivot_goal = None
+        self._left = self._right = 0
+        self._ramping = False
+
+    def _event(self, event: Event) -> None:
+        self._events.append([event, self._cfg.event_repeats])
+
+    def _integrate(self, dt: float, gyro_raw: int) -> None:
+        cfg = self._cfg
+        if self._samples < cfg.calibration_samples:
+            self._samples += 1
+            self._sample_sum += gyro_raw
+            if self._samples == cfg.calibration_samples:
+                self._bias = self._sample_sum / self._samples
+        else:
+            rate = (gyro_raw - self._bias) / cfg.gyro_lsb_per_dps
+            if abs(rate) >= cfg.gyro_dead_band_dps:
+                self._yaw += rate * dt
+        if self._left or self._right:
+            speed = (cfg.wheel_speed_mps(self._left) + cfg.wheel_speed_mps(self._right)) / 2
+            self._odometry_cm += speed * dt * 100.0
+
+    def _safety(self, now: float, front: int, back: int, button: bool) -> None:
+        cfg = self._cfg
+        motion = self._motion
+        if motion is BaseMode.FORWARD and front < cfg.front_stop_cm:
+            self._front_hold = True
+            self._obstacle_stop()
+        elif motion is BaseMode.BACKWARD and back < cfg.back_stop_cm:
+            self._back_hold = True
+            self._obstacle_stop()
+        if not self._watchdog_tripped and now - self._last_packet_t >= cfg.watchdog_s - _EPS:
+            self._watchdog_tripped = True
+            self._counts["watchdog_trips"] += 1
+            self._halt()
+        goal = self._pivot_goal
+        if goal is not None and (self._yaw >= goal if motion is BaseMode.PIVOT_RIGHT else self._yaw <= goal):
+            self._halt()
+        if self._delivery and self._hatch_open and not button:
+            self._delivery = False
+            self._hatch_open = False
+            self._servo_deg = cfg.servo_locked_deg
+            self._show(*LCD_MESSAGES[5])
+            self._event(Event.HATCH_OPENED)
+
+    def _obstacle_stop(self) -> None:
+        self._halt()
+        self._counts["obstacle_stops"] += 1
+        self._event(Event.OBSTACLE)
+
+    def _targets(self, readings: Readings) -> tuple[int, int]:
+        motion, speed = self._motion, self._speed
+        if motion is BaseMode.FORWARD:
+            maximum = self._cfg.sensor_max_cm
+            steer = steer_for(min(readings.left_cm, maximum), min(readings.right_cm, maximum), self._cfg)
+            if steer is Steer.STRAIGHT:
+                return speed, speed
+            inner = round(speed * self._inner_ratio)
+            return (inner, speed) if steer is Steer.LEFT else (speed, inner)
+        if motion is BaseMode.BACKWARD:
+            return -speed, -speed
+        if motion is BaseMode.PIVOT_LEFT:
+            return -speed, speed
+        if motion is BaseMode.PIVOT_RIGHT:
+            return speed, -speed
+        return 0, 0
+
+    def _drive_wheels(self, now: float, readings: Readings) -> None:
+        left_target, right_target = self._targets(readings)
+        self._left_target, self._right_target = left_target, right_target
+        if self._left == left_target and self._right == right_target:
+            self._ramping = False
+            return
+        period, step = self._cfg.ramp_period_s, self._cfg.ramp_step_pwm
+        due = self._next_step_t if self._ramping else max(self._next_step_t, now)
+        while due <= now + _EPS and (self._left != left_target or self._right != right_target):
+            self._left = _ramp_step(self._left, left_target, step)
+            self._right = _ramp_step(self._right, right_target, step)
+            due += period
+        self._next_step_t = due
+        self._ramping = self._left != left_target or self._right != right_target
+
+    def _telemetry(self, now: float, readings: Readings, front: int, back: int) -> bytes:
+        index = math.floor((now - self._t0) / self._cfg.telemetry_period_s + _EPS)
+        if index <= self._telemetry_index:
+            return _NO_TX
+        self._telemetry_index = index
+        event = Event.NONE
+        if self._events:
+            pending = self._events[0]
+            event = pending[0]
+            pending[1] -= 1
+            if not pending[1]:
+                self._events.popleft()
+        delta = max(-128, min(127, int(self._odometry_cm)))
+        self._odometry_cm -= delta
+        maximum = self._cfg.sensor_max_cm
+        battery = readings.battery_pct
+        return Telemetry(
+            min(readings.left_cm, maximum), min(readings.right_cm, maximum), front, back, _int16(self._yaw),
+            int(readings.button), event, delta, BATTERY_UNKNOWN if battery is None else battery,
+        ).to_bytes()
+
+    def _drive(self, current: int, target: int) -> WheelDrive:
+        key = (current, (target > 0) - (target < 0))
+        drive = self._drives.get(key)
+        if drive is None:
+            drive = WheelDrive(abs(current), current > 0 or (current == 0 and target >= 0),
+                               current == 0 and target == 0)
+            self._drives[key] = drive
+        return drive
+
+    def _output(self, tx: bytes) -> Outputs:
+        left = self._drive(self._left, self._left_target)
+        right = self._drive(self._right, self._right_target)
+        previous = self._outputs
+        if (not tx and previous is not None and not previous.tx and previous.left is left and previous.right is right
+                and previous.servo_deg == self._servo_deg and previous.lcd == self._lcd):
+            return previous
+        self._outputs = Outputs(tx, left, right, self._servo_deg, self._lcd)
+        return self._outputs
