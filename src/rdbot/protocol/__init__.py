@@ -1,5 +1,6 @@
 """The brain-base wire, sans-I/O: packets, the stream decoder, and the links that carry bytes."""
 
+from rdbot.protocol.decoder import Decoder, DecoderStats
 from rdbot.protocol.packets import (
     BATTERY_UNKNOWN,
     CRUISE_PWM,
@@ -7,6 +8,7 @@ from rdbot.protocol.packets import (
     ChecksumError,
     Command,
     Event,
+    FieldError,
     HeaderError,
     LengthError,
     ProtocolError,
@@ -21,7 +23,10 @@ __all__ = [
     "Action",
     "ChecksumError",
     "Command",
+    "Decoder",
+    "DecoderStats",
     "Event",
+    "FieldError",
     "HeaderError",
     "LengthError",
     "ProtocolError",
