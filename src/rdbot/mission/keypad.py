@@ -1,0 +1,101 @@
+"""The delivery code and the 4×4 keypad: codes from `secrets`, digits, `*` validates, `#` clears, lockout."""
+
+from __future__ import annotations
+
+import enum
+import secrets
+from dataclasses import dataclass
+
+KEYS = frozenset("0123456789ABCD*#")
+
+
+def draw_code(digits: int) -> str:
+    """A delivery code of `digits` decimal digits, zero-padded, from a cryptographic generator."""
+    return f"{secrets.randbelow(10**digits):0{digits}d}"
+
+
+def parse_key(raw: object) -> str:
+    """One keypad key as a one-character string; digits may come as integers 0-9 (JSON)."""
+    if isinstance(raw, int) and not isinstance(raw, bool) and 0 <= raw <= 9:
+        return str(raw)
+    if isinstance(raw, str) and raw.upper() in KEYS and len(raw) == 1:
+        return raw.upper()
+    raise ValueError(f"keypad: field 'key' must be one of 0-9, A-D, * or #, got {raw!r}")
+
+
+class Press(enum.Enum):
+    """What one key press did."""
+
+    IGNORED = "ignored"  # A-D, a seventh digit, `*` with nothing typed
+    TYPED = "typed"
+    CLEARED = "cleared"
+    RIGHT = "right"
+    WRONG = "wrong"
+    LOCKED = "locked"  # a wrong code that used up the last attempt
+    REFUSED = "refused"  # the keypad is locked
+
+
+@dataclass(frozen=True, slots=True)
+class KeyResult:
+    """A press's effect: what happened, how many digits are typed now, wrong codes so far."""
+
+    press: Press
+    typed: int
+    failures: int
+
+
+class Keypad:
+    """Entry of one order's code; counts wrong codes and locks after `attempts` of them in a row."""
+
+    def __init__(self, code: str, attempts: int, lockout_s: float, failures: int = 0) -> None:
+        self._code = code
+        self._attempts = attempts
+        self._lockout_s = lockout_s
+        self._entry = ""
+        self.failures = failures
+        self.locked_until: float | None = None
+
+    @property
+    def locked(self) -> bool:
+        """Whether key presses are refused."""
+        return self.locked_until is not None
+
+    def lock(self, now: float) -> None:
+        """Refuse presses until `now + lockout`."""
+        self._entry = ""
+        self.locked_until = now + self._lockout_s
+
+    def unlock(self) -> None:
+        """Accept presses again, with a fresh count of attempts."""
+        self.locked_until = None
+        self.failures = 0
+
+    def expired(self, now: float) -> bool:
+        """Whether a lock is due to end at `now`."""
+        return self.locked_until is not None and now >= self.locked_until
+
+    def press(self, key: str, now: float) -> KeyResult:
+        """Apply one key already checked by `parse_key`."""
+        if self.locked:
+            return self._result(Press.REFUSED)
+        if key.isdigit():
+            if len(self._entry) >= len(self._code):
+                return self._result(Press.IGNORED)
+            self._entry += key
+            return self._result(Press.TYPED)
+        if key == "#":
+            self._entry = ""
+            return self._result(Press.CLEARED)
+        if key != "*" or not self._entry:
+            return self._result(Press.IGNORED)
+        entry, self._entry = self._entry, ""
+        if secrets.compare_digest(entry, self._code):
+            return self._result(Press.RIGHT)
+        self.failures += 1
+        if self.failures >= self._attempts:
+            self.lock(now)
+            return self._result(Press.LOCKED)
+        return self._result(Press.WRONG)
+
+    def _result(self, press: Press) -> KeyResult:
+        return KeyResult(press, len(self._entry), self.failures)

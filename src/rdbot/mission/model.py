@@ -1,0 +1,178 @@
+"""Mission values: the seven states, order statuses, the order row, audit events, what a restart restores."""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, fields
+from typing import Any
+
+
+class MissionState(enum.StrEnum):
+    """The robot's mission state (SPEC §4)."""
+
+    MISSION_IDLE = "MISSION_IDLE"
+    GOING_TO_KITCHEN = "GOING_TO_KITCHEN"
+    WAITING_LOADING = "WAITING_LOADING"
+    GOING_TO_ROOM = "GOING_TO_ROOM"
+    WAITING_DELIVERY = "WAITING_DELIVERY"
+    RETURNING_HOME = "RETURNING_HOME"
+    NEEDS_CHARGE = "NEEDS_CHARGE"
+
+
+MOVING_STATES = frozenset(
+    {MissionState.GOING_TO_KITCHEN, MissionState.GOING_TO_ROOM, MissionState.RETURNING_HOME}
+)
+
+
+class OrderStatus(enum.StrEnum):
+    """Where an order is in its life: queued → active → loaded → delivered, or cancelled / failed."""
+
+    QUEUED = "queued"  # waiting in the FIFO queue
+    ACTIVE = "active"  # the robot is fetching it: going to the kitchen or waiting to be loaded
+    LOADED = "loaded"  # the tray is aboard, hatch locked: going to the room or waiting for the code
+    DELIVERED = "delivered"  # the hatch was opened and the tray taken
+    CANCELLED = "cancelled"  # by staff
+    FAILED = "failed"  # by the robot: leg timeout or critical battery
+
+    @property
+    def is_open(self) -> bool:
+        """Whether the order can still change (queued, active or loaded)."""
+        return self in _OPEN
+
+
+_OPEN = frozenset({OrderStatus.QUEUED, OrderStatus.ACTIVE, OrderStatus.LOADED})
+
+
+class AuditEvent(enum.StrEnum):
+    """What the chain-of-custody trail records (never a code itself)."""
+
+    CREATED = "created"
+    QUEUED = "queued"
+    STARTED = "started"
+    ARRIVED = "arrived"
+    LOADED = "loaded"
+    CODE_ATTEMPT = "code_attempt"
+    HATCH_OPENED = "hatch_opened"
+    DELIVERED = "delivered"
+    CANCELLED = "cancelled"
+    FAILED = "failed"
+    TRAY_RETURNED = "tray_returned"
+    ALERT = "alert"
+    KEYPAD_LOCKED = "keypad_locked"
+    KEYPAD_UNLOCKED = "keypad_unlocked"
+    RESUMED = "resumed"
+
+
+@dataclass(frozen=True, slots=True)
+class Order:
+    """One delivery, as persisted: the store upserts this whole row by `id` on every change.
+
+    `code` is the 6-digit delivery code while the order is open and None once it is closed: the
+    store keeps no code of a finished delivery. Times are wall-clock and added by the store.
+    """
+
+    id: str
+    room: str
+    status: OrderStatus
+    created_by: str
+    code: str | None = None
+    loaded_by: str | None = None
+    opened_by: str | None = None  # who typed the right code (the hatch is unlocked from then on)
+    ended_by: str | None = None  # who cancelled it, or "robot" for a delivery or failure
+    reason: str | None = None  # why it was cancelled or failed
+
+    def summary(self) -> dict[str, Any]:
+        """The order as dashboards see it: every field except the code."""
+        return {
+            "id": self.id,
+            "room": self.room,
+            "status": str(self.status),
+            "created_by": self.created_by,
+            "loaded_by": self.loaded_by,
+            "opened_by": self.opened_by,
+            "ended_by": self.ended_by,
+            "reason": self.reason,
+        }
+
+    def as_row(self) -> dict[str, Any]:
+        """The full row, code included: the data of an "order" record."""
+        return {**self.summary(), "code": self.code}
+
+    @classmethod
+    def from_row(cls, row: Mapping[str, Any]) -> Order:
+        """Rebuild an order from `as_row()` output (or a store row with the same keys)."""
+        names = {f.name for f in fields(cls)}
+        missing = {"id", "room", "status", "created_by"} - row.keys()
+        if missing:
+            raise ValueError(f"an order row needs {sorted(missing)}; got keys {sorted(row)}")
+        try:
+            status = OrderStatus(row["status"])
+        except ValueError:
+            raise ValueError(
+                f"order {row['id']!r}: status must be one of {[s.value for s in OrderStatus]},"
+                f" got {row['status']!r}"
+            ) from None
+        return cls(**{**{k: v for k, v in row.items() if k in names}, "status": status})
+
+
+@dataclass(frozen=True, slots=True)
+class SavedMission:
+    """What a restarted brain resumes from: the machine's state, its current order and the queue.
+
+    Built by the store from its "mission" row and its open orders; taken by `MissionMachine.restore`.
+    """
+
+    state: MissionState = MissionState.MISSION_IDLE
+    current: Order | None = None
+    queue: tuple[Order, ...] = ()
+    known_ids: frozenset[str] = frozenset()
+    keypad_failures: int = 0
+    keypad_locked: bool = False
+    returning_tray: str | None = None  # id of a cancelled order whose tray is still aboard
+
+    def mission_row(self) -> dict[str, Any]:
+        """The data of a "mission" record: this value with orders named by id."""
+        return {
+            "state": str(self.state),
+            "order_id": self.current.id if self.current else None,
+            "keypad_failures": self.keypad_failures,
+            "keypad_locked": self.keypad_locked,
+            "returning_tray": self.returning_tray,
+        }
+
+    @classmethod
+    def from_rows(cls, mission: Mapping[str, Any] | None, orders: Iterable[Order]) -> SavedMission:
+        """Rebuild from a "mission" row (None: a fresh store) and every stored order, oldest first."""
+        orders = tuple(orders)
+        by_id = {o.id: o for o in orders}
+        queue = tuple(o for o in orders if o.status is OrderStatus.QUEUED)
+        if mission is None:
+            mission = {"state": str(MissionState.MISSION_IDLE), "order_id": None}
+        try:
+            state = MissionState(mission["state"])
+        except (KeyError, ValueError):
+            raise ValueError(
+                f"the saved mission state must be one of {[s.value for s in MissionState]},"
+                f" got {mission.get('state')!r}"
+            ) from None
+        order_id = mission.get("order_id")
+        current = by_id.get(order_id) if order_id is not None else None
+        if order_id is not None and current is None:
+            raise ValueError(f"the saved mission names order {order_id!r}, which the store does not hold")
+        in_flight = [o.id for o in orders if o.status in (OrderStatus.ACTIVE, OrderStatus.LOADED)]
+        expected = [current.id] if current is not None else []
+        if in_flight != expected:
+            raise ValueError(
+                f"the saved mission (state {state}, order {order_id!r}) disagrees with the orders"
+                f" in flight {in_flight}: the store was written outside `Store.apply`"
+            )
+        return cls(
+            state=state,
+            current=current,
+            queue=queue,
+            known_ids=frozenset(by_id),
+            keypad_failures=int(mission.get("keypad_failures", 0)),
+            keypad_locked=bool(mission.get("keypad_locked", False)),
+            returning_tray=mission.get("returning_tray"),
+        )
