@@ -1,0 +1,161 @@
+"""Local safety: front and back obstacle stops, the 3 s watchdog, and what does or does not feed it."""
+
+from __future__ import annotations
+
+import struct
+
+from rdbot.base import BaseMode
+from rdbot.protocol import Action, Event
+
+
+def cruising(rig) -> None:
+    rig.send(Action.FWD)
+    rig.run(500)
+    assert rig.wheels == (180, 180)
+
+
+def test_front_obstacle_stops_in_the_same_tick_as_the_reading(rig):
+    cruising(rig)
+    rig.set(front_cm=19)
+    out = rig.tick()
+    assert (out.left.pwm, out.right.pwm) == (0, 0)
+    assert rig.controller.mode is BaseMode.OBSTACLE_STOP
+    assert rig.controller.stats.obstacle_stops == 1
+
+
+def test_front_at_exactly_20_cm_does_not_stop(rig):
+    cruising(rig)
+    rig.set(front_cm=20)
+    rig.run(100)
+    assert rig.wheels == (180, 180)
+
+
+def test_obstacle_is_reported_as_event_1_in_exactly_3_consecutive_packets(rig):
+    cruising(rig)
+    first = len(rig.packets)
+    rig.set(front_cm=10)
+    rig.run(500)
+    events = [p.event for _, p in rig.packets[first:]]
+    assert events[:4] == [Event.OBSTACLE] * 3 + [Event.NONE]
+    assert events.count(Event.OBSTACLE) == 3
+
+
+def test_stays_stopped_while_blocked_and_does_not_resume_by_itself(rig):
+    cruising(rig)
+    rig.set(front_cm=10)
+    rig.tick()
+    rig.send(Action.FWD)  # refused while the front is blocked
+    rig.run(300)
+    assert rig.wheels == (0, 0)
+    assert rig.controller.stats.refused == 1
+    rig.set(front_cm=150)
+    rig.run(300)
+    assert rig.wheels == (0, 0)
+    assert rig.controller.mode is BaseMode.STOPPED
+    rig.send(Action.FWD)
+    rig.run(300)
+    assert rig.wheels[0] > 0
+
+
+def test_an_obstacle_hold_still_allows_a_pivot_to_evade(rig):
+    cruising(rig)
+    rig.set(front_cm=10)
+    rig.tick()
+    rig.send(Action.LEFT, 90)
+    rig.run(50)
+    assert rig.controller.mode is BaseMode.PIVOT_LEFT
+    assert rig.wheels[0] < 0 < rig.wheels[1]
+
+
+def test_back_obstacle_stops_only_while_reversing(rig):
+    rig.set(back_cm=5)
+    cruising(rig)  # forward with something close behind: fine
+    rig.send(Action.STOP)
+    rig.tick()
+    rig.set(back_cm=100)
+    rig.send(Action.BACK)
+    rig.run(500)
+    assert rig.wheels == (-180, -180)
+    rig.set(back_cm=14)
+    out = rig.tick()
+    assert (out.left.pwm, out.right.pwm) == (0, 0)
+    rig.send(Action.BACK)  # refused until the back clears
+    rig.run(100)
+    assert rig.wheels == (0, 0)
+
+
+def test_front_obstacle_does_not_stop_a_reversing_robot(rig):
+    rig.send(Action.BACK)
+    rig.run(500)
+    rig.set(front_cm=5)
+    rig.run(100)
+    assert rig.wheels == (-180, -180)
+
+
+def heartbeat_then_drive(rig) -> int:
+    rig.send(Action.FWD)
+    rig.tick()
+    return rig.ms - rig.step_ms  # the time the last packet arrived
+
+
+def test_watchdog_stops_at_3_s_without_a_packet_not_at_2_9(rig):
+    fed = heartbeat_then_drive(rig)
+    rig.run(fed + 2900 - rig.ms + 1)  # up to and including t = fed + 2.9 s
+    assert rig.wheels == (180, 180)
+    rig.run(fed + 3000 - rig.ms)  # up to t = fed + 2.999 s
+    assert rig.wheels == (180, 180)
+    out = rig.tick()  # t = fed + 3.000 s
+    assert (out.left.pwm, out.right.pwm) == (0, 0)
+    assert rig.controller.mode is BaseMode.WATCHDOG_STOP
+    assert rig.controller.stats.watchdog_trips == 1
+
+
+def test_after_the_watchdog_a_heartbeat_rearms_but_only_a_command_moves(rig):
+    heartbeat_then_drive(rig)
+    rig.run(3100)
+    rig.send(Action.HEARTBEAT)
+    rig.run(200)
+    assert rig.controller.mode is BaseMode.STOPPED
+    assert rig.wheels == (0, 0)
+    rig.send(Action.FWD)
+    rig.run(200)
+    assert rig.controller.mode is BaseMode.FORWARD
+
+
+def test_heartbeats_keep_the_watchdog_fed(rig):
+    heartbeat_then_drive(rig)
+    for _ in range(5):
+        rig.run(2000)
+        rig.send(Action.HEARTBEAT)
+    rig.run(100)
+    assert rig.wheels == (180, 180)
+
+
+def test_an_unknown_action_is_ignored_and_does_not_feed_the_watchdog(rig):
+    fed = heartbeat_then_drive(rig)
+    rig.run(2000)
+    rig.send_raw(struct.pack("<BBi", 0xAA, 10, 1))  # action 10 does not exist
+    rig.send_raw(struct.pack("<BBi", 0xAA, 200, 0))
+    rig.run(fed + 3000 - rig.ms)
+    assert rig.wheels == (180, 180)  # ignored: nothing changed
+    rig.tick()
+    assert rig.wheels == (0, 0)  # and the watchdog still tripped at 3 s
+    assert rig.controller.stats.unknown_actions == 2
+
+
+def test_commands_split_across_ticks_and_garbage_between_them_still_work(rig):
+    data = b"\x01\x02\xbb" + struct.pack("<BBi", 0xAA, Action.FWD, 0) + b"\x00\xff"
+    for byte in data:
+        rig.send_raw(bytes([byte]))
+        rig.tick()
+    rig.run(500)
+    assert rig.wheels == (180, 180)
+    assert rig.controller.stats.dropped_bytes == 5
+
+
+def test_bad_drive_arguments_are_ignored_and_counted(rig):
+    rig.send(Action.FWD, 256)
+    rig.send(Action.BACK, -1)
+    rig.run(100)
+    assert rig.wheels == (0, 0)
+    assert rig.controller.stats.bad_arguments == 2
