@@ -77,6 +77,7 @@ class Accounts:
     """
 
     def __init__(self, path: Path, data: Mapping[str, Any], rooms: Iterable[str], params: ScryptParams):
+        """Prefer `open_accounts`; `data` is the parsed file, `rooms` the site's patient rooms."""
         self._path = path
         self._params = params
         self._staff: dict[str, dict[str, Any]] = {k: dict(v) for k, v in data.get("staff", {}).items()}
@@ -125,10 +126,15 @@ class Accounts:
         return ok and record is not None
 
     def verify_camera(self, token: str) -> bool:
-        """Whether `token` is the camera's (the phone that calls GET /aruco); False when none is set."""
-        record = self._camera
-        ok = _matches(token, record or self._dummy)
-        return ok and record is not None
+        """Whether `token` is the camera's (the phone that calls GET /aruco); False when none is set.
+
+        The token is 192 random bits, so a plain SHA-256 keeps it safe and checks it in microseconds
+        (a camera may call several times a second); passwords and PINs need the slow KDF, it does not.
+        """
+        if self._camera is None:
+            return False
+        digest = hashlib.sha256(token.encode()).digest()
+        return hmac.compare_digest(digest, bytes.fromhex(self._camera["sha256"]))
 
     def set_staff(self, user: str, password: str) -> None:
         """Create `user` or change their password (at least MIN_PASSWORD_LENGTH characters)."""
@@ -160,7 +166,7 @@ class Accounts:
     def new_camera_token(self) -> str:
         """Draw a new camera token (replacing any old one) and return it; only its hash is kept."""
         token = secrets.token_urlsafe(24)
-        self._camera = _hash(token, self._params)
+        self._camera = {"sha256": hashlib.sha256(token.encode()).hexdigest()}
         self._changed = True
         return token
 
@@ -203,7 +209,7 @@ def _read(path: Path) -> dict[str, Any]:
         records = data.get(section, {})
         if not isinstance(records, dict) or not all(_valid_record(r) for r in records.values()):
             raise AccountError(f"{path}: section {section!r} is damaged; fix it or delete the file")
-    if data.get("camera") is not None and not _valid_record(data["camera"]):
+    if data.get("camera") is not None and not _valid_camera(data["camera"]):
         raise AccountError(f"{path}: the camera token record is damaged; set a new one with `rdbot users`")
     return data
 
@@ -215,6 +221,13 @@ def _valid_record(record: Any) -> bool:
         bytes.fromhex(record["salt"])
         bytes.fromhex(record["hash"])
         return all(isinstance(record[k], int) and record[k] > 0 for k in ("n", "r", "p"))
+    except (KeyError, TypeError, ValueError):
+        return False
+
+
+def _valid_camera(record: Any) -> bool:
+    try:
+        return len(bytes.fromhex(record["sha256"])) == 32
     except (KeyError, TypeError, ValueError):
         return False
 

@@ -15,17 +15,18 @@ The snapshot (`RobotService.snapshot()`) is one JSON-able mapping with these key
     button       1 = tray on the payload button, 0 = none
     battery      percent 0-100, or None when unknown
     hatch        "locked" or "open"
-    order        the current order {"id", "room", "state", ...} or None
+    order        the current order {"id", "room", "status", ...} or None
     room         the current order's room or None
     eta_s        seconds until the current target is reached, or None
-    queue        the waiting orders, oldest first: [{"id", "room", "state"}, ...]
+    queue        the waiting orders, oldest first: [{"id", "room", "status"}, ...]
     path         the planned path ahead: [[x, y], ...] in metres ([] when none)
     uncertainty_m  (optional) the position's uncertainty
     sim          simulation only: {"truth": {"x", "y", "angle"}, "people": [{"x", "y"}, ...]}
 
-An order row (`orders()`, snapshot `order`, `queue`) holds at least "id", "room" and "state"
-and may add times ("created_at", "loaded_at", "delivered_at": wall-clock seconds since the epoch)
-and "code" (the 6-digit delivery code; the app shows it only to staff and to the order's patient).
+An order row (`orders()`, snapshot `order`, `queue`) holds at least "id", "room" and "status"
+(rdbot.mission.OrderStatus: queued, active, loaded, delivered, cancelled, failed), may add who
+and when ("created_by", "loaded_by", "created_at"...: wall-clock seconds since the epoch) and,
+while the order is open, "code" (the app shows it only to staff and to the order's patient).
 """
 
 from __future__ import annotations

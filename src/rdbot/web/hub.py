@@ -1,0 +1,94 @@
+"""The WebSocket hub: fans the brain's messages out to every dashboard allowed to see them."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import threading
+from collections.abc import Mapping
+from typing import Any
+
+from rdbot.brain.api import Actor, Message
+
+MAX_PENDING = 512
+TOO_SLOW = 1013  # WebSocket close code: try again later
+
+
+def encode(action: str, data: Mapping[str, Any]) -> str:
+    """The wire form of a dashboard message: one JSON object whose `action` names it (SPEC §5)."""
+    return json.dumps({**data, "action": action}, separators=(",", ":"), default=str)
+
+
+class Client:
+    """One open dashboard socket: who is behind it and the text frames waiting to be sent.
+
+    `None` in the outbox means "close the socket" with `close_code` and `close_reason`. A client
+    that falls `MAX_PENDING` frames behind is closed that way: a stalled tablet must not hold
+    the robot's messages for everyone else.
+    """
+
+    def __init__(self, actor: Actor, token: str | None):
+        self.actor = actor
+        self.token = token
+        self.outbox: asyncio.Queue[str | None] = asyncio.Queue(MAX_PENDING + 1)
+        self.close_code = TOO_SLOW
+        self.close_reason = "fell too far behind"
+
+    def push(self, frame: str) -> None:
+        """Queue `frame` for sending, or close the client if it has fallen too far behind."""
+        if self.outbox.qsize() < MAX_PENDING:
+            self.outbox.put_nowait(frame)
+        else:
+            self.end(TOO_SLOW, "fell too far behind")
+
+    def end(self, code: int, reason: str) -> None:
+        """Drop what is waiting and close the socket with `code` and `reason`."""
+        while not self.outbox.empty():
+            self.outbox.get_nowait()
+        self.close_code, self.close_reason = code, reason
+        self.outbox.put_nowait(None)
+
+
+class Hub:
+    """The open sockets; `publish` may be called from the event loop's thread or from any other."""
+
+    def __init__(self) -> None:
+        self._clients: set[Client] = set()
+        self._loop: asyncio.AbstractEventLoop | None = None
+        self._loop_thread: int | None = None
+
+    def bind(self, loop: asyncio.AbstractEventLoop) -> None:
+        """Remember the loop the sockets live on (called at the app's start)."""
+        self._loop = loop
+        self._loop_thread = threading.get_ident()
+
+    @property
+    def clients(self) -> frozenset[Client]:
+        """The sockets open now."""
+        return frozenset(self._clients)
+
+    def join(self, actor: Actor, token: str | None) -> Client:
+        """A new socket for `actor` (authenticated by `token`, None for a system client)."""
+        client = Client(actor, token)
+        self._clients.add(client)
+        return client
+
+    def leave(self, client: Client) -> None:
+        """Forget a closed socket."""
+        self._clients.discard(client)
+
+    def publish(self, message: Message) -> None:
+        """Send `message` to every socket whose actor may see it (Message.visible_to)."""
+        if self._loop is None:
+            return
+        if threading.get_ident() == self._loop_thread:
+            self._deliver(message)
+        else:
+            self._loop.call_soon_threadsafe(self._deliver, message)
+
+    def _deliver(self, message: Message) -> None:
+        frame = None
+        for client in tuple(self._clients):
+            if message.visible_to(client.actor):
+                frame = frame or encode(message.action, message.data)
+                client.push(frame)
