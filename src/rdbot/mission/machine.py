@@ -499,7 +499,8 @@ class MissionMachine:
             self._leg_since = now
             self._alert(
                 f"the brain restarted during {saved.state}: resuming toward marker {self.destination};"
-                " the position is uncertain until the next marker"
+                " the position is uncertain until the next marker",
+                current,
             )
         elif saved.state is S.WAITING_DELIVERY and current is not None:
             self._keypad = self._new_keypad(current, saved.keypad_failures)
