@@ -140,7 +140,7 @@ def test_an_unknown_action_is_ignored_and_does_not_feed_the_watchdog(rig):
     assert rig.wheels == (180, 180)  # ignored: nothing changed
     rig.tick()
     assert rig.wheels == (0, 0)  # and the watchdog still tripped at 3 s
-    assert rig.controller.stats.unknown_actions == 2
+    assert rig.controller.protocol_stats.unknown_actions == 2
 
 
 def test_commands_split_across_ticks_and_garbage_between_them_still_work(rig):
@@ -150,7 +150,7 @@ def test_commands_split_across_ticks_and_garbage_between_them_still_work(rig):
         rig.tick()
     rig.run(500)
     assert rig.wheels == (180, 180)
-    assert rig.controller.stats.dropped_bytes == 5
+    assert rig.controller.protocol_stats.dropped_bytes == 5
 
 
 def test_bad_drive_arguments_are_ignored_and_counted(rig):

@@ -5,7 +5,6 @@ from rdbot.base.controller import LCD_MESSAGES, BaseController, BaseMode, BaseSt
 from rdbot.base.hal import (
     NO_ECHO_CM,
     BatteryGauge,
-    ByteLink,
     Controller,
     Hardware,
     HatchServo,
@@ -33,7 +32,6 @@ __all__ = [
     "steer_for",
     "NO_ECHO_CM",
     "BatteryGauge",
-    "ByteLink",
     "Controller",
     "Hardware",
     "HatchServo",

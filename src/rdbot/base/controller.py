@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 from rdbot.base.config import BaseConfig
 from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
-from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Event, Telemetry, UnknownActionError
+from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, DecoderStats, Event, Telemetry
 
 _EPS = 1e-9  # seconds: tolerance for comparing float times built by different sums
 _NO_TX = b""
@@ -74,15 +74,13 @@ _MOTIONS = (BaseMode.FORWARD, BaseMode.BACKWARD, BaseMode.PIVOT_LEFT, BaseMode.P
 
 @dataclass(frozen=True, slots=True)
 class BaseStats:
-    """Counters since start: commands acted on, refused or ignored for a bad argument; safety stops."""
+    """Counters since start: commands acted on, refused (motion locked) or with a bad argument; stops."""
 
     commands: int = 0
     refused: int = 0
     bad_arguments: int = 0
     obstacle_stops: int = 0
     watchdog_trips: int = 0
-    unknown_actions: int = 0
-    dropped_bytes: int = 0
 
 
 def steer_for(left_cm: int, right_cm: int, config: BaseConfig) -> Steer:
@@ -113,40 +111,12 @@ def _int16(value: float) -> int:
     return ((math.floor(value + 0.5) + 32768) & 0xFFFF) - 32768
 
 
-class _CommandFrames:
-    """Splits received bytes into 6-byte commands, resynchronising on 0xAA (until the Decoder lands)."""
-
-    def __init__(self) -> None:
-        self._buffer = bytearray()
-        self.unknown_actions = 0
-        self.dropped_bytes = 0
-
-    def feed(self, chunk: bytes) -> list[Command]:
-        buffer = self._buffer
-        buffer += chunk
-        commands = []
-        while buffer:
-            start = buffer.find(Command.HEADER)
-            if start < 0:
-                start = len(buffer)
-            self.dropped_bytes += start
-            del buffer[:start]
-            if len(buffer) < Command.SIZE:
-                break
-            try:
-                commands.append(Command.from_bytes(buffer[: Command.SIZE]))
-            except UnknownActionError:
-                self.unknown_actions += 1
-            del buffer[: Command.SIZE]
-        return commands
-
-
 class BaseController:
     """The Arduino's firmware logic: call `tick` every loop with the time, the bytes and the sensors."""
 
     def __init__(self, config: BaseConfig | None = None) -> None:
         self._cfg = cfg = config or BaseConfig()
-        self._frames = _CommandFrames()
+        self._decoder = Decoder(Command)
         self._handlers = {
             Action.HEARTBEAT: self._on_heartbeat,
             Action.FWD: self._on_drive,
@@ -232,9 +202,13 @@ class BaseController:
 
     @property
     def stats(self) -> BaseStats:
-        """Protocol and safety counters since start."""
-        return BaseStats(**self._counts, unknown_actions=self._frames.unknown_actions,
-                         dropped_bytes=self._frames.dropped_bytes)
+        """Command and safety counters since start."""
+        return BaseStats(**self._counts)
+
+    @property
+    def protocol_stats(self) -> DecoderStats:
+        """The command decoder's counters: packets, dropped bytes, unknown actions."""
+        return self._decoder.stats
 
     # -- the loop ----------------------------------------------------------------------------------
 
@@ -259,7 +233,7 @@ class BaseController:
             self._back_hold = False
 
         if received:
-            commands = self._frames.feed(received)
+            commands = self._decoder.feed(received)
             if commands:
                 self._last_packet_t = now
                 self._watchdog_tripped = False
@@ -475,8 +449,9 @@ class BaseController:
         left = self._drive(self._left, self._left_target)
         right = self._drive(self._right, self._right_target)
         previous = self._outputs
-        if (not tx and previous is not None and not previous.tx and previous.left is left and previous.right is right
-                and previous.servo_deg == self._servo_deg and previous.lcd == self._lcd):
+        if (not tx and previous is not None and not previous.tx and previous.left is left
+                and previous.right is right and previous.servo_deg == self._servo_deg
+                and previous.lcd == self._lcd):
             return previous
         self._outputs = Outputs(tx, left, right, self._servo_deg, self._lcd)
         return self._outputs

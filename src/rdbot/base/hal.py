@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Protocol
 
+from rdbot.protocol import Link
+
 NO_ECHO_CM = 200  # what the ultrasonic driver reports when nothing answers (the sensor maximum)
 LCD_WIDTH = 16
 
@@ -123,16 +125,6 @@ class BatteryGauge(Protocol):
         """Charge in percent 0..100, or None when unknown."""
 
 
-class ByteLink(Protocol):
-    """The base's end of the UART to the brain, as this glue needs it."""
-
-    def read(self) -> bytes:
-        """Every byte that has arrived since the last call (empty if none); never blocks."""
-
-    def write(self, data: bytes) -> None:
-        """Queue `data` for sending."""
-
-
 class Controller(Protocol):
     """A tick-driven base controller (see `rdbot.base.controller.BaseController`)."""
 
@@ -169,7 +161,7 @@ def apply_outputs(hardware: Hardware, outputs: Outputs) -> None:
     hardware.lcd.show(*outputs.lcd)
 
 
-def run_once(controller: Controller, hardware: Hardware, link: ByteLink, now: float) -> Outputs:
+def run_once(controller: Controller, hardware: Hardware, link: Link, now: float) -> Outputs:
     """One loop of the base: read the link and the sensors, tick, send telemetry, drive the actuators."""
     outputs = controller.tick(now, link.read(), read_sensors(hardware))
     if outputs.tx:
