@@ -1,0 +1,55 @@
+"""Seeded noise for the simulator: independent streams per source, drawn in blocks so one draw is cheap."""
+
+from __future__ import annotations
+
+import numpy as np
+
+_BLOCK = 1024
+
+
+class NoiseStream:
+    """Standard-normal and uniform [0, 1) draws from one seeded generator, buffered in blocks.
+
+    The sequence depends only on the generator's seed, so a run is reproducible; each simulated
+    noise source owns its own stream, so adding a source never shifts another's draws.
+    """
+
+    __slots__ = ("_rng", "_normals", "_n", "_uniforms", "_u")
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self._rng = rng
+        self._normals: list[float] = []
+        self._n = 0
+        self._uniforms: list[float] = []
+        self._u = 0
+
+    def normal(self) -> float:
+        """One standard-normal draw."""
+        if self._n == len(self._normals):
+            self._normals = self._rng.standard_normal(_BLOCK).tolist()
+            self._n = 0
+        value = self._normals[self._n]
+        self._n += 1
+        return value
+
+    def uniform(self) -> float:
+        """One uniform draw in [0, 1)."""
+        if self._u == len(self._uniforms):
+            self._uniforms = self._rng.random(_BLOCK).tolist()
+            self._u = 0
+        value = self._uniforms[self._u]
+        self._u += 1
+        return value
+
+    @property
+    def generator(self) -> np.random.Generator:
+        """The generator behind the stream, for draws of other shapes (choices, integers)."""
+        return self._rng
+
+
+def streams(seed: int, names: tuple[str, ...]) -> dict[str, NoiseStream]:
+    """One independent stream per name, all derived from `seed`."""
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer, got {seed!r}")
+    children = np.random.SeedSequence(seed).spawn(len(names))
+    return {name: NoiseStream(np.random.default_rng(c)) for name, c in zip(names, children, strict=True)}

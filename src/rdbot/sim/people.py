@@ -1,0 +1,309 @@
+"""Pedestrians: people who walk the corridors between free places, pause, step aside, sometimes block.
+
+    crowd = Crowd(floor, CrowdParams(), noise)
+    crowd.populate(6, avoid=(x, y))           # six wanderers, none near the robot's start
+    crowd.add(Pedestrian(5.0, 0.4, route=((5.0, 1.2),), yields=False))   # a scripted one
+
+Wanderers pick a random free place, plan a route there over a 20 cm grid kept one body-width off
+the walls (the nav A*, smoothed), walk it at their own pace, pause, and start again. A person
+with a route walks it and then stands. Everyone speeds up and slows down smoothly (bounded
+acceleration, never a jump), never walks through a wall or an obstacle, and never walks into the
+robot. When the robot comes at them, or stands in their way, a yielding person steps aside
+toward the freer side; a non-yielding one stands in its way for a while (`block_s`), then yields.
+People do not avoid one another.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from rdbot.nav.planner import NoPath, astar
+from rdbot.nav.waypoints import waypoints
+from rdbot.sim import raycast
+from rdbot.sim.floor import Floor
+from rdbot.sim.noise import NoiseStream
+
+
+class Activity(enum.Enum):
+    """What a person is doing."""
+
+    WAITING = "waiting"  # not started yet (scripted start time)
+    WALKING = "walking"
+    PAUSED = "paused"
+    BLOCKING = "blocking"  # standing in the robot's way on purpose
+    STANDING = "standing"  # a scripted route is over
+
+
+@dataclass(frozen=True, slots=True)
+class CrowdParams:
+    """How people walk and behave around the robot."""
+
+    radius_m: float = 0.22
+    speed_mps: tuple[float, float] = (0.9, 1.4)  # each wanderer's own pace, drawn in this range
+    accel_mps2: float = 1.5
+    pause_s: tuple[float, float] = (1.0, 6.0)
+    think_s: float = 0.1  # how often each person looks around and chooses a velocity
+    notice_m: float = 3.0  # the robot is taken into account within this distance
+    side_speed_mps: float = 0.7
+    passing_gap_m: float = 0.25  # room a person leaves beside the robot's body when stepping aside
+    yield_chance: float = 0.85  # chance a person steps aside rather than blocking, per encounter
+    block_s: tuple[float, float] = (2.0, 8.0)
+    grid_m: float = 0.20
+    waypoint_m: float = 0.3
+
+    def __post_init__(self) -> None:
+        for name in ("radius_m", "accel_mps2", "think_s", "notice_m", "side_speed_mps", "grid_m",
+                     "waypoint_m"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"CrowdParams.{name} must be positive, got {getattr(self, name)!r}")
+        for name in ("speed_mps", "pause_s", "block_s"):
+            low, high = getattr(self, name)
+            if not 0 <= low <= high:
+                raise ValueError(f"CrowdParams.{name} must be a (low, high) range with 0 <= low <= high")
+        if not 0 <= self.yield_chance <= 1:
+            raise ValueError(f"CrowdParams.yield_chance must be in 0..1, got {self.yield_chance!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class Pedestrian:
+    """A person to place: start point, and a fixed route (then stand) or none (wander at random).
+
+    `yields`: True always steps aside, False always blocks first, None decides at each encounter
+    (CrowdParams.yield_chance). `start_s`: the person stands still until then.
+    """
+
+    x: float
+    y: float
+    route: tuple[tuple[float, float], ...] = ()
+    speed_mps: float = 1.2
+    yields: bool | None = None
+    start_s: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not self.speed_mps > 0:
+            raise ValueError(f"Pedestrian.speed_mps must be positive, got {self.speed_mps!r}")
+
+
+@dataclass(frozen=True, slots=True)
+class PersonView:
+    """Where a person is and what they are doing: position and velocity in m and m/s."""
+
+    x: float
+    y: float
+    vx: float
+    vy: float
+    radius_m: float
+    activity: Activity
+
+
+class _Person:
+    __slots__ = ("plan", "speed", "route", "leg", "activity", "until", "encounter", "stuck_since", "last_x",
+                 "last_y")
+
+    def __init__(self, plan: Pedestrian, speed: float) -> None:
+        self.plan = plan
+        self.speed = speed
+        self.route: list[tuple[float, float]] = list(plan.route)
+        self.leg = 0
+        self.activity = Activity.WAITING
+        self.until = plan.start_s
+        self.encounter: bool | None = None  # this encounter's choice: True yield, False block
+        self.stuck_since = 0.0
+        self.last_x = plan.x
+        self.last_y = plan.y
+
+
+class Crowd:
+    """Every person in the world; `step` moves them all, `discs` is their (x, y, radius) array."""
+
+    def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream) -> None:
+        self.floor = floor
+        self.params = params
+        self._noise = noise
+        self._people: list[_Person] = []
+        self.discs = np.zeros((0, 3))
+        self._vel = np.zeros((0, 2))
+        self._wanted = np.zeros((0, 2))
+        self._next_think = 0.0
+        self._blocked, self._free = self._walk_grid()
+
+    def _walk_grid(self) -> tuple[np.ndarray, np.ndarray]:
+        g = self.params.grid_m
+        rows = int(self.floor.height_m // g)
+        cols = int(self.floor.width_m // g)
+        ys, xs = np.mgrid[0:rows, 0:cols]
+        room = raycast.clearances(
+            self.floor.field.distances, self.floor.field.cell_m,
+            ((xs.ravel() + 0.5) * g).astype(np.float64), ((ys.ravel() + 0.5) * g).astype(np.float64),
+            self.floor.discs, self.floor.boxes,
+        ).reshape(rows, cols)
+        blocked = room < self.params.radius_m + g * 0.75
+        return blocked, np.argwhere(~blocked)
+
+    def __len__(self) -> int:
+        return len(self._people)
+
+    def add(self, plan: Pedestrian) -> None:
+        """Place one person; raises ValueError if they would stand inside a wall or an obstacle."""
+        room = self.floor.clearance(plan.x, plan.y)
+        if room < self.params.radius_m:
+            raise ValueError(
+                f"a pedestrian at ({plan.x:.2f}, {plan.y:.2f}) m would overlap a wall or obstacle "
+                f"(clearance {room:.2f} m < body radius {self.params.radius_m} m): pick a free place"
+            )
+        self._people.append(_Person(plan, plan.speed_mps))
+        self.discs = np.vstack([self.discs, [plan.x, plan.y, self.params.radius_m]])
+        self._vel = np.vstack([self._vel, [0.0, 0.0]])
+        self._wanted = np.vstack([self._wanted, [0.0, 0.0]])
+
+    def populate(self, count: int, avoid: tuple[float, float], keep_away_m: float = 1.5) -> None:
+        """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""
+        if count < 0:
+            raise ValueError(f"the number of pedestrians must be 0 or more, got {count}")
+        if count and len(self._free) == 0:
+            raise ValueError("this floor has no place wide enough for a pedestrian to walk")
+        low, high = self.params.speed_mps
+        added = 0
+        for _ in range(100 * count):
+            if added == count:
+                break
+            x, y = self._random_place()
+            if math.hypot(x - avoid[0], y - avoid[1]) < keep_away_m:
+                continue
+            speed = low + (high - low) * self._noise.uniform()
+            self.add(Pedestrian(x, y, speed_mps=speed))
+            added += 1
+
+    def _random_place(self) -> tuple[float, float]:
+        row, col = self._free[int(self._noise.uniform() * len(self._free))]
+        g = self.params.grid_m
+        return (col + 0.5) * g, (row + 0.5) * g
+
+    def _cell(self, x: float, y: float) -> tuple[int, int]:
+        g = self.params.grid_m
+        rows, cols = self._blocked.shape
+        return min(rows - 1, max(0, int(y // g))), min(cols - 1, max(0, int(x // g)))
+
+    def _plan_route(self, person: _Person, x: float, y: float) -> None:
+        g = self.params.grid_m
+        for _ in range(5):
+            goal = self._random_place()
+            try:
+                cells = astar(self._blocked, self._cell(x, y), self._cell(*goal))
+            except NoPath:
+                continue
+            person.route = [((c + 0.5) * g, (r + 0.5) * g) for r, c in waypoints(cells, self._blocked, True)]
+            person.leg = 1 if len(person.route) > 1 else 0
+            return
+        person.route = []
+
+    @property
+    def people(self) -> tuple[PersonView, ...]:
+        """A snapshot of everyone."""
+        return tuple(
+            PersonView(float(d[0]), float(d[1]), float(v[0]), float(v[1]), float(d[2]), p.activity)
+            for p, d, v in zip(self._people, self.discs, self._vel, strict=True)
+        )
+
+    def step(self, now: float, dt: float, robot: tuple[float, float, float], robot_radius: float) -> None:
+        """Advance everyone by `dt` to time `now + dt`, the robot standing at (x, y, θ)."""
+        if not self._people:
+            return
+        if now >= self._next_think:
+            self._next_think = now + self.params.think_s
+            for k, person in enumerate(self._people):
+                self._think(k, person, now, robot, robot_radius)
+        keep_off = np.full(len(self._people), robot_radius + self.params.radius_m + 0.02)
+        raycast.advance_discs(
+            self.discs, self._vel, self._wanted, self.discs[:, 2], dt, self.params.accel_mps2,
+            self.floor.field.distances, self.floor.field.cell_m, self.floor.discs, self.floor.boxes,
+            robot[0], robot[1], keep_off,
+        )
+
+    def _span(self, bounds: tuple[float, float]) -> float:
+        low, high = bounds
+        return low + (high - low) * self._noise.uniform()
+
+    def _think(
+        self, k: int, person: _Person, now: float, robot: tuple[float, float, float], rr: float
+    ) -> None:
+        x, y = float(self.discs[k, 0]), float(self.discs[k, 1])
+        if person.activity in (Activity.WAITING, Activity.PAUSED) and now >= person.until:
+            person.activity = Activity.WALKING
+            person.stuck_since = now
+            if not person.plan.route:
+                self._plan_route(person, x, y)
+        if person.activity is Activity.BLOCKING and now >= person.until:
+            person.activity, person.encounter = Activity.WALKING, True
+        walk = self._route_velocity(person, x, y, now) if person.activity is Activity.WALKING else (0.0, 0.0)
+        wanted = self._around_robot(person, x, y, walk, now, robot, rr)
+        self._wanted[k] = wanted
+
+    def _route_velocity(self, person: _Person, x: float, y: float, now: float) -> tuple[float, float]:
+        while person.leg < len(person.route):
+            tx, ty = person.route[person.leg]
+            dist = math.hypot(tx - x, ty - y)
+            if dist > self.params.waypoint_m:
+                if math.hypot(x - person.last_x, y - person.last_y) > 0.2:
+                    person.last_x, person.last_y, person.stuck_since = x, y, now
+                elif now - person.stuck_since > 3.0 and not person.plan.route:
+                    self._plan_route(person, x, y)
+                    person.stuck_since = now
+                    return 0.0, 0.0
+                return person.speed * (tx - x) / dist, person.speed * (ty - y) / dist
+            person.leg += 1
+        if person.plan.route:
+            person.activity = Activity.STANDING
+        else:
+            person.activity = Activity.PAUSED
+            person.until = now + self._span(self.params.pause_s)
+        return 0.0, 0.0
+
+    def _around_robot(
+        self, person: _Person, x: float, y: float, walk: tuple[float, float], now: float,
+        robot: tuple[float, float, float], rr: float,
+    ) -> tuple[float, float]:
+        p = self.params
+        rx, ry, rth = robot
+        relx, rely = x - rx, y - ry
+        if math.hypot(relx, rely) > p.notice_m or person.activity is Activity.STANDING:
+            person.encounter = None
+            return walk
+        hx, hy = math.cos(rth), math.sin(rth)
+        ahead = relx * hx + rely * hy
+        lateral = hx * rely - hy * relx  # > 0: the person is on the robot's right
+        lane = rr + p.radius_m + p.passing_gap_m
+        speed = math.hypot(*walk)
+        toward_robot = speed > 0 and (walk[0] * -relx + walk[1] * -rely) > 0
+        in_lane = ahead > 0 and abs(lateral) < lane
+        if not in_lane and not toward_robot:
+            return walk
+        if person.encounter is None:
+            chance = p.yield_chance if person.plan.yields is None else float(person.plan.yields)
+            person.encounter = self._noise.uniform() < chance
+        if not person.encounter:
+            if in_lane and ahead < 1.5 and person.activity is not Activity.BLOCKING:
+                person.activity = Activity.BLOCKING
+                person.until = now + self._span(p.block_s)
+            return (0.0, 0.0) if person.activity is Activity.BLOCKING else walk
+        if not in_lane:
+            # the robot stands in this person's way: go round it on the freer side of their own path
+            sx, sy = -walk[1] / speed, walk[0] / speed
+            side = self._freer_side(x, y, sx, sy, relx * sx + rely * sy)
+            return walk[0] * 0.5 + side * sx * p.side_speed_mps, walk[1] * 0.5 + side * sy * p.side_speed_mps
+        sx, sy = -hy, hx  # the robot's right
+        side = self._freer_side(x, y, sx, sy, lateral)
+        return walk[0] * 0.3 + side * sx * p.side_speed_mps, walk[1] * 0.3 + side * sy * p.side_speed_mps
+
+    def _freer_side(self, x: float, y: float, sx: float, sy: float, offset: float) -> float:
+        """+1 to step along (sx, sy), -1 against it, 0 if neither has room; the side already taken first."""
+        preferred = 1.0 if offset >= 0 else -1.0
+        reach = self.params.radius_m + 0.4
+        for side in (preferred, -preferred):
+            if self.floor.clearance(x + side * sx * 0.4, y + side * sy * 0.4) >= reach - 0.4:
+                return side
+        return 0.0

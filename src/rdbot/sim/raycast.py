@@ -1,0 +1,182 @@
+"""Compiled geometry kernels: signed distances, clearances and sphere-traced rays over a wall field.
+
+The wall field is a 2-D array of distances (metres) from each cell centre to the nearest blocked
+cell centre, with a blocked border one cell wide around the map (so leaving the map is hitting a
+wall). Row r, column c is the cell whose centre sits at ((c - 0.5) · cell, (r - 0.5) · cell) in the
+map frame. Shapes come as float arrays: discs (n, 3) [x, y, radius]; boxes (m, 5)
+[x, y, half_length, half_width, theta] (half_length along theta). Kinds of the nearest thing:
+`WALL`, `OBSTACLE` (a disc or a box not on the map), `PERSON`.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+WALL, OBSTACLE, PERSON = 0, 1, 2
+_MAX_STEPS = 400
+
+
+@numba.njit(cache=True)
+def wall_sdf(field: np.ndarray, cell: float, x: float, y: float) -> float:
+    """Distance (m) from (x, y) to the nearest wall, bilinear in the field; negative inside walls."""
+    gx = x / cell + 0.5
+    gy = y / cell + 0.5
+    rows, cols = field.shape
+    if not (0.0 <= gx < cols - 1 and 0.0 <= gy < rows - 1):
+        return -cell
+    j = int(gx)
+    i = int(gy)
+    fx = gx - j
+    fy = gy - i
+    top = field[i, j] * (1.0 - fx) + field[i, j + 1] * fx
+    bottom = field[i + 1, j] * (1.0 - fx) + field[i + 1, j + 1] * fx
+    return top * (1.0 - fy) + bottom * fy - 0.5 * cell
+
+
+@numba.njit(cache=True)
+def _disc_sdf(discs: np.ndarray, x: float, y: float) -> tuple[float, int]:
+    best = math.inf
+    which = -1
+    for k in range(discs.shape[0]):
+        d = math.hypot(x - discs[k, 0], y - discs[k, 1]) - discs[k, 2]
+        if d < best:
+            best = d
+            which = k
+    return best, which
+
+
+@numba.njit(cache=True)
+def _box_sdf(boxes: np.ndarray, x: float, y: float) -> tuple[float, int]:
+    best = math.inf
+    which = -1
+    for k in range(boxes.shape[0]):
+        c = math.cos(boxes[k, 4])
+        s = math.sin(boxes[k, 4])
+        dx = x - boxes[k, 0]
+        dy = y - boxes[k, 1]
+        u = abs(c * dx + s * dy) - boxes[k, 2]
+        v = abs(-s * dx + c * dy) - boxes[k, 3]
+        outside = math.hypot(max(u, 0.0), max(v, 0.0))
+        d = outside + min(max(u, v), 0.0)
+        if d < best:
+            best = d
+            which = k
+    return best, which
+
+
+@numba.njit(cache=True)
+def nearest(
+    field: np.ndarray, cell: float, x: float, y: float,
+    discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
+) -> tuple[float, int, int]:
+    """(distance, kind, index) of the nearest wall, obstacle or person to (x, y).
+
+    `index` is the disc's row (obstacle discs first, then boxes after them) or the person's row.
+    """
+    best = wall_sdf(field, cell, x, y)
+    kind = WALL
+    index = -1
+    d, k = _disc_sdf(discs, x, y)
+    if d < best:
+        best, kind, index = d, OBSTACLE, k
+    d, k = _box_sdf(boxes, x, y)
+    if d < best:
+        best, kind, index = d, OBSTACLE, discs.shape[0] + k
+    d, k = _disc_sdf(people, x, y)
+    if d < best:
+        best, kind, index = d, PERSON, k
+    return best, kind, index
+
+
+@numba.njit(cache=True)
+def _scene_sdf(
+    field: np.ndarray, cell: float, x: float, y: float,
+    discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
+) -> float:
+    d = wall_sdf(field, cell, x, y)
+    d = min(d, _disc_sdf(discs, x, y)[0])
+    d = min(d, _box_sdf(boxes, x, y)[0])
+    return min(d, _disc_sdf(people, x, y)[0])
+
+
+@numba.njit(cache=True)
+def cast_rays(
+    field: np.ndarray, cell: float, ox: np.ndarray, oy: np.ndarray, angles: np.ndarray,
+    max_range: float, discs: np.ndarray, boxes: np.ndarray, people: np.ndarray, out: np.ndarray,
+) -> None:
+    """Sphere-trace ray k from (ox[k], oy[k]) along angles[k]; out[k] = hit distance or max_range."""
+    hit = 0.2 * cell
+    for k in range(angles.shape[0]):
+        dx = math.cos(angles[k])
+        dy = math.sin(angles[k])
+        t = 0.0
+        out[k] = max_range
+        for _ in range(_MAX_STEPS):
+            d = _scene_sdf(field, cell, ox[k] + t * dx, oy[k] + t * dy, discs, boxes, people)
+            if d < hit:
+                out[k] = max(t + d, 0.0)
+                break
+            t += d
+            if t >= max_range:
+                break
+
+
+@numba.njit(cache=True)
+def clearances(
+    field: np.ndarray, cell: float, xs: np.ndarray, ys: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
+) -> np.ndarray:
+    """Distance from each point (xs[k], ys[k]) to the nearest wall or obstacle."""
+    out = np.empty(xs.shape[0])
+    no_people = np.zeros((0, 3))
+    for k in range(xs.shape[0]):
+        out[k] = _scene_sdf(field, cell, xs[k], ys[k], discs, boxes, no_people)
+    return out
+
+
+@numba.njit(cache=True)
+def advance_discs(
+    pos: np.ndarray, vel: np.ndarray, wanted: np.ndarray, radius: np.ndarray, dt: float, accel: float,
+    field: np.ndarray, cell: float, discs: np.ndarray, boxes: np.ndarray, keep_x: float, keep_y: float,
+    keep_off: np.ndarray,
+) -> None:
+    """Move walkers one step toward their wanted velocity, never into walls, obstacles, or the keep-off disc.
+
+    Velocity changes at most `accel · dt` per step (no teleporting); a blocked move tries sliding
+    along x or y alone, and stops the walker if both are blocked. Walker k never comes closer than
+    keep_off[k] to (keep_x, keep_y) (the robot), unless it is already that close and moving away.
+    """
+    no_people = np.zeros((0, 3))
+    limit = accel * dt
+    for k in range(pos.shape[0]):
+        dvx = wanted[k, 0] - vel[k, 0]
+        dvy = wanted[k, 1] - vel[k, 1]
+        dv = math.hypot(dvx, dvy)
+        if dv > limit:
+            dvx *= limit / dv
+            dvy *= limit / dv
+        vel[k, 0] += dvx
+        vel[k, 1] += dvy
+        x, y = pos[k, 0], pos[k, 1]
+        was = math.hypot(x - keep_x, y - keep_y)
+        moved = False
+        for attempt in range(3):
+            nx = x + vel[k, 0] * dt if attempt != 2 else x
+            ny = y + vel[k, 1] * dt if attempt != 1 else y
+            if _scene_sdf(field, cell, nx, ny, discs, boxes, no_people) < radius[k]:
+                continue
+            gap = math.hypot(nx - keep_x, ny - keep_y)
+            if gap < keep_off[k] and gap <= was:
+                continue
+            if attempt == 1:
+                vel[k, 1] = 0.0
+            elif attempt == 2:
+                vel[k, 0] = 0.0
+            pos[k, 0], pos[k, 1] = nx, ny
+            moved = True
+            break
+        if not moved:
+            vel[k, 0] = 0.0
+            vel[k, 1] = 0.0

@@ -1,0 +1,150 @@
+"""The simulated robot's body: differential-drive motors with lag, gain mismatch, slip and brakes; battery.
+
+Wheel speeds follow the PWM through the motor model the base's odometry assumes (0 up to
+`dead_pwm`, then linear to `full_speed_mps` at 255) times each wheel's own gain error, with a
+first-order lag (`motor_lag_s`, `brake_lag_s` when braking) and a slowly varying ground slip, so
+dead reckoning drifts as on a real floor. Heading θ grows clockwise seen from above (SPEC §3):
+a faster left wheel turns the robot clockwise.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from rdbot.base.hal import WheelDrive
+from rdbot.sim.noise import NoiseStream
+
+
+@dataclass(frozen=True, slots=True)
+class BodyParams:
+    """Figures of the robot's body; defaults are the delivery robot's."""
+
+    wheelbase_m: float = 0.30
+    radius_m: float = 0.22
+    full_speed_mps: float = 0.45
+    dead_pwm: int = 30
+    motor_lag_s: float = 0.15
+    brake_lag_s: float = 0.04
+    gain_error_std: float = 0.03  # each wheel's gain is 1 + N(0, this), drawn once per robot
+    slip_std: float = 0.02  # fractional slip between wheel and floor, standard deviation
+    slip_time_s: float = 0.5  # how fast the slip wanders (Ornstein-Uhlenbeck time constant)
+
+    def __post_init__(self) -> None:
+        for name in ("wheelbase_m", "radius_m", "full_speed_mps", "motor_lag_s", "brake_lag_s",
+                     "slip_time_s"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"BodyParams.{name} must be positive, got {getattr(self, name)!r}")
+        for name in ("gain_error_std", "slip_std"):
+            if not 0 <= getattr(self, name) < 0.5:
+                raise ValueError(f"BodyParams.{name} must be in [0, 0.5), got {getattr(self, name)!r}")
+        if not 0 <= self.dead_pwm < 255:
+            raise ValueError(f"BodyParams.dead_pwm must be a PWM in 0..254, got {self.dead_pwm!r}")
+
+
+class Wheels:
+    """Both drive wheels: their commanded drive, their actual speeds and the motion they produce."""
+
+    __slots__ = ("params", "left_gain", "right_gain", "left_mps", "right_mps", "_left", "_right",
+                 "_slip_l", "_slip_r", "_noise", "_dt", "_run_a", "_brake_a", "_slip_a", "_slip_b")
+
+    def __init__(self, params: BodyParams, noise: NoiseStream) -> None:
+        self.params = params
+        self._noise = noise
+        self.left_gain = 1.0 + params.gain_error_std * noise.normal()
+        self.right_gain = 1.0 + params.gain_error_std * noise.normal()
+        self.left_mps = 0.0
+        self.right_mps = 0.0
+        self._left = WheelDrive()
+        self._right = WheelDrive()
+        self._slip_l = 0.0
+        self._slip_r = 0.0
+        self._dt = -1.0
+
+    def drive(self, left: WheelDrive, right: WheelDrive) -> None:
+        """Set what the motor drivers are told until the next call."""
+        self._left = left
+        self._right = right
+
+    @property
+    def commanded(self) -> tuple[WheelDrive, WheelDrive]:
+        """The drive of the left and right wheels as last set."""
+        return self._left, self._right
+
+    def _target(self, wheel: WheelDrive) -> float:
+        duty = wheel.pwm
+        if wheel.brake or duty <= self.params.dead_pwm:
+            return 0.0
+        speed = self.params.full_speed_mps * (duty - self.params.dead_pwm) / (255 - self.params.dead_pwm)
+        return speed if wheel.forward else -speed
+
+    def _prepare(self, dt: float) -> None:
+        p = self.params
+        self._dt = dt
+        self._run_a = 1.0 - math.exp(-dt / p.motor_lag_s)
+        self._brake_a = 1.0 - math.exp(-dt / p.brake_lag_s)
+        self._slip_a = math.exp(-dt / p.slip_time_s)
+        self._slip_b = p.slip_std * math.sqrt(1.0 - self._slip_a * self._slip_a)
+
+    def advance(self, dt: float) -> tuple[float, float]:
+        """Move the wheels on by `dt`; returns the ground speed (m/s) and turn rate (rad/s, clockwise)."""
+        if dt != self._dt:
+            self._prepare(dt)
+        left, right = self._left, self._right
+        a = self._brake_a if left.brake else self._run_a
+        self.left_mps += (self._target(left) * self.left_gain - self.left_mps) * a
+        a = self._brake_a if right.brake else self._run_a
+        self.right_mps += (self._target(right) * self.right_gain - self.right_mps) * a
+        self._slip_l = self._slip_a * self._slip_l + self._slip_b * self._noise.normal()
+        self._slip_r = self._slip_a * self._slip_r + self._slip_b * self._noise.normal()
+        ground_l = self.left_mps * (1.0 - self._slip_l)
+        ground_r = self.right_mps * (1.0 - self._slip_r)
+        return 0.5 * (ground_l + ground_r), (ground_l - ground_r) / self.params.wheelbase_m
+
+    def stall(self) -> None:
+        """The robot is held (pressed against something): its wheels stop turning over the floor."""
+        self.left_mps = 0.0
+        self.right_mps = 0.0
+
+    @property
+    def load(self) -> float:
+        """How hard the motors work, 0 (idle) .. 1 (both at full PWM), for the battery."""
+        return (self._left.pwm + self._right.pwm) / 510.0
+
+
+@dataclass(frozen=True, slots=True)
+class BatteryParams:
+    """The battery: capacity, charge at the start, and the power drawn idle and by the motors."""
+
+    capacity_wh: float = 40.0
+    start_pct: float = 100.0
+    idle_w: float = 3.0
+    motors_full_w: float = 24.0  # both motors at PWM 255
+
+    def __post_init__(self) -> None:
+        if not self.capacity_wh > 0:
+            raise ValueError(f"BatteryParams.capacity_wh must be positive, got {self.capacity_wh!r}")
+        if not 0 <= self.start_pct <= 100:
+            raise ValueError(f"BatteryParams.start_pct must be in 0..100, got {self.start_pct!r}")
+        if not (self.idle_w >= 0 and self.motors_full_w >= 0):
+            raise ValueError("BatteryParams.idle_w and motors_full_w must be 0 or more watts")
+
+
+class Battery:
+    """Charge that drains with time and motor use; the gauge reads whole percent."""
+
+    __slots__ = ("params", "energy_wh")
+
+    def __init__(self, params: BatteryParams) -> None:
+        self.params = params
+        self.energy_wh = params.capacity_wh * params.start_pct / 100.0
+
+    def drain(self, dt: float, load: float) -> None:
+        """Spend `dt` seconds at motor load 0..1."""
+        watts = self.params.idle_w + self.params.motors_full_w * load
+        self.energy_wh = max(0.0, self.energy_wh - watts * dt / 3600.0)
+
+    @property
+    def percent(self) -> float:
+        """Charge left, percent of capacity."""
+        return 100.0 * self.energy_wh / self.params.capacity_wh

@@ -1,0 +1,213 @@
+"""The simulated sensors: four ultrasonic rangers, the MPU6050's gyro Z, and the phone camera.
+
+- `Sonars`: each ranger traces a few rays across its cone from the robot's rim and reports the
+  nearest echo in whole cm, with noise, occasional dropouts (no echo) and 200 when nothing answers.
+- `Gyro`: raw int16 units, 131 LSB per °/s, positive clockwise seen from above (SPEC §1, §3), with
+  a zero-rate bias that starts off and wanders, and white noise.
+- `Camera`: forward-looking; reports a `Detection` (id, range and bearing from the robot's centre,
+  yaw) for each marker in its field of view and range, facing the camera, with a clear line of sight.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from rdbot.base.hal import NO_ECHO_CM
+from rdbot.geometry import Detection, wrap_angle
+from rdbot.sim.floor import Floor
+from rdbot.sim.noise import NoiseStream
+
+INT16_MIN, INT16_MAX = -32768, 32767
+# Mounting of the rangers: left, right, front, back, as angles from the heading (clockwise positive).
+_MOUNTS = (-math.pi / 2, math.pi / 2, 0.0, math.pi)
+
+
+@dataclass(frozen=True, slots=True)
+class SonarParams:
+    """The ultrasonic rangers (HC-SR04 class)."""
+
+    cone_deg: float = 15.0
+    rays: int = 5
+    min_cm: int = 2
+    max_cm: int = NO_ECHO_CM
+    noise_cm: float = 0.7
+    noise_fraction: float = 0.01  # extra noise proportional to the distance
+    dropout: float = 0.01  # chance that one reading gets no echo
+    period_s: float = 0.05
+
+    def __post_init__(self) -> None:
+        if not (0 <= self.cone_deg < 90 and self.rays >= 1):
+            raise ValueError(f"SonarParams: cone_deg must be in [0, 90) and rays >= 1, got {self}")
+        if not 0 <= self.min_cm < self.max_cm <= 255:
+            raise ValueError(f"SonarParams: need 0 <= min_cm < max_cm <= 255, got {self}")
+        if not (0 <= self.dropout <= 1 and self.period_s > 0):
+            raise ValueError(f"SonarParams: dropout must be in 0..1 and period_s positive, got {self}")
+
+
+class Sonars:
+    """The four rangers on the robot's rim; `sample` returns (left, right, front, back) in whole cm."""
+
+    __slots__ = ("params", "_noise", "_rim", "_mounts", "_offsets", "_max_m", "_out", "disabled")
+
+    def __init__(self, params: SonarParams, rim_m: float, noise: NoiseStream) -> None:
+        self.params = params
+        self._noise = noise
+        self._rim = rim_m
+        half = math.radians(params.cone_deg) / 2
+        spread = np.linspace(-half, half, params.rays) if params.rays > 1 else np.zeros(1)
+        self._mounts = np.repeat(np.array(_MOUNTS), params.rays)
+        self._offsets = self._mounts + np.tile(spread, 4)
+        self._max_m = params.max_cm / 100.0
+        self._out = np.empty(4 * params.rays)
+        self.disabled: set[int] = set()  # indices 0..3 (L, R, F, B) of rangers that never answer
+
+    def sample(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> tuple[int, ...]:
+        """One reading of each ranger from the robot at (x, y, θ) among `people` (rows x, y, radius)."""
+        mounts = self._mounts + theta
+        ox = x + self._rim * np.cos(mounts)
+        oy = y + self._rim * np.sin(mounts)
+        hits = floor.cast_many(ox, oy, self._offsets + theta, self._max_m, people, self._out)
+        nearest = hits.reshape(4, self.params.rays).min(axis=1).tolist()
+        return tuple(self._reading(i, d) for i, d in enumerate(nearest))
+
+    def _reading(self, index: int, distance_m: float) -> int:
+        p = self.params
+        dropped = self._noise.uniform() < p.dropout
+        sigma = p.noise_cm + p.noise_fraction * distance_m * 100.0
+        noisy = distance_m * 100.0 + sigma * self._noise.normal()
+        if index in self.disabled or dropped or distance_m >= self._max_m or noisy >= p.max_cm:
+            return p.max_cm
+        return max(p.min_cm, round(noisy))
+
+
+@dataclass(frozen=True, slots=True)
+class GyroParams:
+    """The MPU6050's gyro Z (±250 °/s range)."""
+
+    lsb_per_dps: float = 131.0
+    bias_dps: float | None = None  # the zero-rate offset at start; None draws one (±bias_std_dps)
+    bias_std_dps: float = 1.5
+    bias_walk_dps: float = 0.01  # random walk of the bias, °/s per √s
+    noise_dps: float = 0.1  # white noise of one sample, °/s
+
+    def __post_init__(self) -> None:
+        if not self.lsb_per_dps > 0:
+            raise ValueError(f"GyroParams.lsb_per_dps must be positive, got {self.lsb_per_dps!r}")
+        for name in ("bias_std_dps", "bias_walk_dps", "noise_dps"):
+            if not getattr(self, name) >= 0:
+                raise ValueError(f"GyroParams.{name} must be 0 or more, got {getattr(self, name)!r}")
+
+
+class Gyro:
+    """Raw gyro Z readings of a turn rate, with bias (wandering) and noise."""
+
+    __slots__ = ("params", "bias_dps", "_noise")
+
+    def __init__(self, params: GyroParams, noise: NoiseStream) -> None:
+        self.params = params
+        self._noise = noise
+        self.bias_dps = params.bias_std_dps * noise.normal() if params.bias_dps is None else params.bias_dps
+
+    def sample(self, rate_rad_s: float, dt: float) -> int:
+        """The raw int16 reading after `dt` seconds more, the robot turning at `rate_rad_s` clockwise."""
+        p = self.params
+        self.bias_dps += p.bias_walk_dps * math.sqrt(dt) * self._noise.normal()
+        dps = math.degrees(rate_rad_s) + self.bias_dps + p.noise_dps * self._noise.normal()
+        return min(INT16_MAX, max(INT16_MIN, round(dps * p.lsb_per_dps)))
+
+
+class MarkerLike(Protocol):
+    """What the camera needs of a marker: its id, place on the wall and the direction it faces."""
+
+    @property
+    def id(self) -> int: ...
+
+    @property
+    def x(self) -> float: ...
+
+    @property
+    def y(self) -> float: ...
+
+    @property
+    def facing(self) -> float | None: ...
+
+
+@dataclass(frozen=True, slots=True)
+class CameraParams:
+    """The phone camera looking forward, and its ArUco detection."""
+
+    fov_deg: float = 60.0
+    min_range_m: float = 0.3
+    max_range_m: float = 2.5
+    max_view_deg: float = 70.0  # a marker seen more obliquely than this is not decoded
+    rate_hz: float = 4.0
+    miss: float = 0.05  # chance a visible marker is not decoded in one frame (blur, glare)
+    range_noise_m: float = 0.01
+    range_noise_fraction: float = 0.015
+    bearing_noise_deg: float = 1.0
+    yaw_noise_deg: float = 3.0
+    sight_margin_m: float = 0.12  # the sight line must be clear up to this close to the marker
+
+    def __post_init__(self) -> None:
+        if not (0 < self.fov_deg < 180 and 0 <= self.min_range_m < self.max_range_m):
+            raise ValueError(f"CameraParams: need 0 < fov_deg < 180, min_range_m < max_range_m, got {self}")
+        if not (self.rate_hz > 0 and 0 <= self.miss <= 1 and 0 < self.max_view_deg <= 90):
+            raise ValueError(f"CameraParams: rate_hz > 0, miss in 0..1, max_view_deg in (0, 90], got {self}")
+
+
+class Camera:
+    """Detections of the markers in sight from a pose (`see`), noise included."""
+
+    __slots__ = ("params", "_noise", "_ids", "_xy", "_facing", "_max_view")
+
+    def __init__(self, params: CameraParams, markers: Iterable[MarkerLike], noise: NoiseStream) -> None:
+        self.params = params
+        self._noise = noise
+        markers = list(markers)
+        self._ids = [int(m.id) for m in markers]
+        self._xy = np.array([(m.x, m.y) for m in markers], dtype=np.float64).reshape(-1, 2)
+        self._facing = [m.facing for m in markers]
+        self._max_view = math.radians(params.max_view_deg)
+
+    def see(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> list[Detection]:
+        """What one frame shows from the robot at (x, y, θ), nearest marker first."""
+        if not self._ids:
+            return []
+        p = self.params
+        dx = self._xy[:, 0] - x
+        dy = self._xy[:, 1] - y
+        ranges = np.hypot(dx, dy)
+        bearings = np.remainder(np.arctan2(dy, dx) - theta + math.pi, math.tau) - math.pi
+        candidates = np.flatnonzero(
+            (ranges >= p.min_range_m) & (ranges <= p.max_range_m)
+            & (np.abs(bearings) <= math.radians(p.fov_deg) / 2)
+        )
+        seen = []
+        for k in candidates[np.argsort(ranges[candidates])].tolist():
+            facing = self._facing[k]
+            sight = theta + bearings[k]
+            if facing is not None and abs(wrap_angle(facing - sight - math.pi)) >= self._max_view:
+                continue
+            clear_to = ranges[k] - p.sight_margin_m
+            if floor.cast(x, y, sight, clear_to, people) < clear_to:
+                continue
+            if self._noise.uniform() < p.miss:
+                continue
+            seen.append(self._measure(self._ids[k], ranges[k], bearings[k], facing, theta))
+        return seen
+
+    def _measure(self, marker_id: int, range_m: float, bearing: float, facing: float | None, theta: float
+                 ) -> Detection:
+        p = self.params
+        sigma = p.range_noise_m + p.range_noise_fraction * range_m
+        noisy_range = max(0.01, range_m + sigma * self._noise.normal())
+        noisy_bearing = bearing + math.radians(p.bearing_noise_deg) * self._noise.normal()
+        yaw = None
+        if facing is not None:
+            yaw = wrap_angle(facing - theta - math.pi + math.radians(p.yaw_noise_deg) * self._noise.normal())
+        return Detection(marker_id, float(noisy_range), float(wrap_angle(noisy_bearing)), yaw)

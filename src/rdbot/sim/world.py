@@ -1,0 +1,300 @@
+"""The simulated hospital floor with the robot in it: lock-step, virtual time, every noise source seeded.
+
+    world = World(Floor(walls, 0.007378), Pose(2.0, 1.0, 0.0), markers=site_markers, people=6, seed=1)
+    outputs = controller.tick(world.now, received, world.readings())
+    world.step(0.005, outputs)            # apply the base's actuators, advance 5 ms
+    world.truth, world.collisions, world.min_clearance_m, world.take_detections()
+
+- `step(dt, outputs=None)`: applies `outputs` (wheels, hatch servo, LCD) if given, then advances
+  the body, the people, the sensors and the battery by `dt` (0 < dt <= `max_step_s`, 10 ms).
+- `readings()`: the base's sensor sample now (`rdbot.base.hal.Readings`). Rangers refresh at
+  20 Hz and hold their value between refreshes; the gyro is sampled every step.
+- `take_detections()`: camera detections of the frames taken since the last call (a few Hz).
+- `truth`: the true pose; `distance_m`: the true path length; `people`: snapshots of everyone.
+- `collisions`: one `Collision` per contact episode of the robot's disc with a wall, an obstacle
+  or a person (a contact ends when the gap opens beyond `contact_release_m`); the robot does not
+  move into what it touches. `min_clearance_m`: the smallest gap seen (0 after a contact).
+- Tray and hatch: `load_tray()` (staff), `take_tray()` (a patient; only when the hatch is open,
+  i.e. the servo at `hatch_open_deg` or more), `button`; `lcd`: the two lines shown.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+
+from rdbot.base.hal import Outputs, Readings, WheelDrive
+from rdbot.geometry import Detection, Pose
+from rdbot.sim import raycast
+from rdbot.sim.floor import Floor
+from rdbot.sim.noise import streams
+from rdbot.sim.people import Crowd, CrowdParams, Pedestrian, PersonView
+from rdbot.sim.robot import Battery, BatteryParams, BodyParams, Wheels
+from rdbot.sim.sensors import Camera, CameraParams, Gyro, GyroParams, MarkerLike, SonarParams, Sonars
+
+SONAR_NAMES = ("left", "right", "front", "back")
+_BLANK_LCD = (" " * 16, " " * 16)
+
+
+@dataclass(frozen=True, slots=True)
+class WorldParams:
+    """Every figure of the simulated robot and its surroundings."""
+
+    body: BodyParams = field(default_factory=BodyParams)
+    battery: BatteryParams = field(default_factory=BatteryParams)
+    sonar: SonarParams = field(default_factory=SonarParams)
+    gyro: GyroParams = field(default_factory=GyroParams)
+    camera: CameraParams = field(default_factory=CameraParams)
+    crowd: CrowdParams = field(default_factory=CrowdParams)
+    hatch_open_deg: float = 80.0
+    servo_dps: float = 600.0  # MG90S: about 0.1 s per 60°
+    max_step_s: float = 0.010
+    contact_release_m: float = 0.01
+
+    def __post_init__(self) -> None:
+        if not 0 < self.max_step_s <= 0.010:
+            raise ValueError(f"WorldParams.max_step_s must be in (0, 0.010] s, got {self.max_step_s!r}")
+        if not (self.servo_dps > 0 and self.contact_release_m >= 0):
+            raise ValueError("WorldParams.servo_dps must be positive and contact_release_m 0 or more")
+
+
+class Contact(enum.Enum):
+    """What the robot touched."""
+
+    WALL = "wall"
+    OBSTACLE = "obstacle"
+    PERSON = "person"
+
+
+_KINDS = {raycast.WALL: Contact.WALL, raycast.OBSTACLE: Contact.OBSTACLE, raycast.PERSON: Contact.PERSON}
+
+
+@dataclass(frozen=True, slots=True)
+class Collision:
+    """The start of one contact episode: when, where the robot's centre was, and what it touched."""
+
+    time_s: float
+    x: float
+    y: float
+    what: Contact
+
+
+class World:
+    """One robot on one floor among people; see the module docstring for the whole API."""
+
+    def __init__(
+        self,
+        floor: Floor,
+        start: Pose,
+        *,
+        markers: Iterable[MarkerLike] = (),
+        params: WorldParams | None = None,
+        seed: int = 0,
+        people: int = 0,
+        pedestrians: Iterable[Pedestrian] = (),
+    ) -> None:
+        self.floor = floor
+        self.params = params = WorldParams() if params is None else params
+        noise = streams(seed, ("body", "sonar", "gyro", "camera", "crowd"))
+        self._wheels = Wheels(params.body, noise["body"])
+        self._battery = Battery(params.battery)
+        self._sonars = Sonars(params.sonar, params.body.radius_m, noise["sonar"])
+        self._gyro = Gyro(params.gyro, noise["gyro"])
+        self._camera = Camera(params.camera, markers, noise["camera"])
+        self._crowd = Crowd(floor, params.crowd, noise["crowd"])
+        self._radius = params.body.radius_m
+        self.now = 0.0
+        self._x, self._y, self._theta = float(start.x), float(start.y), float(start.theta)
+        room = floor.clearance(self._x, self._y) - self._radius
+        if room < 0:
+            raise ValueError(
+                f"the robot cannot start at ({start.x:.2f}, {start.y:.2f}) m: its {self._radius} m disc "
+                f"overlaps a wall or obstacle by {-room:.3f} m; pick a free start pose"
+            )
+        for plan in pedestrians:
+            self._crowd.add(plan)
+        self._crowd.populate(people, avoid=(self._x, self._y))
+        self.distance_m = 0.0
+        self.collisions: list[Collision] = []
+        self.min_clearance_m = math.inf
+        self._touching = False
+        self.button = False
+        self._servo_target = 0.0
+        self.servo_deg = 0.0
+        self.lcd = _BLANK_LCD
+        self._gyro_raw = self._gyro.sample(0.0, 0.0)
+        self._ranges = self._sonars.sample(floor, self._x, self._y, self._theta, self._crowd.discs)
+        self._next_sonar = params.sonar.period_s
+        self._frame_period = 1.0 / params.camera.rate_hz
+        self._next_frame = 0.0
+        self._detections: list[Detection] = []
+        self._track_clearance(self._x, self._y)
+
+    # -- actuators -----------------------------------------------------------------------------
+
+    def drive(self, left: WheelDrive, right: WheelDrive) -> None:
+        """Tell both motor drivers what to do until told otherwise."""
+        self._wheels.drive(left, right)
+
+    def move_servo(self, deg: float) -> None:
+        """Send the hatch servo toward `deg` (it gets there at its own speed)."""
+        if not 0 <= deg <= 180:
+            raise ValueError(f"servo angle must be in 0..180 degrees, got {deg!r}")
+        self._servo_target = float(deg)
+
+    def show(self, line1: str, line2: str) -> None:
+        """Put two lines on the LCD."""
+        self.lcd = (line1, line2)
+
+    def apply(self, outputs: Outputs) -> None:
+        """Apply one controller tick's actuator outputs (wheels, servo, LCD)."""
+        self.drive(outputs.left, outputs.right)
+        self.move_servo(outputs.servo_deg)
+        self.show(*outputs.lcd)
+
+    # -- time ----------------------------------------------------------------------------------
+
+    def step(self, dt: float, outputs: Outputs | None = None) -> None:
+        """Apply `outputs` if given, then advance everything by `dt` seconds."""
+        if not 0 < dt <= self.params.max_step_s:
+            raise ValueError(f"dt must be in (0, {self.params.max_step_s}] s, got {dt!r}: use smaller steps")
+        if outputs is not None:
+            self.apply(outputs)
+        speed, turn = self._wheels.advance(dt)
+        self._move(dt, speed, turn)
+        self._crowd.step(self.now, dt, (self._x, self._y, self._theta), self._radius)
+        self._gyro_raw = self._gyro.sample(turn, dt)
+        self._battery.drain(dt, self._wheels.load)
+        self._move_servo(dt)
+        self.now += dt
+        if self.now >= self._next_sonar:
+            self._next_sonar += self.params.sonar.period_s
+            self._ranges = self._sonars.sample(self.floor, self._x, self._y, self._theta, self._crowd.discs)
+        if self.now >= self._next_frame:
+            self._next_frame += self._frame_period
+            self._detections += self._camera.see(self.floor, self._x, self._y, self._theta, self._crowd.discs)
+
+    def _move(self, dt: float, speed: float, turn: float) -> None:
+        heading = self._theta + 0.5 * turn * dt
+        self._theta += turn * dt
+        if speed == 0.0:
+            self._track_clearance(self._x, self._y)
+            return
+        x = self._x + speed * dt * math.cos(heading)
+        y = self._y + speed * dt * math.sin(heading)
+        if self._track_clearance(x, y):
+            self._wheels.stall()
+            return
+        self.distance_m += abs(speed) * dt
+        self._x, self._y = x, y
+
+    def _track_clearance(self, x: float, y: float) -> bool:
+        """Record the gap at (x, y) and any new contact; True if the robot's disc would touch something."""
+        gap, kind, _ = raycast.nearest(
+            self.floor.field.distances, self.floor.field.cell_m, x, y,
+            self.floor.discs, self.floor.boxes, self._crowd.discs,
+        )
+        gap -= self._radius
+        if gap < self.min_clearance_m:
+            self.min_clearance_m = max(gap, 0.0)
+        if gap <= 0.0:
+            if not self._touching:
+                self._touching = True
+                self.collisions.append(Collision(self.now, self._x, self._y, _KINDS[kind]))
+            return True
+        if gap > self.params.contact_release_m:
+            self._touching = False
+        return False
+
+    def _move_servo(self, dt: float) -> None:
+        reach = self.params.servo_dps * dt
+        gap = self._servo_target - self.servo_deg
+        self.servo_deg = (
+            self._servo_target if abs(gap) <= reach else self.servo_deg + math.copysign(reach, gap)
+        )
+
+    # -- sensors -------------------------------------------------------------------------------
+
+    def readings(self) -> Readings:
+        """What the base's sensors read now."""
+        left, right, front, back = self._ranges
+        return Readings(left, right, front, back, self._gyro_raw, self.button, self.battery_pct)
+
+    @property
+    def ranges_cm(self) -> tuple[int, int, int, int]:
+        """The rangers' held readings: left, right, front, back, whole cm."""
+        return self._ranges
+
+    @property
+    def gyro_raw(self) -> int:
+        """The gyro Z's latest raw reading."""
+        return self._gyro_raw
+
+    @property
+    def gyro_bias_dps(self) -> float:
+        """The gyro's true zero-rate offset now, °/s (what the base's calibration should find)."""
+        return self._gyro.bias_dps
+
+    @property
+    def battery_pct(self) -> int:
+        """The battery gauge: whole percent."""
+        return round(self._battery.percent)
+
+    @property
+    def battery_level(self) -> float:
+        """The battery's exact charge, percent."""
+        return self._battery.percent
+
+    def take_detections(self) -> list[Detection]:
+        """The camera's detections since the previous call, oldest frame first."""
+        seen, self._detections = self._detections, []
+        return seen
+
+    def disable_sonar(self, name: str) -> None:
+        """Make one ranger ("left", "right", "front" or "back") never answer (reads 200, no echo)."""
+        if name not in SONAR_NAMES:
+            raise ValueError(f"sonar must be one of {', '.join(SONAR_NAMES)}, got {name!r}")
+        self._sonars.disabled.add(SONAR_NAMES.index(name))
+
+    # -- the robot and the people --------------------------------------------------------------
+
+    @property
+    def truth(self) -> Pose:
+        """The robot's true pose in the map frame."""
+        return Pose(self._x, self._y, self._theta)
+
+    @property
+    def wheel_speeds(self) -> tuple[float, float]:
+        """The wheels' true speeds over the floor before slip, m/s (left, right)."""
+        return self._wheels.left_mps, self._wheels.right_mps
+
+    @property
+    def people(self) -> tuple[PersonView, ...]:
+        """Where everyone is and what they are doing."""
+        return self._crowd.people
+
+    def add_pedestrian(self, plan: Pedestrian) -> None:
+        """Place one more person (raises ValueError if the place is not free)."""
+        self._crowd.add(plan)
+
+    # -- tray and hatch ------------------------------------------------------------------------
+
+    @property
+    def hatch_open(self) -> bool:
+        """True while the servo stands at the unlocked angle (hatch_open_deg) or beyond."""
+        return self.servo_deg >= self.params.hatch_open_deg
+
+    def load_tray(self) -> None:
+        """Staff put a tray on the payload button (staff can load whatever the hatch does)."""
+        if self.button:
+            raise ValueError("a tray is already on the payload button: take it before loading another")
+        self.button = True
+
+    def take_tray(self) -> bool:
+        """A patient takes the tray; False (nothing happens) if there is none or the hatch is closed."""
+        if not (self.button and self.hatch_open):
+            return False
+        self.button = False
+        return True
