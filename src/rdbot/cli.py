@@ -12,6 +12,7 @@ from rdbot import __version__
 # Each module here has `register(subparsers)`, which adds its sub-command(s) and sets
 # `run=callable(args) -> int` as the parser default. Keep this list in the order of `--help`.
 COMMAND_MODULES: tuple[str, ...] = (
+    "rdbot.protocol.cli",
 )
 
 

@@ -1,0 +1,178 @@
+"""`rdbot wire`: decode a capture of the serial line; encode commands and telemetry as hex."""
+
+from __future__ import annotations
+
+import argparse
+import bisect
+import dataclasses
+import enum
+import json
+import sys
+from typing import TypeVar
+
+from rdbot.cli import CliError
+from rdbot.protocol.decoder import Decoder
+from rdbot.protocol.packets import (
+    BATTERY_UNKNOWN,
+    TELEMETRY_SIZE,
+    Action,
+    Command,
+    Event,
+    Telemetry,
+)
+
+_HEX_TEXT = frozenset(b"0123456789abcdefABCDEF \t\r\n")
+_E = TypeVar("_E", bound=enum.IntEnum)
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add `rdbot wire decode | encode | encode-telemetry`."""
+    wire = subparsers.add_parser(
+        "wire", help="decode and encode the brain-base wire (SPEC §1)",
+        description="Read a capture of the brain-base serial line, or write packets as hex.",
+    )
+    commands = wire.add_subparsers(title="wire commands", metavar="WIRE_COMMAND", required=True)
+
+    decode = commands.add_parser(
+        "decode", help="one JSON line per packet in a capture, then a summary line",
+        description="Decode a capture (hex text or raw bytes, detected automatically): one JSON line "
+        "per packet in stream order, then a summary of what the decoders dropped.",
+    )
+    decode.add_argument("file", nargs="?", default="-", metavar="FILE", help="capture file (default: stdin)")
+    decode.add_argument(
+        "--kind", choices=("both", "telemetry", "command"), default="both",
+        help="packets to look for (default both; with both, commands inside telemetry are ignored)",
+    )
+    decode.set_defaults(run=_run_decode)
+
+    encode = commands.add_parser(
+        "encode", help="a command packet in hex, e.g. `rdbot wire encode FWD 180`",
+        description="Print the 6-byte command packet in hex.",
+    )
+    encode.add_argument(
+        "action", metavar="ACTION", help="name (any case) or number: " + ", ".join(a.name for a in Action)
+    )
+    encode.add_argument("arg", metavar="ARG", nargs="?", default="0", help="int32 argument (default 0)")
+    encode.set_defaults(run=_run_encode)
+
+    telemetry = commands.add_parser(
+        "encode-telemetry", help="a telemetry packet in hex",
+        description="Print the 12-byte telemetry packet (CRC-8 included) in hex.",
+    )
+    for side in ("left", "right", "front", "back"):
+        telemetry.add_argument(f"--{side}", type=int, default=200, help="cm, 0..255 (default 200: no echo)")
+    telemetry.add_argument("--imu", type=int, default=0, help="IMU yaw, whole degrees, int16 (default 0)")
+    telemetry.add_argument("--button", type=int, default=0, help="tray button 0 or 1 (default 0)")
+    telemetry.add_argument("--event", default="NONE", help="NONE, OBSTACLE, HATCH_OPENED or 0..2")
+    telemetry.add_argument("--delta", type=int, default=0, help="cm since the last packet, int8 (default 0)")
+    telemetry.add_argument(
+        "--battery", type=int, default=BATTERY_UNKNOWN, help="percent 0..100, 255 unknown (default 255)"
+    )
+    telemetry.set_defaults(run=_run_encode_telemetry)
+
+
+def _run_decode(args: argparse.Namespace) -> int:
+    raw = _read_capture(args.file)
+    data, form = _as_bytes(raw)
+    lines: list[tuple[int, dict[str, object]]] = []
+    summary: dict[str, object] = {"bytes": len(data), "format": form}
+    telemetry_starts: list[int] = []
+    if args.kind in ("both", "telemetry"):
+        decoder = Decoder(Telemetry)
+        for offset, packet in decoder.feed_located(data):
+            telemetry_starts.append(offset)
+            lines.append((offset, {"offset": offset, "packet": "telemetry", **_fields(packet)}))
+        summary["telemetry"] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
+    if args.kind in ("both", "command"):
+        decoder = Decoder(Command)
+        inside = 0
+        for offset, packet in decoder.feed_located(data):
+            if _inside(telemetry_starts, offset):
+                inside += 1
+                continue
+            lines.append((offset, {"offset": offset, "packet": "command", **_fields(packet)}))
+        summary["command"] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
+        if args.kind == "both":
+            summary["commands_inside_telemetry"] = inside
+    lines.sort(key=lambda line: line[0])
+    out = [json.dumps(fields) for _, fields in lines]
+    out.append(json.dumps({"summary": summary}))
+    sys.stdout.write("\n".join(out) + "\n")
+    return 0
+
+
+def _read_capture(path: str) -> bytes:
+    if path == "-":
+        return sys.stdin.buffer.read()
+    try:
+        with open(path, "rb") as file:
+            return file.read()
+    except OSError as exc:
+        raise CliError(f"cannot read capture {path}: {exc.strerror}") from None
+
+
+def _as_bytes(raw: bytes) -> tuple[bytes, str]:
+    """Hex text if every byte is a hex digit or whitespace (and there is a digit), else raw bytes."""
+    if not raw.strip() or not _HEX_TEXT.issuperset(raw):
+        return raw, "raw"
+    digits = b"".join(raw.split())
+    if len(digits) % 2:
+        raise CliError(f"hex capture has an odd number of digits ({len(digits)}): every byte needs two")
+    return bytes.fromhex(digits.decode("ascii")), "hex"
+
+
+def _inside(telemetry_starts: list[int], offset: int) -> bool:
+    """Whether a command at `offset` lies in the bytes of a telemetry packet (a false command)."""
+    index = bisect.bisect_right(telemetry_starts, offset + Command.SIZE - 1)
+    return index > 0 and telemetry_starts[index - 1] + TELEMETRY_SIZE > offset
+
+
+def _fields(packet: Command | Telemetry) -> dict[str, object]:
+    values = {field.name: getattr(packet, field.name) for field in dataclasses.fields(packet)}
+    return {name: value.name if isinstance(value, enum.Enum) else value for name, value in values.items()}
+
+
+def _run_encode(args: argparse.Namespace) -> int:
+    action = _member(Action, "action", args.action)
+    arg = _integer("ARG", args.arg)
+    try:
+        command = Command(action, arg)
+    except ValueError as exc:
+        raise CliError(str(exc)) from None
+    print(command.to_bytes().hex(" "))
+    return 0
+
+
+def _run_encode_telemetry(args: argparse.Namespace) -> int:
+    try:
+        packet = Telemetry(
+            args.left, args.right, args.front, args.back, args.imu, args.button,
+            _member(Event, "event", args.event), args.delta, args.battery,
+        )
+    except ValueError as exc:
+        raise CliError(str(exc).replace("imu_deg", "--imu").replace("delta_cm", "--delta")) from None
+    print(packet.to_bytes().hex(" "))
+    return 0
+
+
+def _member(kind: type[_E], name: str, text: str) -> _E:
+    """An enum member from its name (any case) or its number."""
+    by_name = {member.name: member for member in kind}
+    member = by_name.get(text.strip().upper())
+    if member is not None:
+        return member
+    try:
+        return kind(int(text))
+    except ValueError:
+        choices = ", ".join(f"{m.name} ({m.value})" for m in kind)
+        raise CliError(f"unknown {name} {text!r}: expected one of {choices}") from None
+
+
+def _integer(name: str, text: str) -> int:
+    """Decimal (leading zeros allowed), or 0x / 0o / 0b prefixed."""
+    for base in (10, 0):
+        try:
+            return int(text, base)
+        except ValueError:
+            continue
+    raise CliError(f"{name} must be an integer such as 180, -90 or 0x1F, got {text!r}")
