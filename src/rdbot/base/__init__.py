@@ -3,7 +3,6 @@
 from rdbot.base.config import BaseConfig
 from rdbot.base.controller import LCD_MESSAGES, BaseController, BaseMode, BaseStats, Steer, steer_for
 from rdbot.base.hal import (
-    NO_ECHO_CM,
     BatteryGauge,
     Controller,
     Hardware,
@@ -30,7 +29,6 @@ __all__ = [
     "BaseStats",
     "Steer",
     "steer_for",
-    "NO_ECHO_CM",
     "BatteryGauge",
     "Controller",
     "Hardware",

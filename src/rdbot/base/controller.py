@@ -130,6 +130,7 @@ class BaseController:
             Action.LCD_MSG: self._on_lcd,
         }
         self._inner_ratio = cfg.inner_pwm / cfg.cruise_pwm
+        self._cm_per_s = [cfg.wheel_speed_mps(pwm) * 50.0 for pwm in range(-255, 256)]  # half, in cm/s
         self._t0: float | None = None
         self._t_last = 0.0
         self._telemetry_index = -1
@@ -351,9 +352,9 @@ class BaseController:
             rate = (gyro_raw - self._bias) / cfg.gyro_lsb_per_dps
             if abs(rate) >= cfg.gyro_dead_band_dps:
                 self._yaw += rate * dt
-        if self._left or self._right:
-            speed = (cfg.wheel_speed_mps(self._left) + cfg.wheel_speed_mps(self._right)) / 2
-            self._odometry_cm += speed * dt * 100.0
+        if self._left or self._right:  # the robot moves at the mean of its wheels' speeds
+            table = self._cm_per_s
+            self._odometry_cm += (table[self._left + 255] + table[self._right + 255]) * dt
 
     def _safety(self, now: float, front: int, back: int, button: bool) -> None:
         cfg = self._cfg

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import types
 import typing
 from collections.abc import Mapping
 from typing import Any, TypeVar
@@ -54,8 +53,5 @@ def from_settings(cls: type[T], settings: Mapping[str, Any], table: str) -> T:
         )
     values = {}
     for name, value in settings.items():
-        kind = hints[name]
-        if isinstance(kind, types.UnionType):  # `X | None` fields: None cannot come from TOML
-            kind = next(k for k in typing.get_args(kind) if k is not type(None))
-        values[name] = _convert(f"{table}.{name}", kind, value)
+        values[name] = _convert(f"{table}.{name}", hints[name], value)
     return cls(**values)
