@@ -3,6 +3,7 @@
 from rdbot.base.config import BaseConfig
 from rdbot.base.controller import LCD_MESSAGES, BaseController, BaseMode, BaseStats, Steer, steer_for
 from rdbot.base.hal import (
+    NO_ECHO_CM,
     BatteryGauge,
     Controller,
     Hardware,
@@ -22,6 +23,7 @@ from rdbot.base.hal import (
 from rdbot.base.pins import Pinout
 
 __all__ = [
+    "NO_ECHO_CM",
     "LCD_MESSAGES",
     "BaseConfig",
     "BaseController",

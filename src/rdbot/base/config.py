@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
+from rdbot.base.hal import NO_ECHO_CM
 from rdbot.base.pins import Pinout
 from rdbot.base.settings import from_settings
 
@@ -30,7 +31,7 @@ class BaseConfig:
     ramp_step_pwm: int = 6
     ramp_period_s: float = 0.012
     telemetry_period_s: float = 0.05
-    sensor_max_cm: int = 200
+    sensor_max_cm: int = NO_ECHO_CM
     front_stop_cm: int = 20
     back_stop_cm: int = 15
     intersection_cm: int = 50

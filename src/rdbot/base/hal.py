@@ -7,6 +7,7 @@ from typing import Protocol
 
 from rdbot.protocol import Link
 
+NO_ECHO_CM = 200  # what the ultrasonic driver reports when nothing answers (the sensor maximum)
 LCD_WIDTH = 16
 
 
