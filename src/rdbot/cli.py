@@ -13,6 +13,7 @@ from rdbot import __version__
 # `run=callable(args) -> int` as the parser default. Keep this list in the order of `--help`.
 COMMAND_MODULES: tuple[str, ...] = (
     "rdbot.protocol.cli",
+    "rdbot.web.cli",
 )
 
 

@@ -136,6 +136,10 @@ class Accounts:
         digest = hashlib.sha256(token.encode()).digest()
         return hmac.compare_digest(digest, bytes.fromhex(self._camera["sha256"]))
 
+    def has_camera_token(self) -> bool:
+        """Whether a camera token has been drawn (`rdbot users camera-token`)."""
+        return self._camera is not None
+
     def set_staff(self, user: str, password: str) -> None:
         """Create `user` or change their password (at least MIN_PASSWORD_LENGTH characters)."""
         if not _USER_RE.fullmatch(user):
@@ -184,14 +188,22 @@ class Accounts:
         self._changed = False
 
 
-def open_accounts(data_dir: Path, rooms: Iterable[str], params: ScryptParams | None = None) -> Accounts:
-    """The accounts of `data_dir`, created with the demonstration defaults (hashed) if absent."""
+def open_accounts(
+    data_dir: Path, rooms: Iterable[str] | None = None, params: ScryptParams | None = None
+) -> Accounts:
+    """The accounts of `data_dir`, created with the demonstration defaults (hashed) if absent.
+
+    `rooms` are the site's patient rooms (each without a PIN gets the default rule's, hashed);
+    None takes the rooms the file already knows (for `rdbot users`, which has no site at hand).
+    """
     params = params or ScryptParams()
     path = Path(data_dir) / ACCOUNTS_FILE
     if path.exists():
         data = _read(path)
     else:
         data = {"staff": {user: {**_hash(pw, params), "default": True} for user, pw in DEMO_STAFF.items()}}
+    if rooms is None:
+        rooms = sorted(data.get("pins", {}))
     accounts = Accounts(path, data, rooms, params)
     accounts.save()
     return accounts

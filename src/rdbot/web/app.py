@@ -6,8 +6,6 @@
 Every error is a JSON body {"ok": false, "msg": "..."} with a 4xx status; OpenAPI lives at /docs.
 """
 
-from __future__ import annotations
-
 import asyncio
 import contextlib
 import json
@@ -177,9 +175,12 @@ def _add_error_handlers(app: FastAPI) -> None:
         assert isinstance(exc, RequestValidationError)
         return _problem(400, _describe_validation(exc))
 
-    async def http_error(_request: HttpRequest, exc: Exception) -> JSONResponse:
+    async def http_error(request: HttpRequest, exc: Exception) -> JSONResponse:
         assert isinstance(exc, StarletteHTTPException)
-        return _problem(exc.status_code, str(exc.detail), getattr(exc, "headers", None))
+        msg = str(exc.detail)
+        if exc.status_code in (404, 405):
+            msg = f"{msg}: {request.method} {request.url.path}; the API is described at /docs"
+        return _problem(exc.status_code, msg, getattr(exc, "headers", None))
 
     app.add_exception_handler(_ApiError, api_error)
     app.add_exception_handler(CommandError, command_error)
