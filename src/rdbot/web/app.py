@@ -510,7 +510,7 @@ def _camera_or_staff(ctx: _Context, request: HttpRequest, token: str | None) -> 
         return Actor(Role.SYSTEM, "camera")
     if token:
         ctx.limiter.failed(keys, ctx.clock())
-    raise _ApiError(401, "GET /aruco needs the camera token (`rdbot users camera-token`) or a staff log-in")
+    raise _ApiError(401, "GET /aruco: log in as staff, or send the camera token (`rdbot users camera-token`)")
 
 
 def _accepted(result: SubmitResult) -> SubmitResult:
