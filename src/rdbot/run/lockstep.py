@@ -1,0 +1,188 @@
+"""The lock-step simulation: world, base and brain on one virtual clock, bytes through the codec.
+
+    sim = Simulation(demo_site(), tmp_path / "rdbot.sqlite", seed=1, people=6)
+    sim.order("F-032")            # as the nurse's dashboard would
+    sim.run_for(600.0)            # ten simulated minutes, as fast as the machine goes
+
+Each step (`step_s`, 5 ms by default) the base controller runs on the simulated hardware, the
+world advances, and the brain ticks whenever bytes, detections or requests have arrived, and at
+least every `brain_period_s`. Brain and base share nothing but the in-memory link, which models
+the line rate (and, on request, its faults), so every byte crosses the real codec.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from rdbot.base.controller import BaseConfig, BaseController
+from rdbot.base.hal import run_once
+from rdbot.brain.api import Actor, Message, Request, Role
+from rdbot.brain.core import BrainCore
+from rdbot.geometry import Pose
+from rdbot.protocol import LinkFaults, memory_pair
+from rdbot.run.actors import Delays, People
+from rdbot.run.service import BrainService
+from rdbot.sim.floor import Box, Floor
+from rdbot.sim.hardware import sim_hardware
+from rdbot.sim.world import World, WorldParams
+from rdbot.sites import Site
+from rdbot.store import Store
+
+NURSE = Actor(Role.STAFF, "infirmier")
+
+
+@dataclass(frozen=True, slots=True)
+class SimOptions:
+    """Everything that shapes a simulated run besides the site."""
+
+    seed: int = 0
+    people: int = 0
+    obstacles: tuple[Box, ...] = ()
+    faults: LinkFaults | None = None
+    orders: tuple[str, ...] = ()
+    battery_pct: float | None = None
+    step_s: float = 0.005
+    brain_period_s: float = 0.05
+    delays: Delays = field(default_factory=Delays)
+    world: WorldParams | None = None
+
+
+class Simulation:
+    """One simulated robot in one simulated hospital, run in virtual time."""
+
+    def __init__(self, site: Site, store_path: str | Path, options: SimOptions | None = None) -> None:
+        self.site = site
+        self.options = opts = options or SimOptions()
+        self.now = 0.0
+        home = site.markers[site.kitchen_marker].pose
+        floor = Floor(site.walls(), site.meters_per_pixel, opts.obstacles)
+        params = opts.world or WorldParams()
+        if opts.battery_pct is not None:
+            params = replace(params, battery=replace(params.battery, start_pct=opts.battery_pct))
+        self.world = World(
+            floor, home, markers=site.markers.values(), params=params, seed=opts.seed, people=opts.people
+        )
+        self.base = BaseController(BaseConfig.from_settings(site.base_settings))
+        self._hardware = sim_hardware(self.world)
+        self.brain_link, self.base_link = memory_pair(lambda: self.now, faults=opts.faults, seed=opts.seed)
+        self.store = Store(store_path)
+        core = BrainCore(site, restored=self.store.restore(), start=home)
+        self.service = BrainService(
+            site, core, self.store, self.brain_link, lambda: self.now, simulation=True, extras=self.truth
+        )
+        self._pending: list[Request] = []
+        self._next_brain = 0.0
+        self.messages: list[tuple[float, Message]] = []
+        rng = np.random.default_rng(np.random.SeedSequence(opts.seed).spawn(2)[1])
+        self.people = People(self.world, self._pending.append, rng, opts.orders, delays=opts.delays)
+        self.service.subscribe(self._hear)
+
+    def _hear(self, message: Message) -> None:
+        self.messages.append((self.now, message))
+        self.people.hear(message, self.now)
+
+    # -- running ---------------------------------------------------------------------------------
+
+    def step(self) -> None:
+        """Advance everything by one step."""
+        dt = self.options.step_s
+        run_once(self.base, self._hardware, self.base_link, self.now)
+        self.world.step(dt)
+        self.now = self.world.now
+        self.people.watch(self.now)
+        telemetry = self.brain_link.read()
+        detections = self.world.take_detections()
+        if telemetry or detections or self._pending or self.now >= self._next_brain:
+            requests, self._pending[:] = tuple(self._pending), []
+            self.service.tick(telemetry, detections, requests)
+            self._next_brain = self.now + self.options.brain_period_s
+
+    def run_for(self, seconds: float, *, until: Callable[[], bool] | None = None) -> bool:
+        """Step for `seconds` of simulated time, or until `until()` holds; True if it did."""
+        end = self.now + seconds
+        while self.now < end:
+            self.step()
+            if until is not None and until():
+                return True
+        return False
+
+    def order(self, room: str, order_id: str | None = None, actor: Actor = NURSE) -> None:
+        """Ask for a delivery as a dashboard would (it reaches the brain at the next step)."""
+        order_id = order_id or f"manual-{len(self.messages)}-{int(self.now * 1000)}"
+        self._pending.append(Request("new_order", actor, {"order": {"id": order_id, "room": room}}))
+
+    def request(self, request: Request) -> None:
+        """Any other staff or patient action, delivered at the next step."""
+        self._pending.append(request)
+
+    # -- what a dashboard or a test wants to know ------------------------------------------------
+
+    @property
+    def state(self) -> str:
+        """The brain's mission state name."""
+        return str(self.service.core.snapshot()["state"])
+
+    def truth(self) -> dict[str, Any]:
+        """Ground truth for the dashboard: the true pose and the people."""
+        pose = self.world.truth
+        return {
+            "truth": {"x": pose.x, "y": pose.y, "angle": math.degrees(pose.theta)},
+            "people": [{"x": p.x, "y": p.y} for p in self.world.people],
+        }
+
+    def localisation_error(self) -> float:
+        """Distance in metres between the brain's estimate and the true position."""
+        snap = self.service.core.snapshot()
+        truth = self.world.truth
+        return math.hypot(snap["x"] - truth.x, snap["y"] - truth.y)
+
+    def close(self) -> None:
+        """Release the store."""
+        self.store.close()
+
+
+def parked_trolleys(
+    site: Site, count: int, rng: np.random.Generator, avoid: Sequence[Pose] = ()
+) -> tuple[Box, ...]:
+    """`count` trolleys parked against corridor walls at seeded places, clear of `avoid` poses."""
+    grid = site.grid()
+    free = np.argwhere(~grid.blocked)
+    boxes: list[Box] = []
+    tries = 0
+    while len(boxes) < count and tries < 1000 * max(count, 1):
+        tries += 1
+        row, col = free[rng.integers(len(free))]
+        x, y = grid.center_of(int(row), int(col))
+        box = _against_wall(site, x, y)
+        if box is None or any(math.hypot(box.x - p.x, box.y - p.y) < 2.5 for p in avoid):
+            continue
+        if all(math.hypot(box.x - b.x, box.y - b.y) > 3.0 for b in boxes):
+            boxes.append(box)
+    return tuple(boxes)
+
+
+def _against_wall(site: Site, x: float, y: float) -> Box | None:
+    """A 1.0 x 0.5 m trolley touching the wall nearest to (x, y), if the corridor there is wide enough."""
+    walls, mpp = site.walls(), site.meters_per_pixel
+    best: tuple[float, float, float] | None = None
+    for angle in np.linspace(0.0, 2 * math.pi, 8, endpoint=False):
+        for step in np.arange(0.05, 1.2, 0.05):
+            px, py = x + step * math.cos(angle), y + step * math.sin(angle)
+            col, row = int(px / mpp), int(py / mpp)
+            if not (0 <= row < walls.shape[0] and 0 <= col < walls.shape[1]) or walls[row, col]:
+                if best is None or step < best[0]:
+                    best = (float(step), float(angle), 0.0)
+                break
+    if best is None or best[0] > 0.9:
+        return None
+    distance, angle, _ = best
+    offset = distance - 0.30  # the trolley's near side 5 cm off the wall
+    cx, cy = x + offset * math.cos(angle), y + offset * math.sin(angle)
+    return Box(cx, cy, 1.0, 0.5, angle + math.pi / 2)
+
