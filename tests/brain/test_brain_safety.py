@@ -3,7 +3,8 @@
 import math
 
 from rdbot.brain.config import BrainConfig
-from rdbot.brain.safety import GuardEvent, GuardPhase, ObstacleGuard, Ranges
+from rdbot.brain.events import NavEvent
+from rdbot.brain.safety import GuardPhase, ObstacleGuard, Ranges
 from rdbot.protocol import Action, Command
 
 CONFIG = BrainConfig()
@@ -29,7 +30,7 @@ def _events(steps):
 def test_obstacle_waits_five_seconds_without_moving():
     guard = ObstacleGuard(CONFIG)
     notices = guard.trigger(BLOCKED_LEFT_FREE, 0.0)
-    assert [n.event for n in notices] == [GuardEvent.OBSTACLE]
+    assert [n.event for n in notices] == [NavEvent.OBSTACLE]
     steps = _run(guard, BLOCKED_LEFT_FREE, 0.0, 0.0, 5.0)
     assert {s.command.action for _, s in steps} == {Action.HEARTBEAT}
     assert guard.phase is GuardPhase.WAITING
@@ -42,7 +43,7 @@ def test_still_blocked_after_the_wait_pivots_90_toward_the_freer_side():
         _run(guard, ranges, 0.0, 0.0, 5.0)
         step = guard.step(ranges, 0.0, 10.0, 5.0)
         assert step.command == Command(action, 90)
-        assert [n.event for n in step.notices] == [GuardEvent.EVADING]
+        assert [n.event for n in step.notices] == [NavEvent.EVADING]
 
 
 def test_evasion_advances_after_the_pivot_then_hands_back_for_a_replan():
@@ -55,7 +56,7 @@ def test_evasion_advances_after_the_pivot_then_hands_back_for_a_replan():
     assert step.command == Command(Action.FWD, 0)
     advance = _run(guard, OPEN, -math.radians(88), 5.8, 7.0)
     assert [s.command for _, s in advance if s.command] == [Command(Action.FWD, 0)] * 4
-    assert _events(advance) == [GuardEvent.EVADED]
+    assert _events(advance) == [NavEvent.EVADED]
     assert guard.phase is GuardPhase.CLEAR
 
 
@@ -66,7 +67,7 @@ def test_advance_stops_as_soon_as_the_front_closes_in():
     guard.step(OPEN, math.radians(90), 10.0, 5.2)
     step = guard.step(Ranges(1.0, 1.0, 0.25, 2.0), math.radians(90), 10.0, 5.4)
     assert step.command is None
-    assert [n.event for n in step.notices] == [GuardEvent.EVADED]
+    assert [n.event for n in step.notices] == [NavEvent.EVADED]
 
 
 def test_an_obstacle_that_moves_away_during_the_wait_lets_the_robot_drive_on():
@@ -74,7 +75,7 @@ def test_an_obstacle_that_moves_away_during_the_wait_lets_the_robot_drive_on():
     guard.trigger(BLOCKED_LEFT_FREE, 0.0)
     _run(guard, BLOCKED_LEFT_FREE, 0.0, 0.0, 2.0)
     steps = _run(guard, OPEN, 0.0, 2.0, 3.0)
-    assert _events(steps) == [GuardEvent.CLEARED]
+    assert _events(steps) == [NavEvent.CLEARED]
     assert all(s.command is None or s.command.action is Action.HEARTBEAT for _, s in steps)
     assert guard.phase is GuardPhase.CLEAR
 
@@ -90,26 +91,26 @@ def _evade_once(guard, start, to_goal):
 def test_three_evasions_without_progress_hold_and_resume_when_the_way_clears():
     guard = ObstacleGuard(CONFIG)
     for i in range(3):
-        assert GuardEvent.EVADING in _events(_evade_once(guard, 10.0 * i, 10.0))
+        assert NavEvent.EVADING in _events(_evade_once(guard, 10.0 * i, 10.0))
     steps = _evade_once(guard, 30.0, 10.0)
-    assert GuardEvent.HOLDING in _events(steps)
+    assert NavEvent.HOLDING in _events(steps)
     assert guard.phase is GuardPhase.HOLDING
     commands = {s.command.action for _, s in steps if s.command}
     assert Action.FWD not in commands and Action.LEFT not in commands
     held = _run(guard, OPEN, 0.0, 35.2, 45.0)  # clear, but a hold lasts at least 10 s
     assert _events(held) == []
     assert {s.command.action for _, s in held} == {Action.HEARTBEAT}
-    assert _events(_run(guard, OPEN, 0.0, 45.0, 46.0)) == [GuardEvent.RESUMED]
+    assert _events(_run(guard, OPEN, 0.0, 45.0, 46.0)) == [NavEvent.RESUMED]
 
 
 def test_evasions_that_make_progress_never_hold():
     guard = ObstacleGuard(CONFIG)
     for i in range(6):
         events = _events(_evade_once(guard, 10.0 * i, 30.0 - 2.0 * i))
-        assert GuardEvent.EVADING in events and GuardEvent.HOLDING not in events
+        assert NavEvent.EVADING in events and NavEvent.HOLDING not in events
 
 
 def test_evasions_spread_over_more_than_a_minute_never_hold():
     guard = ObstacleGuard(CONFIG)
     for i in range(5):
-        assert GuardEvent.HOLDING not in _events(_evade_once(guard, 31.0 * i, 10.0))
+        assert NavEvent.HOLDING not in _events(_evade_once(guard, 31.0 * i, 10.0))

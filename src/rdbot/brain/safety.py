@@ -8,6 +8,7 @@ from collections import deque
 from dataclasses import dataclass
 
 from rdbot.brain.config import BrainConfig
+from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.geometry import wrap_angle
 from rdbot.protocol import Action, Command, Telemetry
 
@@ -48,31 +49,12 @@ class GuardPhase(enum.Enum):
     HOLDING = "holding"  # repeated evasions without progress: staff alerted, waiting for the way to clear
 
 
-class GuardEvent(enum.Enum):
-    """What the guard reports to the pilot (and the pilot to dashboards)."""
-
-    OBSTACLE = "obstacle"  # stopped before an obstacle
-    CLEARED = "cleared"  # it moved away during the wait: drive on
-    EVADING = "evading"  # still blocked after the wait: evading (detail: "left" or "right")
-    EVADED = "evaded"  # the evasion is done: replan from the new pose
-    HOLDING = "holding"  # too many evasions without progress: holding
-    RESUMED = "resumed"  # the way cleared during the hold: drive on
-
-
-@dataclass(frozen=True, slots=True)
-class GuardNotice:
-    """One guard event with its detail for people."""
-
-    event: GuardEvent
-    detail: str
-
-
 @dataclass(frozen=True, slots=True)
 class GuardStep:
     """The guard's command for this step (None: it is done, the pilot drives) and its notices."""
 
     command: Command | None
-    notices: tuple[GuardNotice, ...] = ()
+    notices: tuple[NavNotice, ...] = ()
 
 
 class ObstacleGuard:
@@ -106,12 +88,12 @@ class ObstacleGuard:
         self._phase = GuardPhase.CLEAR
         self._evasions.clear()
 
-    def trigger(self, ranges: Ranges, now: float) -> tuple[GuardNotice, ...]:
+    def trigger(self, ranges: Ranges, now: float) -> tuple[NavNotice, ...]:
         """The base stopped before an obstacle: wait for it to move (ignored while already handling one)."""
         if self._phase not in (GuardPhase.CLEAR, GuardPhase.ADVANCING):
             return ()
         self._enter(GuardPhase.WAITING, now)
-        return (GuardNotice(GuardEvent.OBSTACLE, f"obstacle {ranges.front:.2f} m ahead: stopped, waiting"),)
+        return (NavNotice(NavEvent.OBSTACLE, f"obstacle {ranges.front:.2f} m ahead: stopped, waiting"),)
 
     def step(self, ranges: Ranges, heading: float, to_goal_m: float, now: float) -> GuardStep:
         """One navigation step while active; `to_goal_m` measures progress between evasions."""
@@ -130,9 +112,9 @@ class ObstacleGuard:
         self._phase = phase
         self._since = now
 
-    def _done(self, event: GuardEvent, detail: str) -> GuardStep:
+    def _done(self, event: NavEvent, detail: str) -> GuardStep:
         self._phase = GuardPhase.CLEAR
-        return GuardStep(None, (GuardNotice(event, detail),))
+        return GuardStep(None, (NavNotice(event, detail),))
 
     def _track_clear(self, ranges: Ranges, now: float) -> None:
         if ranges.front < self._config.clear_m:
@@ -146,7 +128,7 @@ class ObstacleGuard:
     def _wait(self, ranges: Ranges, heading: float, to_goal_m: float, now: float) -> GuardStep:
         c = self._config
         if self._clear_for(now):
-            return self._done(GuardEvent.CLEARED, "the way cleared: driving on")
+            return self._done(NavEvent.CLEARED, "the way cleared: driving on")
         if now - self._since < c.obstacle_wait_s:
             return GuardStep(HEARTBEAT)
         while self._evasions and now - self._evasions[0][0] > c.evade_window_s:
@@ -157,7 +139,7 @@ class ObstacleGuard:
                 f"{len(self._evasions)} evasions in {c.evade_window_s:.0f} s without getting"
                 f" {c.progress_m:.1f} m closer: holding until the way clears"
             )
-            return GuardStep(STOP, (GuardNotice(GuardEvent.HOLDING, detail),))
+            return GuardStep(STOP, (NavNotice(NavEvent.HOLDING, detail),))
         self._evasions.append((now, to_goal_m))
         if ranges.left >= ranges.right:
             side, action, sign = "left", Action.LEFT, -1.0  # counter-clockwise: θ decreases
@@ -171,7 +153,7 @@ class ObstacleGuard:
             f" (left {ranges.left:.2f} m, right {ranges.right:.2f} m)"
         )
         pivot = Command(action, round(c.evade_pivot_deg))
-        return GuardStep(pivot, (GuardNotice(GuardEvent.EVADING, detail),))
+        return GuardStep(pivot, (NavNotice(NavEvent.EVADING, detail),))
 
     def _pivot(self, ranges: Ranges, heading: float, now: float) -> GuardStep:
         c = self._config
@@ -180,16 +162,16 @@ class ObstacleGuard:
         if not done and now - self._since < c.pivot_timeout_s:
             return GuardStep(HEARTBEAT)
         if ranges.front < c.clear_m:
-            return self._done(GuardEvent.EVADED, "pivoted, no room to advance: replanning from here")
+            return self._done(NavEvent.EVADED, "pivoted, no room to advance: replanning from here")
         self._enter(GuardPhase.ADVANCING, now)
         return GuardStep(CRUISE)
 
     def _advance(self, ranges: Ranges, now: float) -> GuardStep:
         if ranges.front >= self._config.clear_m and now - self._since < self._config.evade_advance_s:
             return GuardStep(CRUISE)
-        return self._done(GuardEvent.EVADED, "evasion done: replanning from here")
+        return self._done(NavEvent.EVADED, "evasion done: replanning from here")
 
     def _hold(self, now: float) -> GuardStep:
         if now - self._since >= self._config.hold_min_s and self._clear_for(now):
-            return self._done(GuardEvent.RESUMED, "the way cleared: resuming")
+            return self._done(NavEvent.RESUMED, "the way cleared: resuming")
         return GuardStep(HEARTBEAT)

@@ -1,0 +1,296 @@
+"""The pilot: drives to a destination marker's calibrated pose, confirms arrival by the marker, stays safe.
+
+Plans on the site's inflated coarse grid (astar + smoothed waypoints), follows the path with the
+nav follower, replans every `replan_s` and after every evasion, hands the base to the obstacle
+guard when the front closes in, and at the goal looks for the destination marker before it says
+"arrived". Sans-I/O: pose, ranges, sightings and time in; one command per step and notices out.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+
+from rdbot.brain.config import BrainConfig
+from rdbot.brain.events import NavEvent, NavNotice
+from rdbot.brain.safety import HEARTBEAT, STOP, GuardPhase, ObstacleGuard, Ranges
+from rdbot.geometry import Pose, wrap_angle
+from rdbot.nav import astar, waypoints
+from rdbot.protocol import Action, Command
+
+Point = tuple[float, float]
+
+
+class GridLike(Protocol):
+    """What the pilot needs of the site's coarse grid."""
+
+    @property
+    def blocked(self) -> np.ndarray: ...
+
+    def cell_of(self, x: float, y: float) -> tuple[int, int]: ...
+
+    def center_of(self, row: int, col: int) -> Point: ...
+
+
+class FollowerLike(Protocol):
+    """What the pilot needs of a path follower built on a list of waypoints (metres)."""
+
+    def step(self, pose: Pose, now: float) -> Command: ...
+
+
+FollowerFactory = Callable[[Sequence[Point]], FollowerLike]
+
+
+class PilotPhase(enum.Enum):
+    """What the pilot is doing."""
+
+    IDLE = "idle"  # no destination
+    DRIVING = "driving"  # following the path (the obstacle guard may have the base)
+    NO_PATH = "no_path"  # the destination is unreachable from here: stopped, retrying
+    ALIGNING = "aligning"  # at the goal, turning to the calibrated heading to face the marker
+    SCANNING = "scanning"  # at the goal, turning a little each way to find the marker
+    ARRIVED = "arrived"  # the marker confirmed the arrival
+    UNCONFIRMED = "unconfirmed"  # at the goal without the marker: staff told, standing by
+
+
+@dataclass(frozen=True, slots=True)
+class PilotStep:
+    """One navigation step: the command for the base and what happened."""
+
+    command: Command
+    notices: tuple[NavNotice, ...] = ()
+
+
+_STANDING = frozenset({PilotPhase.IDLE, PilotPhase.ARRIVED, PilotPhase.UNCONFIRMED})
+
+
+class Pilot:
+    """Drives to one destination at a time; see the module docstring."""
+
+    def __init__(self, grid: GridLike, follower: FollowerFactory, config: BrainConfig | None = None) -> None:
+        self._grid = grid
+        self._new_follower = follower
+        self._config = config or BrainConfig()
+        self._guard = ObstacleGuard(self._config)
+        self._phase = PilotPhase.IDLE
+        self._marker: int | None = None
+        self._goal: Pose | None = None
+        self._path: tuple[Point, ...] = ()
+        self._follower: FollowerLike | None = None
+        self._replan_at = 0.0
+        self._since = 0.0
+        self._seen_at: float | None = None
+        self._scans_sent = 0
+        self._no_path_told = False
+
+    @property
+    def phase(self) -> PilotPhase:
+        """The current phase."""
+        return self._phase
+
+    @property
+    def marker(self) -> int | None:
+        """The destination marker, or None."""
+        return self._marker
+
+    @property
+    def goal(self) -> Pose | None:
+        """The destination's calibrated pose, or None."""
+        return self._goal
+
+    @property
+    def path(self) -> tuple[Point, ...]:
+        """The waypoints still planned ahead, metres (empty when not driving)."""
+        return self._path if self._phase is PilotPhase.DRIVING else ()
+
+    @property
+    def guarding(self) -> bool:
+        """Whether the obstacle guard has the base (waiting, evading or holding)."""
+        return self._guard.active
+
+    @property
+    def guard_phase(self) -> GuardPhase:
+        """What the obstacle guard is doing."""
+        return self._guard.phase
+
+    @property
+    def moving(self) -> bool:
+        """Whether the robot is under way (so its pose changes)."""
+        return self._phase not in _STANDING and self._phase is not PilotPhase.NO_PATH
+
+    def go_to(self, marker_id: int, goal: Pose, now: float) -> None:
+        """Set off for `marker_id`, standing at `goal`; plans at the next step."""
+        self._marker, self._goal = marker_id, goal
+        self._guard.reset()
+        self._seen_at = None
+        self._no_path_told = False
+        self._enter(PilotPhase.DRIVING, now)
+        self._follower = None
+        self._path = ()
+        self._replan_at = now
+
+    def stand(self) -> None:
+        """No destination any more: stand still."""
+        self._marker = self._goal = self._follower = None
+        self._guard.reset()
+        self._path = ()
+        self._phase = PilotPhase.IDLE
+
+    def replan_soon(self, now: float) -> None:
+        """Replan at the next step (the pose jumped, or the link came back)."""
+        self._replan_at = min(self._replan_at, now)
+
+    def saw(self, marker_id: int, range_m: float | None, pose: Pose, now: float) -> None:
+        """A marker sighting (after recalibration): the destination's counts when near the goal."""
+        if marker_id != self._marker or self._goal is None:
+            return
+        if range_m is not None and range_m > self._config.marker_range_m:
+            return
+        if pose.distance_to(self._goal) <= self._config.near_goal_m:
+            self._seen_at = now
+
+    def obstacle(self, ranges: Ranges, now: float) -> tuple[NavNotice, ...]:
+        """The base reported an emergency stop before an obstacle."""
+        if self._phase is not PilotPhase.DRIVING:
+            return ()
+        return self._guard.trigger(ranges, now)
+
+    def step(self, pose: Pose, ranges: Ranges, now: float) -> PilotStep:
+        """One navigation step (every `nav_step_s`): exactly one command for the base."""
+        if self._phase in _STANDING:
+            if self._phase is PilotPhase.UNCONFIRMED and self._confirmed(now):
+                return self._arrive(now)
+            return PilotStep(HEARTBEAT)
+        if self._phase is PilotPhase.DRIVING:
+            return self._drive(pose, ranges, now)
+        if self._phase is PilotPhase.NO_PATH:
+            if now < self._replan_at:
+                return PilotStep(HEARTBEAT)
+            self._phase = PilotPhase.DRIVING
+            return self._drive(pose, ranges, now)
+        if self._confirmed(now):
+            return self._arrive(now)
+        if self._phase is PilotPhase.ALIGNING:
+            return self._align(pose, now)
+        return self._scan(now)
+
+    # -- driving ---------------------------------------------------------------------------------------
+
+    def _drive(self, pose: Pose, ranges: Ranges, now: float) -> PilotStep:
+        notices: tuple[NavNotice, ...] = ()
+        if self._guard.active:
+            guarded = self._guard.step(ranges, pose.theta, self._to_goal(pose), now)
+            if guarded.command is not None:
+                return PilotStep(guarded.command, guarded.notices)
+            notices = guarded.notices
+            self._replan_at = now  # after every evasion, and whenever the guard hands back
+        if self._path and pose.distance_to(Pose(*self._path[-1])) <= self._config.goal_reach_m:
+            return self._reached(pose, now, notices)
+        if self._guard.blocked(ranges):
+            return PilotStep(STOP, notices + self._guard.trigger(ranges, now))
+        if self._follower is None or now >= self._replan_at:
+            planned = self._plan(pose, now)
+            notices += () if planned is None else (planned,)
+        if self._follower is None:
+            return PilotStep(STOP, notices)
+        return PilotStep(self._follower.step(pose, now), notices)
+
+    def _plan(self, pose: Pose, now: float) -> NavNotice | None:
+        """Plan from `pose`; a notice for a new path or for the first failure, None otherwise."""
+        assert self._goal is not None
+        self._replan_at = now + self._config.replan_s
+        blocked = self._grid.blocked
+        try:
+            start = self._grid.cell_of(pose.x, pose.y)
+            goal = self._grid.cell_of(self._goal.x, self._goal.y)
+            cells = astar(blocked, start, goal)
+            corners = waypoints(cells, blocked, smooth=self._config.smooth_path)
+        except ValueError as exc:  # NoPath, PathTooLong, a pose off the map
+            self._phase = PilotPhase.NO_PATH
+            self._follower = None
+            self._path = ()
+            if self._no_path_told:
+                return None
+            self._no_path_told = True
+            return NavNotice(NavEvent.NO_PATH, f"no way to marker {self._marker}: {exc}; retrying")
+        self._no_path_told = False
+        points = [self._grid.center_of(r, c) for r, c in corners[1:]]
+        if not points or tuple(corners[-1]) == tuple(goal):
+            points = points[:-1] + [(self._goal.x, self._goal.y)]  # end on the pose itself, not its cell
+        self._path = tuple(points)
+        self._follower = self._new_follower(self._path)
+        length = path_length((pose.x, pose.y), self._path)
+        detail = f"{len(self._path)} waypoints, {length:.1f} m to marker {self._marker}"
+        return NavNotice(NavEvent.PLANNED, detail)
+
+    def _to_goal(self, pose: Pose) -> float:
+        return pose.distance_to(self._goal) if self._goal is not None else 0.0
+
+    # -- at the goal -----------------------------------------------------------------------------------
+
+    def _reached(self, pose: Pose, now: float, notices: tuple[NavNotice, ...]) -> PilotStep:
+        assert self._goal is not None
+        self._follower = None
+        reached = notices + (NavNotice(NavEvent.REACHED, f"at marker {self._marker}'s pose by odometry"),)
+        if self._confirmed(now):
+            return PilotStep(STOP, reached + self._arrive(now).notices)
+        self._enter(PilotPhase.ALIGNING, now)
+        error = math.degrees(wrap_angle(self._goal.theta - pose.theta))
+        if abs(error) <= self._config.pivot_tolerance_deg:
+            self._enter(PilotPhase.SCANNING, now)
+            return PilotStep(STOP, reached)
+        return PilotStep(_pivot(error), reached)
+
+    def _align(self, pose: Pose, now: float) -> PilotStep:
+        assert self._goal is not None
+        error = math.degrees(wrap_angle(self._goal.theta - pose.theta))
+        c = self._config
+        if abs(error) <= c.pivot_tolerance_deg or now - self._since >= c.pivot_timeout_s:
+            self._enter(PilotPhase.SCANNING, now)
+        return PilotStep(HEARTBEAT)
+
+    def _scan(self, now: float) -> PilotStep:
+        c = self._config
+        elapsed = now - self._since
+        if elapsed >= c.marker_wait_s:
+            self._phase = PilotPhase.UNCONFIRMED
+            detail = (
+                f"at marker {self._marker}'s pose by odometry, but the marker was not seen"
+                f" in {c.marker_wait_s:.0f} s: staff, please check where the robot is"
+            )
+            return PilotStep(STOP, (NavNotice(NavEvent.NO_MARKER, detail),))
+        due = min(len(_SCAN), int(elapsed / (c.marker_wait_s / (len(_SCAN) + 1))))
+        if due > self._scans_sent:
+            self._scans_sent = due
+            return PilotStep(_pivot(_SCAN[due - 1] * c.scan_deg))
+        return PilotStep(HEARTBEAT)
+
+    def _confirmed(self, now: float) -> bool:
+        return self._seen_at is not None and now - self._seen_at <= self._config.marker_fresh_s
+
+    def _arrive(self, now: float) -> PilotStep:
+        self._enter(PilotPhase.ARRIVED, now)
+        return PilotStep(STOP, (NavNotice(NavEvent.ARRIVED, f"marker {self._marker} seen: arrived"),))
+
+    def _enter(self, phase: PilotPhase, now: float) -> None:
+        self._phase = phase
+        self._since = now
+        self._scans_sent = 0
+
+
+_SCAN = (-1.0, 2.0, -1.0)  # scan turns in units of scan_deg: left, right across, back to the middle
+
+
+def path_length(start: Point, path: Sequence[Point]) -> float:
+    """Metres from `start` through every waypoint of `path`."""
+    return sum(map(math.dist, (start, *path[:-1]), path))
+
+
+def _pivot(degrees: float) -> Command:
+    """A pivot by `degrees` (positive clockwise, θ increasing): RIGHT, else LEFT."""
+    return Command(Action.RIGHT if degrees > 0 else Action.LEFT, max(1, round(abs(degrees))))
