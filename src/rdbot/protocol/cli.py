@@ -23,6 +23,7 @@ from rdbot.protocol.packets import (
 
 _HEX_TEXT = frozenset(b"0123456789abcdefABCDEF \t\r\n")
 _E = TypeVar("_E", bound=enum.IntEnum)
+_TELEMETRY_OPTIONS = ("left", "right", "front", "back", "imu", "button", "delta", "battery")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -60,13 +61,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Print the 12-byte telemetry packet (CRC-8 included) in hex.",
     )
     for side in ("left", "right", "front", "back"):
-        telemetry.add_argument(f"--{side}", type=int, default=200, help="cm, 0..255 (default 200: no echo)")
-    telemetry.add_argument("--imu", type=int, default=0, help="IMU yaw, whole degrees, int16 (default 0)")
-    telemetry.add_argument("--button", type=int, default=0, help="tray button 0 or 1 (default 0)")
+        telemetry.add_argument(f"--{side}", default="200", help="cm, 0..255 (default 200: no echo)")
+    telemetry.add_argument("--imu", default="0", help="IMU yaw, whole degrees, int16 (default 0)")
+    telemetry.add_argument("--button", default="0", help="tray button 0 or 1 (default 0)")
     telemetry.add_argument("--event", default="NONE", help="NONE, OBSTACLE, HATCH_OPENED or 0..2")
-    telemetry.add_argument("--delta", type=int, default=0, help="cm since the last packet, int8 (default 0)")
+    telemetry.add_argument("--delta", default="0", help="cm since the last packet, int8 (default 0)")
     telemetry.add_argument(
-        "--battery", type=int, default=BATTERY_UNKNOWN, help="percent 0..100, 255 unknown (default 255)"
+        "--battery", default=str(BATTERY_UNKNOWN), help="percent 0..100, 255 unknown (default 255)"
     )
     telemetry.set_defaults(run=_run_encode_telemetry)
 
@@ -144,10 +145,11 @@ def _run_encode(args: argparse.Namespace) -> int:
 
 
 def _run_encode_telemetry(args: argparse.Namespace) -> int:
+    values = {name: _integer(f"--{name}", getattr(args, name)) for name in _TELEMETRY_OPTIONS}
     try:
         packet = Telemetry(
-            args.left, args.right, args.front, args.back, args.imu, args.button,
-            _member(Event, "event", args.event), args.delta, args.battery,
+            values["left"], values["right"], values["front"], values["back"], values["imu"], values["button"],
+            _member(Event, "event", args.event), values["delta"], values["battery"],
         )
     except ValueError as exc:
         raise CliError(str(exc).replace("imu_deg", "--imu").replace("delta_cm", "--delta")) from None
