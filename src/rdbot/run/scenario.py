@@ -1,0 +1,157 @@
+"""A scenario: a seeded simulated run to completion, measured - deliveries, safety, localisation, speed."""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from rdbot.brain.api import Message
+from rdbot.run.lockstep import SimOptions, Simulation
+
+_CLOSED = {"delivered", "cancelled", "failed"}
+_AT_REST = {"MISSION_IDLE", "NEEDS_CHARGE"}
+
+
+@dataclass(slots=True)
+class _Tally:
+    """What the scenario watches as it runs: each order's fate, and the localisation error."""
+
+    started: dict[str, float] = field(default_factory=dict)
+    # order id -> (time, status, reason, room) once the order is closed
+    ended: dict[str, tuple[float, str, str | None, str]] = field(default_factory=dict)
+    errors: list[float] = field(default_factory=list)
+    after_fix: list[float] = field(default_factory=list)
+    fix_pending: bool = False
+    alerts: list[str] = field(default_factory=list)
+
+    def hear(self, now: float, message: Message) -> None:
+        data = message.data
+        if message.action == "order_code":
+            self.started.setdefault(str(data["id"]), now)
+        elif message.action == "status_update":
+            order = data.get("order") or {}
+            status = str(order.get("status"))
+            if status in _CLOSED and order.get("id") not in self.ended:
+                self.ended[str(order["id"])] = (now, status, order.get("reason"), str(order.get("room")))
+        elif message.action == "recalibration":
+            self.fix_pending = True
+        elif message.action == "alert":
+            self.alerts.append(str(data.get("msg") or data.get("text") or data))
+
+
+def run(
+    sim: Simulation,
+    *,
+    max_sim_s: float | None = None,
+    sample_s: float = 0.5,
+    progress: Callable[[float, float], None] | None = None,
+) -> dict[str, Any]:
+    """Run `sim` until every ordered delivery is closed and the robot is at rest; the summary dict."""
+    orders = sim.options.orders
+    limit = max_sim_s if max_sim_s is not None else 120.0 + 900.0 * max(1, len(orders))
+    tally = _Tally()
+    sim.service.subscribe(lambda message: tally.hear(sim.now, message))
+    wall_start = time.perf_counter()
+    sim_start = sim.now
+    next_sample = sim.now
+
+    while sim.now - sim_start < limit:
+        sim.step()
+        if sim.now >= next_sample:
+            next_sample += sample_s
+            error = sim.localisation_error()
+            tally.errors.append(error)
+            if tally.fix_pending:
+                tally.after_fix.append(error)
+                tally.fix_pending = False
+            if progress is not None:
+                progress(sim.now - sim_start, limit)
+            if len(tally.ended) >= len(orders) and sim.state in _AT_REST:
+                break
+    wall_s = time.perf_counter() - wall_start
+    return summary(sim, tally, sim.now - sim_start, wall_s)
+
+
+def summary(sim: Simulation, tally: _Tally, sim_s: float, wall_s: float) -> dict[str, Any]:
+    """The scenario's figures with stable keys (see `rdbot scenario run --help`)."""
+    deliveries = []
+    for order_id, started in sorted(tally.started.items(), key=lambda item: item[1]):
+        ended = tally.ended.get(order_id)
+        deliveries.append({
+            "id": order_id,
+            "room": ended[3] if ended else None,
+            "status": ended[1] if ended else "unfinished",
+            "reason": ended[2] if ended else "the scenario ended before this order closed",
+            "duration_s": round(ended[0] - started, 1) if ended else None,
+        })
+    snap = sim.service.core.snapshot()
+    telemetry = snap["telemetry"]
+    base_stats = sim.base.protocol_stats
+    errors = tally.errors or [0.0]
+    world = sim.world
+    return {
+        "site": sim.site.name,
+        "seed": sim.options.seed,
+        "delivered": sum(d["status"] == "delivered" for d in deliveries),
+        "failed": sum(d["status"] != "delivered" for d in deliveries),
+        "deliveries": deliveries,
+        "collisions": len(world.collisions),
+        "collision_log": [
+            {"time_s": round(c.time_s, 2), "x": round(c.x, 2), "y": round(c.y, 2), "what": c.what.name}
+            for c in world.collisions
+        ],
+        "min_clearance_m": round(world.min_clearance_m, 3) if math.isfinite(world.min_clearance_m) else None,
+        "loc_error_mean_m": round(sum(errors) / len(errors), 3),
+        "loc_error_max_m": round(max(errors), 3),
+        "loc_error_after_fix_m": _mean(tally.after_fix),
+        "protocol_errors": {
+            "telemetry_crc_failures": telemetry["crc_failures"],
+            "telemetry_dropped_bytes": telemetry["dropped_bytes"],
+            "command_dropped_bytes": base_stats.dropped_bytes,
+            "command_unknown_actions": base_stats.unknown_actions,
+        },
+        "alerts": len(tally.alerts),
+        "distance_m": round(world.distance_m, 1),
+        "final_state": snap["state"],
+        "battery_pct": world.battery_pct,
+        "sim_s": round(sim_s, 1),
+        "wall_s": round(wall_s, 2),
+        "rtf": round(sim_s / wall_s, 1) if wall_s > 0 else None,
+    }
+
+
+def _mean(values: list[float]) -> float | None:
+    return round(sum(values) / len(values), 3) if values else None
+
+
+def format_summary(result: dict[str, Any]) -> str:
+    """The summary as a person reads it."""
+    lines = [f"site {result['site']}, seed {result['seed']}: "
+             f"{result['delivered']} delivered, {result['failed']} failed"]
+    for d in result["deliveries"]:
+        took = f"{d['duration_s']:.0f} s" if d["duration_s"] is not None else "-"
+        why = f" ({d['reason']})" if d["status"] != "delivered" and d["reason"] else ""
+        lines.append(f"  {d['id']}  {d['room'] or '?':8} {d['status']:10} {took:>7}{why}")
+    clearance = result["min_clearance_m"]
+    lines += [
+        f"collisions {result['collisions']}, minimum clearance "
+        + (f"{clearance:.2f} m" if clearance is not None else "-"),
+        f"localisation error: mean {result['loc_error_mean_m']:.2f} m, max {result['loc_error_max_m']:.2f} m"
+        + (f", just after a marker {result['loc_error_after_fix_m']:.2f} m"
+           if result["loc_error_after_fix_m"] is not None else ""),
+        "protocol errors: " + ", ".join(f"{k} {v}" for k, v in result["protocol_errors"].items()),
+        f"alerts {result['alerts']}, distance {result['distance_m']} m, battery {result['battery_pct']} %, "
+        f"final state {result['final_state']}",
+        f"simulated {result['sim_s']:.0f} s in {result['wall_s']:.1f} s wall: {result['rtf']}x real time",
+    ]
+    return "\n".join(lines)
+
+
+def simulation(site: Any, data_dir: Path, options: SimOptions) -> Simulation:
+    """A fresh simulation with its store in `data_dir`."""
+    data_dir.mkdir(parents=True, exist_ok=True)
+    return Simulation(site, data_dir / "rdbot.sqlite", options)
