@@ -148,7 +148,7 @@ def test_a_foreign_database_is_named_in_the_error(tmp_path):
     db.execute("CREATE TABLE patients (name TEXT)")
     db.commit()
     db.close()
-    with pytest.raises(StoreError, match=f"{path} is an SQLite database of something else .tables: patients."):
+    with pytest.raises(StoreError, match=f"{path} is an SQLite database of something else .tables: patients"):
         Store(path)
 
 
