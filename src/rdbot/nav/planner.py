@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
-import math
 import operator
+import threading
+from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
@@ -13,10 +14,9 @@ Cell = tuple[int, int]
 SNAP_RADIUS = 5
 """A start or goal inside a wall moves to the nearest free cell at most this many cells away."""
 
-MAX_CELLS = 1 << 24
-"""Largest grid accepted: up to here float64 costs order every pair of paths exactly (docs/planner.md)."""
-
-_SQRT2 = math.sqrt(2.0)
+MAX_CELLS = 1 << 18
+"""Largest grid accepted (262,144 cells, 5x the coarse map's 50,000): up to here the packed heap keys
+order every two path costs exactly (docs/planner.md)."""
 
 # Offsets within SNAP_RADIUS, nearest first (Euclidean), ties by smaller row then smaller column.
 _SNAP_OFFSETS = sorted(
@@ -86,152 +86,252 @@ def astar(blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
     grid = check_grid(blocked)
     start = _free_cell("start", _cell("start", start, grid.shape), grid)
     goal = _free_cell("goal", _cell("goal", goal, grid.shape), grid)
-    cols = grid.shape[1]
-    path, explored = _search(grid.ravel(), cols, start[0] * cols + start[1], goal[0] * cols + goal[1])
+    work = _workspace(grid.shape)
+    np.logical_not(grid, out=work.free[1:-1, 1:-1])
+    width = grid.shape[1] + 2
+    path, closed = _search(
+        work.free.ravel(), width, (start[0] + 1) * width + start[1] + 1, (goal[0] + 1) * width + goal[1] + 1,
+        work.state, work.steps_a, work.steps_b, work.parent, work.direction, work.pos, work.keys, work.nodes,
+    )
     if path.size == 0:
         raise NoPath(
             f"no path from start {start} to goal {goal}: they are in separate areas "
-            f"(the start's area has {explored} free cells and the goal is not among them)"
+            f"(the search closed {closed} cells around the start without meeting the goal)"
         )
-    rows_, cols_ = np.divmod(path, cols)
-    return list(zip(rows_.tolist(), cols_.tolist(), strict=True))
+    rows, cols = np.divmod(path, width)
+    return list(zip((rows - 1).tolist(), (cols - 1).tolist(), strict=True))
 
 
-@njit(cache=True, nogil=True)
-def _less(a: int, b: int, f: np.ndarray, g: np.ndarray) -> bool:
-    """Heap order: smaller f first; on equal f, larger g (deeper nodes, fewer expansions)."""
-    return f[a] < f[b] or (f[a] == f[b] and g[a] > g[b])
+@dataclass(slots=True)
+class _Workspace:
+    """Work arrays for one grid shape, reused from query to query (one set per thread)."""
+
+    free: np.ndarray  # the grid inverted, with a blocked border one cell wide
+    state: np.ndarray
+    steps_a: np.ndarray
+    steps_b: np.ndarray
+    parent: np.ndarray
+    direction: np.ndarray
+    pos: np.ndarray
+    keys: np.ndarray
+    nodes: np.ndarray
 
 
-@njit(cache=True, nogil=True)
-def _sift_up(heap, pos, i, f, g):
-    node = heap[i]
+_WORKSPACES = threading.local()
+
+
+def _workspace(shape: tuple[int, int]) -> _Workspace:
+    work = getattr(_WORKSPACES, "work", None)
+    padded = (shape[0] + 2, shape[1] + 2)
+    if work is None or work.free.shape != padded:
+        n = padded[0] * padded[1]
+        work = _Workspace(
+            np.zeros(padded, np.bool_), np.empty(n, np.int8), np.empty(n, np.int32), np.empty(n, np.int32),
+            np.empty(n, np.int32), np.empty(n, np.int8), np.empty(n, np.int32), np.empty(n, np.int64),
+            np.empty(n, np.int32),
+        )
+        _WORKSPACES.work = work
+    return work
+
+
+# The search is Jump Point Search (Harabor & Grastien, in the no-corner-cutting form of their 2014
+# paper) over the padded, flattened grid. Costs are held exactly as step counts (a cardinal, b
+# diagonal); heap keys pack floor(f * 2**23) above a 20-bit tie-break that prefers larger g
+# (docs/planner.md proves the packing orders every two distinct f values correctly).
+_KEY_SCALE = float(1 << 23)
+_TIE_BITS = 20
+_TIE_MAX = (1 << _TIE_BITS) - 1
+# Directions 0..7 as (d_row, d_col); 8 marks the start (no parent direction).
+_D_ROW = np.array([-1, 1, 0, 0, -1, -1, 1, 1], np.int64)
+_D_COL = np.array([0, 0, -1, 1, -1, 1, -1, 1], np.int64)
+_START = 8
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _key(f_a, f_b, g):
+    tie = min(np.int64(g), _TIE_MAX)
+    return (np.int64((f_a + f_b * np.sqrt(2.0)) * _KEY_SCALE) << _TIE_BITS) | (_TIE_MAX - tie)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _sift_up(keys, nodes, pos, i, key, node):
     while i > 0:
-        parent = (i - 1) >> 1
-        up = heap[parent]
-        if not _less(node, up, f, g):
+        up = (i - 1) >> 1
+        if keys[up] <= key:
             break
-        heap[i] = up
-        pos[up] = i
-        i = parent
-    heap[i] = node
+        keys[i] = keys[up]
+        nodes[i] = nodes[up]
+        pos[nodes[i]] = i
+        i = up
+    keys[i] = key
+    nodes[i] = node
     pos[node] = i
 
 
-@njit(cache=True, nogil=True)
-def _sift_down(heap, pos, size, f, g):
+@njit(cache=True, nogil=True, inline="always")
+def _sift_down(keys, nodes, pos, size, key, node):
     i = 0
-    node = heap[0]
     while True:
         child = 2 * i + 1
         if child >= size:
             break
-        if child + 1 < size and _less(heap[child + 1], heap[child], f, g):
+        if child + 1 < size and keys[child + 1] < keys[child]:
             child += 1
-        down = heap[child]
-        if not _less(down, node, f, g):
+        if key <= keys[child]:
             break
-        heap[i] = down
-        pos[down] = i
+        keys[i] = keys[child]
+        nodes[i] = nodes[child]
+        pos[nodes[i]] = i
         i = child
-    heap[i] = node
+    keys[i] = key
+    nodes[i] = node
     pos[node] = i
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _straight(free, x, step, side, goal):
+    """Steps to the next jump point from x along a cardinal `step`, or 0 if a wall comes first."""
+    k = 0
+    while True:
+        x += step
+        k += 1
+        if not free[x]:
+            return 0
+        if x == goal:
+            return k
+        if (free[x - side] and not free[x - step - side]) or (free[x + side] and not free[x - step + side]):
+            return k
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _diagonal(free, x, d_row, d_col, width, goal):
+    """Steps to the next jump point from x along a diagonal, or 0 if the way closes first."""
+    vertical = d_row * width
+    k = 0
+    while free[x + d_col] and free[x + vertical] and free[x + vertical + d_col]:
+        x += vertical + d_col
+        k += 1
+        if x == goal or _straight(free, x, d_col, width, goal) or _straight(free, x, vertical, 1, goal):
+            return k
+    return 0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _jump(free, x, direction, width, goal):
+    d_row, d_col = _D_ROW[direction], _D_COL[direction]
+    if direction >= 4:
+        return _diagonal(free, x, d_row, d_col, width, goal)
+    if d_row:
+        return _straight(free, x, d_row * width, 1, goal)
+    return _straight(free, x, d_col, width, goal)
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _direction(d_row, d_col):
+    for direction in range(8):
+        if _D_ROW[direction] == d_row and _D_COL[direction] == d_col:
+            return direction
+    return _START
+
+
 @njit(cache=True, nogil=True)
-def _search(blocked, cols, start, goal):
-    """A* over the flattened grid; returns (path of flat indices, or empty; number of cells closed).
+def _successors(free, u, came, width, out):
+    """The directions JPS explores from u reached along `came`; returns how many it wrote to `out`."""
+    if came == _START:
+        for direction in range(8):
+            out[direction] = direction
+        return 8
+    d_row, d_col = _D_ROW[came], _D_COL[came]
+    out[0] = came
+    if came >= 4:
+        out[1] = _direction(d_row, 0)
+        out[2] = _direction(0, d_col)
+        return 3
+    count = 1
+    for side in (-1, 1):
+        # A free side cell whose cell behind is blocked is a forced neighbour: go there, and diagonally on.
+        s_row, s_col = (0, side) if d_row else (side, 0)
+        beside = u + s_row * width + s_col
+        if free[beside] and not free[beside - d_row * width - d_col]:
+            out[count] = _direction(s_row, s_col)
+            out[count + 1] = _direction(s_row + d_row, s_col + d_col)
+            count += 2
+    return count
 
-    Each cell's cost g is held exactly as counts (cardinal steps a, diagonal steps b); the float
-    keys g = a + b·√2 and f = g + octile are recomputed from those integers, never accumulated.
-    """
-    n = blocked.size
-    rows = n // cols
+
+@njit(cache=True, nogil=True)
+def _search(free, width, start, goal, state, steps_a, steps_b, parent, direction, pos, keys, nodes):
+    """JPS from start to goal on the padded flat grid: (path of padded indices or empty, cells closed)."""
     sqrt2 = np.sqrt(2.0)
-    state = np.zeros(n, np.int8)  # 0 unseen, 1 open, 2 closed
-    steps_a = np.empty(n, np.int32)
-    steps_b = np.empty(n, np.int32)
-    parent = np.empty(n, np.int32)
-    f = np.empty(n, np.float64)
-    g = np.empty(n, np.float64)
-    heap = np.empty(n, np.int32)
-    pos = np.empty(n, np.int32)
-    goal_r, goal_c = goal // cols, goal % cols
-
+    state[:] = 0  # 0 unseen, 1 open, 2 closed
+    goal_r, goal_c = goal // width, goal % width
     steps_a[start] = 0
     steps_b[start] = 0
     parent[start] = -1
-    dr0, dc0 = abs(start // cols - goal_r), abs(start % cols - goal_c)
-    g[start] = 0.0
-    f[start] = abs(dr0 - dc0) + min(dr0, dc0) * sqrt2
-    heap[0] = start
-    pos[start] = 0
+    direction[start] = _START
     state[start] = 1
+    keys[0] = 0
+    nodes[0] = start
+    pos[start] = 0
     size = 1
     closed = 0
-    found = False
+    todo = np.empty(8, np.int64)
     while size > 0:
-        u = heap[0]
+        u = nodes[0]
         size -= 1
         if size > 0:
-            heap[0] = heap[size]
-            pos[heap[0]] = 0
-            _sift_down(heap, pos, size, f, g)
+            _sift_down(keys, nodes, pos, size, keys[size], nodes[size])
         state[u] = 2
         closed += 1
         if u == goal:
-            found = True
-            break
-        r, c = u // cols, u % cols
-        north, south = r > 0 and not blocked[u - cols], r < rows - 1 and not blocked[u + cols]
-        west, east = c > 0 and not blocked[u - 1], c < cols - 1 and not blocked[u + 1]
-        for k in range(8):
+            return _trace(parent, direction, width, goal), closed
+        u_r, u_c = u // width, u % width
+        for i in range(_successors(free, u, direction[u], width, todo)):
+            d = todo[i]
+            k = _jump(free, u, d, width, goal)
             if k == 0:
-                ok, v, diag = north, u - cols, False
-            elif k == 1:
-                ok, v, diag = south, u + cols, False
-            elif k == 2:
-                ok, v, diag = west, u - 1, False
-            elif k == 3:
-                ok, v, diag = east, u + 1, False
-            elif k == 4:
-                ok, v, diag = north and west, u - cols - 1, True
-            elif k == 5:
-                ok, v, diag = north and east, u - cols + 1, True
-            elif k == 6:
-                ok, v, diag = south and west, u + cols - 1, True
-            else:
-                ok, v, diag = south and east, u + cols + 1, True
-            if not ok or blocked[v] or state[v] == 2:
                 continue
-            a = steps_a[u] + (0 if diag else 1)
-            b = steps_b[u] + (1 if diag else 0)
-            cost = a + b * sqrt2
-            if state[v] == 1:
-                if cost >= g[v]:
-                    continue
-            else:
-                state[v] = 1
-                pos[v] = size
-                heap[size] = v
-                size += 1
+            v = u + k * (_D_ROW[d] * width + _D_COL[d])
+            seen = state[v]
+            if seen == 2:
+                continue
+            a = steps_a[u] + (0 if d >= 4 else k)
+            b = steps_b[u] + (k if d >= 4 else 0)
+            g = a + b * sqrt2
+            if seen == 1 and g >= steps_a[v] + steps_b[v] * sqrt2:
+                continue
             steps_a[v] = a
             steps_b[v] = b
             parent[v] = u
-            dr, dc = abs(v // cols - goal_r), abs(v % cols - goal_c)
-            g[v] = cost
-            f[v] = (a + abs(dr - dc)) + (b + min(dr, dc)) * sqrt2
-            _sift_up(heap, pos, pos[v], f, g)
-    if not found:
-        return np.empty(0, np.int32), closed
+            direction[v] = d
+            h_r, h_c = abs(u_r + k * _D_ROW[d] - goal_r), abs(u_c + k * _D_COL[d] - goal_c)
+            key = _key(a + abs(h_r - h_c), b + min(h_r, h_c), g)
+            if seen == 1:
+                _sift_up(keys, nodes, pos, pos[v], key, v)
+            else:
+                state[v] = 1
+                _sift_up(keys, nodes, pos, size, key, v)
+                size += 1
+    return np.empty(0, np.int64), closed
+
+
+@njit(cache=True, nogil=True)
+def _trace(parent, direction, width, goal):
+    """Every cell from the start to `goal`, filling in the straight runs between jump points."""
     length = 1
     node = goal
     while parent[node] != -1:
+        length += max(abs(node // width - parent[node] // width), abs(node % width - parent[node] % width))
         node = parent[node]
-        length += 1
-    path = np.empty(length, np.int32)
+    path = np.empty(length, np.int64)
     node = goal
-    for i in range(length - 1, -1, -1):
-        path[i] = node
-        node = parent[node]
-    return path, closed
+    i = length - 1
+    path[i] = node
+    while parent[node] != -1:
+        back = -(_D_ROW[direction[node]] * width + _D_COL[direction[node]])
+        target = parent[node]
+        while node != target:
+            node += back
+            i -= 1
+            path[i] = node
+    return path
