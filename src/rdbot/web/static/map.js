@@ -1,0 +1,109 @@
+// The floor plan on a canvas: walls (the server's PNG), markers, rooms, path, people and the robot.
+
+export class FloorPlan {
+  constructor(canvas) {
+    this.canvas = canvas;
+    this.info = null;
+    this.image = null;
+    this.state = {};
+    new ResizeObserver(() => this.draw()).observe(canvas.parentElement);
+  }
+
+  load(info) {
+    this.info = info;
+    const image = new Image();
+    image.onload = () => {
+      this.image = image;
+      this.draw();
+    };
+    image.src = info.image.url;
+  }
+
+  update(state) {
+    this.state = { ...this.state, ...state };
+    this.draw();
+  }
+
+  draw() {
+    const { canvas, info } = this;
+    if (!info) return;
+    const box = canvas.parentElement.getBoundingClientRect();
+    const maxHeight = window.innerHeight * 0.8;
+    const scale = Math.min((box.width - 24) / info.width_m, maxHeight / info.height_m);
+    const ratio = window.devicePixelRatio || 1;
+    canvas.style.width = `${Math.round(info.width_m * scale)}px`;
+    canvas.style.height = `${Math.round(info.height_m * scale)}px`;
+    canvas.width = Math.round(info.width_m * scale * ratio);
+    canvas.height = Math.round(info.height_m * scale * ratio);
+    const ctx = canvas.getContext("2d");
+    ctx.setTransform(scale * ratio, 0, 0, scale * ratio, 0, 0); // metres from here on
+    ctx.fillStyle = "#fafafa";
+    ctx.fillRect(0, 0, info.width_m, info.height_m);
+    if (this.image) {
+      const img = info.image;
+      ctx.imageSmoothingEnabled = false;
+      ctx.drawImage(this.image, 0, 0, img.width * img.meters_per_pixel, img.height * img.meters_per_pixel);
+    }
+    const px = 1 / scale; // one CSS pixel, in metres
+    this.#markers(ctx, px);
+    this.#path(ctx, px);
+    this.#people(ctx, px);
+    const { x, y, angle, truth } = this.state;
+    if (truth) this.#robot(ctx, px, truth, "#888", false);
+    if (x !== undefined && x !== null) this.#robot(ctx, px, { x, y, angle }, "#0b5cad", true);
+  }
+
+  #markers(ctx, px) {
+    const rooms = new Map(this.info.rooms.map((room) => [room.marker_id, room.name]));
+    ctx.font = `${11 * px}px sans-serif`;
+    ctx.textBaseline = "middle";
+    for (const marker of this.info.markers) {
+      const kitchen = marker.id === this.info.kitchen_marker;
+      ctx.fillStyle = kitchen ? "#b35c00" : rooms.has(marker.id) ? "#2e7d32" : "#777";
+      const side = (kitchen ? 9 : 6) * px;
+      ctx.fillRect(marker.x - side / 2, marker.y - side / 2, side, side);
+      const label = kitchen ? "Kitchen" : rooms.get(marker.id) ?? `#${marker.id}`;
+      ctx.fillText(label, marker.x + 7 * px, marker.y);
+    }
+  }
+
+  #path(ctx, px) {
+    const path = this.state.path ?? [];
+    if (path.length < 2) return;
+    ctx.strokeStyle = "#2e7d32";
+    ctx.lineWidth = 2 * px;
+    ctx.setLineDash([6 * px, 4 * px]);
+    ctx.beginPath();
+    ctx.moveTo(path[0][0], path[0][1]);
+    for (const [x, y] of path.slice(1)) ctx.lineTo(x, y);
+    ctx.stroke();
+    ctx.setLineDash([]);
+  }
+
+  #people(ctx, px) {
+    ctx.fillStyle = "#e65100";
+    for (const person of this.state.people ?? []) {
+      ctx.beginPath();
+      ctx.arc(person.x, person.y, 5 * px, 0, 2 * Math.PI);
+      ctx.fill();
+    }
+  }
+
+  #robot(ctx, px, pose, colour, filled) {
+    const radius = Math.max(0.25, 7 * px);
+    const heading = ((pose.angle ?? 0) * Math.PI) / 180;
+    ctx.beginPath();
+    ctx.arc(pose.x, pose.y, radius, 0, 2 * Math.PI);
+    ctx.lineWidth = 2 * px;
+    ctx.strokeStyle = colour;
+    if (filled) {
+      ctx.fillStyle = colour;
+      ctx.fill();
+    }
+    ctx.stroke();
+    ctx.beginPath();
+    ctx.moveTo(pose.x, pose.y);
+    ctx.lineTo(pose.x + 2 * radius * Math.cos(heading), pose.y + 2 * radius * Math.sin(heading));
+    ctx.stroke();
+  }
+}
