@@ -115,8 +115,11 @@ class Decoder(Generic[P]):
                 pos = start
                 break
             # Headers at start, start + size, ...: parse that whole run in one call.
-            span = min(_RUN, (last - start) // size + 1)
-            run = span - len(buf[start : start + span * size : size].lstrip(header_byte))
+            if start + size <= last and buf[start + size] == header:
+                span = min(_RUN, (last - start) // size + 1)
+                run = span - len(buf[start : start + span * size : size].lstrip(header_byte))
+            else:
+                run = 1
             before = len(packets)
             reject = parse(buf, start, run, append)
             parsed = len(packets) - before

@@ -256,7 +256,7 @@ class _TelemetryTwin:
 
 def _parse_commands(buf: bytes, start: int, count: int, append: Callable[[Command], None]) -> _Reject | None:
     actions = _ACTIONS
-    for action, arg in _iter_commands(memoryview(buf)[start : start + count * COMMAND_SIZE]):
+    for action, arg in _iter_commands(buf[start : start + count * COMMAND_SIZE]):
         if action > 9:
             return _Reject.ACTION
         append(_CommandTwin(actions[action], arg))
@@ -266,9 +266,9 @@ def _parse_commands(buf: bytes, start: int, count: int, append: Callable[[Comman
 def _parse_telemetries(
     buf: bytes, start: int, count: int, append: Callable[[Telemetry], None]
 ) -> _Reject | None:
-    view = memoryview(buf)[start : start + count * TELEMETRY_SIZE]
+    data = buf[start : start + count * TELEMETRY_SIZE]
     pairs, events = _CRC8_PAIRS, _EVENTS
-    for (p0, p1, p2, p3, p4, p5), fields_ in zip(_iter_pairs(view), _iter_fields(view), strict=True):
+    for (p0, p1, p2, p3, p4, p5), fields_ in zip(_iter_pairs(data), _iter_fields(data), strict=True):
         # A CRC over the data followed by its own CRC is 0 (init 0, no final xor).
         if pairs[pairs[pairs[pairs[pairs[pairs[p0] << 8 ^ p1] << 8 ^ p2] << 8 ^ p3] << 8 ^ p4] << 8 ^ p5]:
             return _Reject.CRC

@@ -1,0 +1,131 @@
+"""Wire benchmark: encode and decode rates of rdbot.protocol next to peers measured in the same run.
+
+Run: python bench/protocol.py [--packets N]. Prints packets/s, the multiple of the line rate
+(115200 baud, 10 bits a byte, 12-byte telemetry: 960 packets/s), and each row's ratio to ours.
+Peers: a naive per-byte state-machine decoder (the usual firmware-style parser, CRC byte by byte,
+validated constructor) and raw struct.iter_unpack (no CRC, no objects): an upper bound.
+"""
+
+from __future__ import annotations
+
+import argparse
+import random
+import struct
+import time
+from collections.abc import Callable
+
+from rdbot.protocol import Action, Command, Decoder, Event, ProtocolError, Telemetry
+
+LINE_RATE = 115200 / 10 / 12  # telemetry packets per second the UART can carry
+CHUNK = 65536
+
+
+def _packets(count: int, rng: random.Random) -> list[Telemetry]:
+    return [
+        Telemetry(
+            rng.randrange(256), rng.randrange(256), rng.randrange(256), rng.randrange(256),
+            rng.randrange(-32768, 32768), rng.randrange(2), Event(rng.randrange(3)), rng.randrange(-128, 128),
+            rng.choice((255, rng.randrange(101))),
+        )
+        for _ in range(count)
+    ]
+
+
+def _with_garbage(packets: list[Telemetry], share: float, rng: random.Random) -> bytes:
+    """Packets with random garbage (a fifth of it stray 0xBB headers) making up `share` of the bytes."""
+    garbage_bytes = int(len(packets) * 12 * share / (1 - share))
+    out = bytearray()
+    per_gap = garbage_bytes / len(packets)
+    owed = 0.0
+    for packet in packets:
+        owed += per_gap
+        while owed >= 1:
+            out.append(0xBB if rng.random() < 0.2 else rng.randrange(256))
+            owed -= 1
+        out += packet.to_bytes()
+    return bytes(out)
+
+
+def _naive_decode(data: bytes) -> int:
+    """Per byte: wait for 0xBB, collect 12 bytes, check them; on failure rescan after that header."""
+    count, buf, index = 0, bytearray(), 0
+    while index < len(data):
+        byte = data[index]
+        index += 1
+        if not buf and byte != 0xBB:
+            continue
+        buf.append(byte)
+        if len(buf) == 12:
+            try:
+                Telemetry.from_bytes(bytes(buf))
+                count += 1
+            except ProtocolError:
+                index -= 11
+            buf.clear()
+    return count
+
+
+def _struct_upper_bound(data: bytes) -> int:
+    return sum(1 for _ in struct.iter_unpack("<BBBBBhBBbBB", data[: len(data) // 12 * 12]))
+
+
+def _ours(chunk: int) -> Callable[[bytes], int]:
+    def decode(data: bytes) -> int:
+        decoder = Decoder(Telemetry)
+        count = 0
+        for start in range(0, len(data), chunk):
+            count += len(decoder.feed(data[start : start + chunk]))
+        return count
+
+    return decode
+
+
+def _best_rate(work: Callable[[], int], repeats: int) -> tuple[float, int]:
+    best, done = float("inf"), 0
+    for _ in range(repeats):
+        start = time.perf_counter()
+        done = work()
+        best = min(best, time.perf_counter() - start)
+    return done / best, done
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--packets", type=int, default=100_000, help="telemetry packets per stream")
+    parser.add_argument("--repeats", type=int, default=5, help="best of this many runs")
+    args = parser.parse_args()
+    rng = random.Random(1)
+    packets = _packets(args.packets, rng)
+    commands = [Command(Action(i % 10), i) for i in range(args.packets)]
+    clean = b"".join(p.to_bytes() for p in packets)
+    dirty = _with_garbage(packets, 0.10, rng)
+    few = max(1, args.packets // 10)  # the naive peer is slow: give it a tenth of the stream
+    clean_few = clean[: few * 12]
+    dirty_few = _with_garbage(packets[:few], 0.10, random.Random(2))
+
+    rows: list[tuple[str, float, int]] = []
+
+    def measure(name: str, work: Callable[[], int]) -> None:
+        rate, done = _best_rate(work, args.repeats)
+        rows.append((name, rate, done))
+
+    measure("encode  Telemetry.to_bytes", lambda: sum(1 for p in packets if p.to_bytes()))
+    measure("encode  Command.to_bytes", lambda: sum(1 for c in commands if c.to_bytes()))
+    measure("decode  ours, clean, 64 KiB chunks", lambda: _ours(CHUNK)(clean))
+    measure("decode  ours, clean, 12-byte chunks", lambda: _ours(12)(clean))
+    measure("decode  ours, 10 % garbage, 64 KiB chunks", lambda: _ours(CHUNK)(dirty))
+    measure("decode  ours, 10 % garbage, 12-byte chunks", lambda: _ours(12)(dirty))
+    measure("decode  peer: naive state machine, clean", lambda: _naive_decode(clean_few))
+    measure("decode  peer: naive state machine, 10 % garbage", lambda: _naive_decode(dirty_few))
+    measure("decode  peer: struct.iter_unpack, clean (bound)", lambda: _struct_upper_bound(clean))
+
+    ours = {row[0]: row[1] for row in rows}["decode  ours, clean, 64 KiB chunks"]
+    print(f"rdbot.protocol wire benchmark: {args.packets:,} telemetry packets, best of {args.repeats}")
+    print(f"line rate at 115200 baud: {LINE_RATE:,.0f} telemetry packets/s")
+    print(f"{'case':<50} {'packets/s':>12} {'x line':>9} {'vs ours':>8} {'packets':>8}")
+    for name, rate, done in rows:
+        print(f"{name:<50} {rate:>12,.0f} {rate / LINE_RATE:>9,.0f} {rate / ours:>8.2f} {done:>8,}")
+
+
+if __name__ == "__main__":
+    main()
