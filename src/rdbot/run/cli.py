@@ -1,4 +1,4 @@
-"""`rdbot scenario run`: a seeded simulated run to completion, with its summary."""
+"""`rdbot scenario run`, `rdbot brain` and `rdbot base`: the parts run together, simulated or real."""
 
 from __future__ import annotations
 
@@ -17,7 +17,12 @@ DEFAULT_ORDERS = "F-032,F-024,F-041"
 
 
 def register(subparsers: Any) -> None:
-    """Add `rdbot scenario`."""
+    """Add `rdbot scenario`, `rdbot brain` and `rdbot base`."""
+    _register_scenario(subparsers)
+    _register_realtime(subparsers)
+
+
+def _register_scenario(subparsers: Any) -> None:
     scenario = subparsers.add_parser("scenario", help="run simulated scenarios headless and measure them")
     verbs = scenario.add_subparsers(title="verbs", metavar="VERB", required=True)
     run = verbs.add_parser(
@@ -87,3 +92,91 @@ def _bar(done: float, total: float) -> None:
     filled = int(width * min(1.0, done / total)) if total else width
     line = f"\r[{'#' * filled}{'.' * (width - filled)}] {done:6.0f} s simulated"
     print(line, end="", file=sys.stderr, flush=True)
+
+
+def _register_realtime(subparsers: Any) -> None:
+    brain = subparsers.add_parser(
+        "brain",
+        help="run the brain (missions, planning, dashboard) on a serial port, in real time",
+        description="The ESP32's role: talks to the base over SERIAL, hosts the dashboard and the API. "
+        "A supervisor restarts it if its loop hangs for --watchdog-s (the brain's 30 s watchdog); "
+        "under systemd it notifies READY and WATCHDOG.",
+    )
+    brain.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+    brain.add_argument("--serial", required=True, help="the base's serial port, e.g. /dev/ttyUSB0")
+    brain.add_argument("--host", default="127.0.0.1", help="address of the dashboard (default 127.0.0.1)")
+    brain.add_argument("--port", type=int, default=8080, help="port of the dashboard (default 8080)")
+    brain.add_argument("--data", type=Path, default=None, help="store and accounts folder")
+    brain.add_argument("--watchdog-s", type=float, default=30.0, help="panic reset after a hang this long")
+    brain.add_argument("--no-supervisor", action="store_true", help="run the brain loop in this process")
+    brain.set_defaults(run=_brain)
+    base = subparsers.add_parser(
+        "base",
+        help="run a virtual base (base controller + simulated robot) on a serial port, in real time",
+        description="The Arduino's role played by the simulator, on the other end of the brain's serial "
+        "line; its phone camera posts detections to the brain's /aruco.",
+    )
+    base.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+    base.add_argument("--serial", required=True, help="serial port (one end of a pty pair or socat link)")
+    base.add_argument("--brain-url", default="http://127.0.0.1:8080", help="where the brain's API is")
+    base.add_argument("--camera-token", default=None, help="the camera token (`rdbot users camera-token`)")
+    base.add_argument("--seed", type=int, default=0, help="seed of the simulated world")
+    base.add_argument("--people", type=int, default=0, help="pedestrians in the corridors")
+    base.add_argument("--speed", type=float, default=1.0, help="run this many times faster than real time")
+    base.add_argument("--duration", type=float, default=None, help="stop after this many simulated s")
+    base.set_defaults(run=_base)
+
+
+def _site(name: str) -> Any:
+    from rdbot.sites import SiteError, resolve_site
+
+    try:
+        return resolve_site(name)
+    except (SiteError, OSError, ValueError) as exc:
+        raise CliError(str(exc)) from None
+
+
+def _open_serial(port: str) -> Any:
+    from rdbot.protocol import LinkError, SerialLink
+
+    try:
+        return SerialLink.open(port)
+    except LinkError as exc:
+        raise CliError(str(exc)) from None
+
+
+def _brain(args: argparse.Namespace) -> int:
+    import asyncio
+
+    from rdbot.run.realtime import serve_brain
+    from rdbot.run.supervisor import Heartbeat, supervise
+    from rdbot.web.accounts import default_data_dir
+
+    if not args.no_supervisor:
+        argv = [sys.executable, "-m", "rdbot", *sys.argv[1:], "--no-supervisor"]
+        return supervise(argv, watchdog_s=args.watchdog_s)
+    site = _site(args.site)
+    link = _open_serial(args.serial)
+    data = args.data or default_data_dir()
+    try:
+        asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port,
+                                heartbeat=Heartbeat.from_env(), on_ready=lambda s: print(s, flush=True)))
+    finally:
+        link.close()
+    return 0
+
+
+def _base(args: argparse.Namespace) -> int:
+    from rdbot.run.realtime import run_virtual_base
+
+    if args.speed <= 0:
+        raise CliError(f"--speed must be positive, got {args.speed}")
+    site = _site(args.site)
+    link = _open_serial(args.serial)
+    try:
+        run_virtual_base(site, link, camera_url=args.brain_url.rstrip("/") + "/aruco",
+                         camera_token=args.camera_token, seed=args.seed, people=args.people,
+                         speed=args.speed, duration_s=args.duration, on_ready=lambda s: print(s, flush=True))
+    finally:
+        link.close()
+    return 0

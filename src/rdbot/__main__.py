@@ -1,0 +1,5 @@
+"""`python -m rdbot`: the same as the `rdbot` command."""
+
+from rdbot.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,199 @@
+"""The real-time shells: the brain on a serial port (with its web app), and a virtual base on another.
+
+`serve_brain` runs the BrainCore in an asyncio loop: telemetry is handled the moment its bytes are
+readable (no polling latency), a timer ticks the core between packets so commands keep flowing,
+and the dashboard's web app is served from the same loop. Each tick beats the supervisor's
+heartbeat: a loop that hangs is a panic reset (rdbot.run.supervisor).
+
+`run_virtual_base` is the Arduino's role played by the simulator: the base controller and the
+simulated robot in real time (or `speed` times faster) on a serial device, the phone camera
+posting its detections to the brain's `GET /aruco` as the real phone does, and the ward's hands
+putting trays on at the kitchen and taking them out at the room.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import math
+import queue
+import threading
+import time
+import urllib.parse
+import urllib.request
+from collections.abc import Callable
+from pathlib import Path
+
+from rdbot.base.controller import BaseConfig, BaseController
+from rdbot.base.hal import run_once
+from rdbot.brain.core import BrainCore
+from rdbot.geometry import Detection, Pose
+from rdbot.protocol import SerialLink
+from rdbot.run.service import BrainService
+from rdbot.run.supervisor import Heartbeat
+from rdbot.sim.floor import Floor
+from rdbot.sim.hardware import sim_hardware
+from rdbot.sim.world import World
+from rdbot.sites import Site
+from rdbot.store import Store
+
+
+async def serve_brain(
+    site: Site,
+    link: SerialLink,
+    data_dir: Path,
+    *,
+    host: str = "127.0.0.1",
+    port: int = 8080,
+    tick_s: float = 0.02,
+    heartbeat: Heartbeat | None = None,
+    on_ready: Callable[[str], None] = print,
+) -> None:
+    """Run the brain on `link` with its store in `data_dir` and its dashboard on host:port, forever."""
+    import uvicorn
+
+    from rdbot.web.accounts import open_accounts
+    from rdbot.web.app import create_app
+
+    beat = heartbeat or Heartbeat(None)
+    data_dir.mkdir(parents=True, exist_ok=True)
+    store = Store(data_dir / "rdbot.sqlite")
+    core = BrainCore(site, restored=store.restore())
+    service = BrainService(site, core, store, link, time.monotonic, simulation=False)
+    accounts = open_accounts(data_dir, site.rooms)
+    loop = asyncio.get_running_loop()
+
+    def on_bytes() -> None:
+        data = link.read()
+        if data:
+            service.tick(data)
+            beat.beat()
+
+    async def ticker() -> None:
+        while True:
+            service.tick()
+            beat.beat()
+            await asyncio.sleep(tick_s)
+
+    loop.add_reader(link.fileno(), on_bytes)
+    server = uvicorn.Server(uvicorn.Config(create_app(service, accounts), host=host, port=port,
+                                           log_level="warning", lifespan="on"))
+    ticking = asyncio.create_task(ticker())
+    serving = asyncio.create_task(server.serve())
+    while not server.started and not serving.done():
+        await asyncio.sleep(0.05)
+    if server.started:
+        on_ready(f"brain ready: dashboard on http://{host}:{port}/, base on {link.name}")
+    try:
+        await serving
+    finally:
+        ticking.cancel()
+        loop.remove_reader(link.fileno())
+        store.close()
+
+
+class WardHands:
+    """The people around a virtual base: trays go on at the kitchen and come out at the room.
+
+    A tray is put on when the robot has stood still near the kitchen's pose for `load_after_s`
+    with none aboard; it is taken `take_after_s` after the hatch opens.
+    """
+
+    def __init__(self, world: World, kitchen: Pose, *, load_after_s: float = 3.0, take_after_s: float = 2.0):
+        self._world = world
+        self._kitchen = kitchen
+        self._load_after_s = load_after_s
+        self._take_after_s = take_after_s
+        self._still_since: float | None = None
+        self._open_since: float | None = None
+
+    def step(self) -> None:
+        """Look at the robot and act when it is time."""
+        world, now = self._world, self._world.now
+        truth = world.truth
+        near = math.hypot(truth.x - self._kitchen.x, truth.y - self._kitchen.y) < 1.0
+        still = max(abs(v) for v in world.wheel_speeds) < 0.01
+        if near and still and not world.button:
+            self._still_since = now if self._still_since is None else self._still_since
+            if now - self._still_since >= self._load_after_s:
+                world.load_tray()
+        else:
+            self._still_since = None
+        if world.hatch_open and world.button:
+            self._open_since = now if self._open_since is None else self._open_since
+            if now - self._open_since >= self._take_after_s:
+                world.take_tray()
+        else:
+            self._open_since = None
+
+
+class CameraUplink:
+    """Posts detections to the brain's GET /aruco from a background thread, as the phone does."""
+
+    def __init__(self, url: str, token: str | None) -> None:
+        self._url = url
+        self._token = token
+        self._queue: queue.Queue[Detection] = queue.Queue(maxsize=100)
+        self.sent = 0
+        self.failed = 0
+        threading.Thread(target=self._run, name="camera-uplink", daemon=True).start()
+
+    def send(self, detection: Detection) -> None:
+        """Queue one detection (dropped if the brain is far behind)."""
+        try:
+            self._queue.put_nowait(detection)
+        except queue.Full:
+            self.failed += 1
+
+    def _run(self) -> None:
+        while True:
+            d = self._queue.get()
+            params = {"id": d.marker_id}
+            if d.range_m is not None and d.bearing is not None:
+                params |= {"range": round(d.range_m, 4), "bearing": round(math.degrees(d.bearing), 3)}
+                if d.yaw is not None:
+                    params["yaw"] = round(math.degrees(d.yaw), 3)
+            if self._token:
+                params["token"] = self._token
+            try:
+                with urllib.request.urlopen(f"{self._url}?{urllib.parse.urlencode(params)}", timeout=2) as r:
+                    json.loads(r.read() or b"{}")
+                self.sent += 1
+            except (OSError, ValueError):
+                self.failed += 1
+
+
+def run_virtual_base(
+    site: Site,
+    link: SerialLink,
+    *,
+    camera_url: str | None,
+    camera_token: str | None = None,
+    seed: int = 0,
+    people: int = 0,
+    speed: float = 1.0,
+    step_s: float = 0.005,
+    duration_s: float | None = None,
+    on_ready: Callable[[str], None] = print,
+) -> World:
+    """Drive the simulated robot with the real base controller on `link`, paced to the wall clock."""
+    home = site.markers[site.kitchen_marker].pose
+    world = World(Floor(site.walls(), site.meters_per_pixel), home, markers=site.markers.values(),
+                  seed=seed, people=people)
+    base = BaseController(BaseConfig.from_settings(site.base_settings))
+    hardware = sim_hardware(world)
+    hands = WardHands(world, home)
+    camera = CameraUplink(camera_url, camera_token) if camera_url else None
+    on_ready(f"virtual base ready on {link.name} (seed {seed}, {people} people, speed {speed}x)")
+    start = time.monotonic()
+    while duration_s is None or world.now < duration_s:
+        target = (time.monotonic() - start) * speed
+        while world.now < target:
+            run_once(base, hardware, link, world.now)
+            world.step(step_s)
+            hands.step()
+            for detection in world.take_detections():
+                if camera is not None:
+                    camera.send(detection)
+        time.sleep(max(0.0, start + world.now / speed - time.monotonic()))  # until the next step is due
+    return world
