@@ -1,5 +1,6 @@
 """Navigation on the floor plan: map.bin, the coarse grid, the A* planner and the path follower."""
 
+from rdbot.nav.follower import FollowerConfig, PathFollower
 from rdbot.nav.grid import MAX_GRID_CELLS, CoarseGrid
 from rdbot.nav.mapbin import MapFormatError, read_map, write_map
 from rdbot.nav.planner import NoPath, astar
@@ -12,6 +13,8 @@ __all__ = [
     "read_map",
     "write_map",
     "MAX_PATH",
+    "FollowerConfig",
+    "PathFollower",
     "NoPath",
     "PathTooLong",
     "astar",
