@@ -1,5 +1,6 @@
 """Links: the pty carries every byte value, serial errors are clear, the memory link keeps line time."""
 
+import select
 import time
 
 import pytest
@@ -45,6 +46,18 @@ def test_pty_carries_all_256_byte_values_both_ways(pty):
         assert read_exactly(port, 1024) == ALL_BYTES * 4
         port.write(ALL_BYTES[::-1] * 4)
         assert read_exactly(master, 1024) == ALL_BYTES[::-1] * 4
+
+
+def test_links_expose_a_file_descriptor_for_event_loops(pty):
+    master, path = pty
+    with SerialLink.open(path) as port:
+        port.write(b"\xaa")
+        readable, _, _ = select.select([master.fileno()], [], [], 10.0)
+        assert readable == [master.fileno()] and master.read() == b"\xaa"
+        master.write(b"\xbb")
+        readable, _, _ = select.select([port.fileno()], [], [], 10.0)
+        assert readable == [port.fileno()] and port.read() == b"\xbb"
+        assert port.name == path
 
 
 def test_reads_return_empty_when_nothing_arrived(pty):

@@ -62,6 +62,10 @@ class SerialLink(_Closing):
         """The device path this link opened."""
         return str(self._port.port)
 
+    def fileno(self) -> int:
+        """The port's file descriptor, for an event loop's reader (e.g. asyncio's add_reader)."""
+        return self._port.fileno()
+
     @classmethod
     def open(cls, port: str, baud: int = DEFAULT_BAUD) -> SerialLink:
         """Open `port` (e.g. /dev/ttyUSB0) at `baud`, 8N1; raises `LinkError` saying what is wrong."""
@@ -134,6 +138,11 @@ class PtyLink(_Closing):
     def path(self) -> str:
         """The slave device path, to open with `SerialLink.open` (or any serial program)."""
         return self._path
+
+    def fileno(self) -> int:
+        """The master's file descriptor, for an event loop's reader (e.g. asyncio's add_reader)."""
+        self._check_open()
+        return self._master
 
     def write(self, data: bytes) -> None:
         """Send all of `data`; raises `LinkError` if the other end stops reading for `write_timeout` s."""
