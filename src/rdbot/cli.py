@@ -14,6 +14,7 @@ from rdbot import __version__
 COMMAND_MODULES: tuple[str, ...] = (
     "rdbot.protocol.cli",
     "rdbot.web.cli",
+    "rdbot.sim.command",
     "rdbot.run.cli",
 )
 

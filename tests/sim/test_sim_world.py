@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import astuple, dataclass
 
 import numpy as np
 import pytest
@@ -200,8 +200,7 @@ def _trajectory(floor: Floor, seed: int) -> list[tuple[float, ...]]:
     world.drive(FORWARD, WheelDrive(170))
     for _ in range(1500):
         world.step(STEP)
-        out.append((*world.truth.__getstate__(), *world.readings().__getstate__()[:5],
-                    *(p.x for p in world.people)))
+        out.append((*astuple(world.truth), *astuple(world.readings())[:5], *(p.x for p in world.people)))
     return out
 
 
