@@ -17,9 +17,60 @@ DEFAULT_ORDERS = "F-032,F-024,F-041"
 
 
 def register(subparsers: Any) -> None:
-    """Add `rdbot scenario`, `rdbot brain` and `rdbot base`."""
+    """Add `rdbot sim`, `rdbot scenario`, `rdbot brain` and `rdbot base`."""
+    _register_sim(subparsers)
     _register_scenario(subparsers)
     _register_realtime(subparsers)
+
+
+def _register_sim(subparsers: Any) -> None:
+    sim = subparsers.add_parser(
+        "sim",
+        help="the simulated hospital, robot and dashboard: open the printed URL and order a delivery",
+        description="Start the simulated hospital floor, the robot (brain and base over the real wire) "
+        "and the dashboard; print its URL and the demonstration credentials.",
+    )
+    sim.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+    sim.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1)")
+    sim.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080; 0 = any free)")
+    sim.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
+    sim.add_argument("--data", type=Path, default=None, help="store and accounts folder (default: per user)")
+    sim.add_argument("--seed", type=int, default=0, help="seed of the simulated world")
+    sim.add_argument("--people", type=int, default=4, help="pedestrians in the corridors (default 4)")
+    sim.add_argument("--demo", metavar="ROOMS", default=None,
+                     help="let a scripted nurse and patients deliver to these rooms, e.g. F-032,F-024")
+    sim.set_defaults(run=_sim)
+
+
+def _sim(args: argparse.Namespace) -> int:
+    import asyncio
+
+    from rdbot.run.simserve import serve_sim
+    from rdbot.web.accounts import default_data_dir
+
+    if args.speed <= 0:
+        raise CliError(f"--speed must be positive, got {args.speed}")
+    if args.people < 0:
+        raise CliError(f"--people must be 0 or more, got {args.people}")
+    site = _site(args.site)
+    demo = _rooms(site, args.demo, "--demo") if args.demo else ()
+    data = args.data or default_data_dir() / "sim"
+    try:
+        asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
+                              people=args.people, demo_orders=demo, on_ready=lambda s: print(s, flush=True)))
+    except OSError as exc:
+        raise CliError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
+    return 0
+
+
+def _rooms(site: Any, text: str, option: str) -> tuple[str, ...]:
+    rooms = tuple(r.strip() for r in text.split(",") if r.strip())
+    unknown = [r for r in rooms if r not in site.rooms]
+    if unknown or not rooms:
+        known = ", ".join(site.rooms)
+        raise CliError(f"{option}: unknown room(s) {', '.join(unknown) or '(none given)'}; "
+                       f"{site.name} has {known}")
+    return rooms
 
 
 def _register_scenario(subparsers: Any) -> None:
@@ -48,20 +99,12 @@ def _run(args: argparse.Namespace) -> int:
     from rdbot.protocol import parse_faults
     from rdbot.run import scenario
     from rdbot.run.lockstep import SimOptions, parked_trolleys
-    from rdbot.sites import SiteError, resolve_site
 
     for name in ("people", "trolleys"):
         if getattr(args, name) < 0:
             raise CliError(f"--{name} must be 0 or more, got {getattr(args, name)}")
-    try:
-        site = resolve_site(args.site)
-    except (SiteError, OSError, ValueError) as exc:
-        raise CliError(str(exc)) from None
-    rooms = tuple(r.strip() for r in args.orders.split(",") if r.strip())
-    unknown = [r for r in rooms if r not in site.rooms]
-    if unknown:
-        known = ", ".join(site.rooms)
-        raise CliError(f"--orders: unknown room(s) {', '.join(unknown)}; {site.name} has {known}")
+    site = _site(args.site)
+    rooms = _rooms(site, args.orders, "--orders")
     try:
         faults = parse_faults(args.faults)
     except ValueError as exc:

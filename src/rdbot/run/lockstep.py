@@ -13,6 +13,7 @@ the line rate (and, on request, its faults), so every byte crosses the real code
 from __future__ import annotations
 
 import math
+from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -26,7 +27,7 @@ from rdbot.brain.api import Actor, Message, Request, Role
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Pose
 from rdbot.protocol import LinkFaults, memory_pair
-from rdbot.run.actors import Delays, People
+from rdbot.run.actors import Delays, People, WardHands
 from rdbot.run.service import BrainService
 from rdbot.sim.floor import Box, Floor
 from rdbot.sim.hardware import sim_hardware
@@ -50,6 +51,7 @@ class SimOptions:
     step_s: float = 0.005
     brain_period_s: float = 0.05
     delays: Delays = field(default_factory=Delays)
+    scripted: bool = True  # scripted nurse and patients; False: only hands for trays (people use the web)
     world: WorldParams | None = None
 
 
@@ -78,14 +80,21 @@ class Simulation:
         )
         self._pending: list[Request] = []
         self._next_brain = 0.0
-        self.messages: list[tuple[float, Message]] = []
+        self.messages: deque[tuple[float, Message]] = deque(maxlen=100_000)  # the newest, for tests
         rng = np.random.default_rng(np.random.SeedSequence(opts.seed).spawn(2)[1])
-        self.people = People(self.world, self._pending.append, rng, opts.orders, delays=opts.delays)
+        self.people: People | None = None
+        if opts.scripted:
+            self.people = People(self.world, self._pending.append, rng, opts.orders, delays=opts.delays)
+            self._hands: Callable[[float], None] = self.people.watch
+        else:
+            hands = WardHands(self.world, home)
+            self._hands = lambda _now: hands.step()
         self.service.subscribe(self._hear)
 
     def _hear(self, message: Message) -> None:
         self.messages.append((self.now, message))
-        self.people.hear(message, self.now)
+        if self.people is not None:
+            self.people.hear(message, self.now)
 
     # -- running ---------------------------------------------------------------------------------
 
@@ -95,7 +104,7 @@ class Simulation:
         run_once(self.base, self._hardware, self.base_link, self.now)
         self.world.step(dt)
         self.now = self.world.now
-        self.people.watch(self.now)
+        self._hands(self.now)
         telemetry = self.brain_link.read()
         detections = self.world.take_detections()
         if telemetry or detections or self._pending or self.now >= self._next_brain:

@@ -27,8 +27,9 @@ from pathlib import Path
 from rdbot.base.controller import BaseConfig, BaseController
 from rdbot.base.hal import run_once
 from rdbot.brain.core import BrainCore
-from rdbot.geometry import Detection, Pose
+from rdbot.geometry import Detection
 from rdbot.protocol import SerialLink
+from rdbot.run.actors import WardHands
 from rdbot.run.service import BrainService
 from rdbot.run.supervisor import Heartbeat
 from rdbot.sim.floor import Floor
@@ -90,41 +91,6 @@ async def serve_brain(
         ticking.cancel()
         loop.remove_reader(link.fileno())
         store.close()
-
-
-class WardHands:
-    """The people around a virtual base: trays go on at the kitchen and come out at the room.
-
-    A tray is put on when the robot has stood still near the kitchen's pose for `load_after_s`
-    with none aboard; it is taken `take_after_s` after the hatch opens.
-    """
-
-    def __init__(self, world: World, kitchen: Pose, *, load_after_s: float = 3.0, take_after_s: float = 2.0):
-        self._world = world
-        self._kitchen = kitchen
-        self._load_after_s = load_after_s
-        self._take_after_s = take_after_s
-        self._still_since: float | None = None
-        self._open_since: float | None = None
-
-    def step(self) -> None:
-        """Look at the robot and act when it is time."""
-        world, now = self._world, self._world.now
-        truth = world.truth
-        near = math.hypot(truth.x - self._kitchen.x, truth.y - self._kitchen.y) < 1.0
-        still = max(abs(v) for v in world.wheel_speeds) < 0.01
-        if near and still and not world.button:
-            self._still_since = now if self._still_since is None else self._still_since
-            if now - self._still_since >= self._load_after_s:
-                world.load_tray()
-        else:
-            self._still_since = None
-        if world.hatch_open and world.button:
-            self._open_since = now if self._open_since is None else self._open_since
-            if now - self._open_since >= self._take_after_s:
-                world.take_tray()
-        else:
-            self._open_since = None
 
 
 class CameraUplink:
