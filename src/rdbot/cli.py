@@ -13,9 +13,11 @@ from rdbot import __version__
 # `run=callable(args) -> int` as the parser default. Keep this list in the order of `--help`.
 COMMAND_MODULES: tuple[str, ...] = (
     "rdbot.protocol.cli",
+    "rdbot.nav.cli",
     "rdbot.web.cli",
     "rdbot.sim.command",
     "rdbot.run.cli",
+    "rdbot.store.cli",
 )
 
 

@@ -1,0 +1,138 @@
+"""`rdbot map import | render`: a scanned plan to map.bin, and a site drawn as a PNG for its builder."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from PIL import Image, UnidentifiedImageError
+
+from rdbot.cli import CliError
+from rdbot.nav.grid import CELL_SIZE_M, CoarseGrid
+from rdbot.nav.mapbin import write_map
+from rdbot.sites import Site, SiteError, UnknownPlace, resolve_site
+from rdbot.sites.render import PIXELS_PER_METER, render_site
+from rdbot.sites.scan import THRESHOLD, walls_from_image
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add `rdbot map import` and `rdbot map render`."""
+    parser = subparsers.add_parser(
+        "map", help="import a scanned floor plan as map.bin; draw a site as a PNG",
+        description="Floor plans: turn a scanned plan into map.bin, or draw a site to check it.",
+    )
+    commands = parser.add_subparsers(title="map commands", metavar="MAP_COMMAND", required=True)
+
+    imp = commands.add_parser(
+        "import", help="a floor-plan picture (PNG, JPEG...) to map.bin: dark pixels are walls",
+        description="Write the map.bin of a scanned floor plan (SPEC §3): pixels darker than the "
+        "threshold are walls, transparent ones floor. The scale goes into the site file, not map.bin.",
+    )
+    imp.add_argument("image", type=Path, metavar="PLAN", help="the floor-plan picture")
+    imp.add_argument(
+        "--meters-per-pixel", type=float, required=True, metavar="M",
+        help="the picture's scale in metres per pixel, e.g. 0.007378",
+    )
+    imp.add_argument("-o", "--output", type=Path, required=True, metavar="MAP_BIN", help="map.bin to write")
+    imp.add_argument(
+        "--threshold", type=int, default=THRESHOLD, metavar="T",
+        help=f"grey level (1-255) below which a pixel is a wall (default {THRESHOLD})",
+    )
+    imp.set_defaults(run=_run_import)
+
+    render = commands.add_parser(
+        "render", help="draw a site: walls, rooms, markers with their ids, optionally a planned path",
+        description="Draw a site as a PNG so its builder can check it: walls, rooms, markers (kitchen "
+        "green, rooms blue, corridor waypoints orange, each with its id), and a planned path.",
+    )
+    render.add_argument("site", metavar="SITE", help="a site file, or the name of a shipped site (floor-f)")
+    render.add_argument("-o", "--output", type=Path, required=True, metavar="PNG", help="picture to write")
+    render.add_argument(
+        "--path", metavar="FROM:TO",
+        help="plan and draw a path between two places: room names, 'kitchen' or marker ids (F-024:kitchen)",
+    )
+    render.add_argument(
+        "--scale", type=float, default=PIXELS_PER_METER, metavar="S",
+        help=f"picture pixels per metre (default {PIXELS_PER_METER:g})",
+    )
+    render.set_defaults(run=_run_render)
+
+
+def _run_import(args: argparse.Namespace) -> int:
+    scale = args.meters_per_pixel
+    if not (math.isfinite(scale) and scale > 0):
+        raise CliError(f"--meters-per-pixel must be a positive number of metres, got {scale}")
+    if not 1 <= args.threshold <= 255:
+        raise CliError(f"--threshold must be a grey level from 1 to 255, got {args.threshold}")
+    try:
+        with Image.open(args.image) as image:
+            walls = walls_from_image(image, args.threshold)
+    except FileNotFoundError:
+        raise CliError(f"{args.image}: no such file") from None
+    except UnidentifiedImageError:
+        raise CliError(f"{args.image}: not a picture Pillow can read (PNG, JPEG, TIFF, BMP...)") from None
+    except OSError as exc:
+        raise CliError(f"{args.image}: cannot read the picture: {exc}") from None
+    try:
+        write_map(args.output, walls)
+    except OSError as exc:
+        raise CliError(f"{args.output}: cannot write: {exc.strerror or exc}") from None
+    height, width = walls.shape
+    print(
+        f"wrote {args.output}: {width} x {height} pixels, {width * scale:.2f} m x {height * scale:.2f} m, "
+        f"{100 * walls.mean():.1f} % wall"
+    )
+    try:
+        grid = CoarseGrid.from_walls(walls, scale, CELL_SIZE_M, 0.0)
+    except ValueError as exc:
+        print(f"note: {exc}")
+    else:
+        rows, cols = grid.shape
+        print(f"coarse grid: {rows} x {cols} = {rows * cols:,} cells of {grid.cell_size_m:.4f} m")
+    if walls.all() or not walls.any():
+        print(f"note: the picture is all {'wall' if walls.any() else 'floor'}: try another --threshold")
+    return 0
+
+
+def _run_render(args: argparse.Namespace) -> int:
+    if not (math.isfinite(args.scale) and args.scale > 0):
+        raise CliError(f"--scale must be a positive number of picture pixels per metre, got {args.scale}")
+    try:
+        site = resolve_site(args.site)
+    except SiteError as exc:
+        raise CliError(str(exc)) from None
+    path: list[tuple[float, float]] = []
+    if args.path is not None:
+        path = _planned_path(site, args.path)
+    image = render_site(site, args.scale, path)
+    try:
+        image.save(args.output, format="PNG")
+    except OSError as exc:
+        raise CliError(f"{args.output}: cannot write: {exc.strerror or exc}") from None
+    print(f"wrote {args.output}: {image.width} x {image.height} pixels of site {site.name}")
+    if path:
+        length = sum(math.dist(a, b) for a, b in zip(path, path[1:], strict=False))
+        print(f"path {args.path}: {len(path)} points, {length:.1f} m")
+    return 0
+
+
+def _planned_path(site: Site, spec: str) -> list[tuple[float, float]]:
+    """The smoothed planned path between the calibrated poses of two places, as (x, y) metres."""
+    from rdbot.nav import NoPath, astar, waypoints  # the planner (and numba) only when a path is asked for
+
+    origin, _, destination = spec.partition(":")
+    if not origin or not destination:
+        raise CliError(f"--path: expected FROM:TO, e.g. F-024:kitchen, got {spec!r}")
+    try:
+        start, goal = site.place(origin).pose, site.place(destination).pose
+    except UnknownPlace as exc:
+        raise CliError(f"--path: {exc}") from None
+    grid = site.grid()
+    try:
+        cells = astar(grid.blocked, grid.cell_of(start.x, start.y), grid.cell_of(goal.x, goal.y))
+        corners = waypoints(cells, grid.blocked, smooth=True)
+    except (NoPath, ValueError) as exc:
+        raise CliError(f"--path {spec}: no path: {exc}") from None
+    inner = [grid.center_of(row, col) for row, col in corners[1:-1]]
+    return [(start.x, start.y), *inner, (goal.x, goal.y)]
