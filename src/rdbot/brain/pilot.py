@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -20,7 +20,7 @@ from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.safety import HEARTBEAT, STOP, GuardPhase, ObstacleGuard, Ranges
 from rdbot.geometry import Pose, wrap_angle
-from rdbot.nav import astar, waypoints
+from rdbot.nav import FollowerConfig, PathFollower, astar, waypoints
 from rdbot.protocol import Action, Command
 
 Point = tuple[float, float]
@@ -38,12 +38,17 @@ class GridLike(Protocol):
 
 
 class FollowerLike(Protocol):
-    """What the pilot needs of a path follower built on a list of waypoints (metres)."""
+    """What the pilot needs of a path follower (the nav package's `PathFollower`)."""
 
-    def step(self, pose: Pose, now: float) -> Command: ...
+    @property
+    def current_index(self) -> int: ...
 
+    @property
+    def remaining_m(self) -> float: ...
 
-FollowerFactory = Callable[[Sequence[Point]], FollowerLike]
+    def set_path(self, points: Sequence[Point]) -> None: ...
+
+    def step(self, pose: Pose, now: float) -> Command | None: ...
 
 
 class PilotPhase(enum.Enum):
@@ -72,16 +77,17 @@ _STANDING = frozenset({PilotPhase.IDLE, PilotPhase.ARRIVED, PilotPhase.UNCONFIRM
 class Pilot:
     """Drives to one destination at a time; see the module docstring."""
 
-    def __init__(self, grid: GridLike, follower: FollowerFactory, config: BrainConfig | None = None) -> None:
+    def __init__(
+        self, grid: GridLike, config: BrainConfig | None = None, follower: FollowerLike | None = None
+    ) -> None:
         self._grid = grid
-        self._new_follower = follower
-        self._config = config or BrainConfig()
+        self._config = c = config or BrainConfig()
+        self._follower = follower or PathFollower(FollowerConfig(step_s=c.nav_step_s, reach_m=c.goal_reach_m))
         self._guard = ObstacleGuard(self._config)
         self._phase = PilotPhase.IDLE
         self._marker: int | None = None
         self._goal: Pose | None = None
-        self._path: tuple[Point, ...] = ()
-        self._follower: FollowerLike | None = None
+        self._path: tuple[Point, ...] = ()  # empty until planned
         self._replan_at = 0.0
         self._since = 0.0
         self._seen_at: float | None = None
@@ -105,8 +111,15 @@ class Pilot:
 
     @property
     def path(self) -> tuple[Point, ...]:
-        """The waypoints still planned ahead, metres (empty when not driving)."""
-        return self._path if self._phase is PilotPhase.DRIVING else ()
+        """The waypoints still ahead, metres (empty when not driving)."""
+        if self._phase is not PilotPhase.DRIVING:
+            return ()
+        return self._path[self._follower.current_index :]
+
+    @property
+    def remaining_m(self) -> float | None:
+        """Metres left along the path, None when not driving a planned path."""
+        return self._follower.remaining_m if self.path else None
 
     @property
     def guarding(self) -> bool:
@@ -130,13 +143,12 @@ class Pilot:
         self._seen_at = None
         self._no_path_told = False
         self._enter(PilotPhase.DRIVING, now)
-        self._follower = None
         self._path = ()
         self._replan_at = now
 
     def stand(self) -> None:
         """No destination any more: stand still."""
-        self._marker = self._goal = self._follower = None
+        self._marker = self._goal = None
         self._guard.reset()
         self._path = ()
         self._phase = PilotPhase.IDLE
@@ -193,12 +205,12 @@ class Pilot:
             return self._reached(pose, now, notices)
         if self._guard.blocked(ranges):
             return PilotStep(STOP, notices + self._guard.trigger(ranges, now))
-        if self._follower is None or now >= self._replan_at:
+        if not self._path or now >= self._replan_at:
             planned = self._plan(pose, now)
             notices += () if planned is None else (planned,)
-        if self._follower is None:
+        if not self._path:
             return PilotStep(STOP, notices)
-        return PilotStep(self._follower.step(pose, now), notices)
+        return PilotStep(self._follower.step(pose, now) or HEARTBEAT, notices)
 
     def _plan(self, pose: Pose, now: float) -> NavNotice | None:
         """Plan from `pose`; a notice for a new path or for the first failure, None otherwise."""
@@ -212,7 +224,6 @@ class Pilot:
             corners = waypoints(cells, blocked, smooth=self._config.smooth_path)
         except ValueError as exc:  # NoPath, PathTooLong, a pose off the map
             self._phase = PilotPhase.NO_PATH
-            self._follower = None
             self._path = ()
             if self._no_path_told:
                 return None
@@ -223,7 +234,7 @@ class Pilot:
         if not points or tuple(corners[-1]) == tuple(goal):
             points = points[:-1] + [(self._goal.x, self._goal.y)]  # end on the pose itself, not its cell
         self._path = tuple(points)
-        self._follower = self._new_follower(self._path)
+        self._follower.set_path(self._path)
         length = path_length((pose.x, pose.y), self._path)
         detail = f"{len(self._path)} waypoints, {length:.1f} m to marker {self._marker}"
         return NavNotice(NavEvent.PLANNED, detail)
@@ -235,7 +246,6 @@ class Pilot:
 
     def _reached(self, pose: Pose, now: float, notices: tuple[NavNotice, ...]) -> PilotStep:
         assert self._goal is not None
-        self._follower = None
         reached = notices + (NavNotice(NavEvent.REACHED, f"at marker {self._marker}'s pose by odometry"),)
         if self._confirmed(now):
             return PilotStep(STOP, reached + self._arrive(now).notices)

@@ -1,0 +1,171 @@
+"""The pilot on a small corridor: plans round a wall, follows, replans, confirms arrival by the marker."""
+
+import math
+
+import pytest
+from brain_world import KinematicBase, camera, corridor_site
+
+from rdbot.brain.config import BrainConfig
+from rdbot.brain.events import NavEvent
+from rdbot.brain.pilot import Pilot, PilotPhase
+from rdbot.brain.safety import Ranges
+from rdbot.geometry import Pose
+from rdbot.protocol import Action, Command, Telemetry
+
+CONFIG = BrainConfig()
+
+
+def _ranges(packet: bytes) -> Ranges:
+    return Ranges.from_telemetry(Telemetry.from_bytes(packet))
+
+
+def _run(pilot, base, start, seconds, see=None, until=None):
+    """Drive the pilot against the base with the true pose (no localiser): a list of (t, step)."""
+    steps = []
+    t = start
+    while t < start + seconds - 1e-9:
+        packet = b""
+        for _ in range(4):  # telemetry at 20 Hz, a navigation step at 5 Hz
+            packet = base.advance(0.05)
+        t = round(t + 0.2, 6)
+        if see is not None:
+            for d in see(base.pose):
+                pilot.saw(d.marker_id, d.range_m, base.pose, t)
+        step = pilot.step(base.pose, _ranges(packet), t)
+        base.obey(step.command.to_bytes())
+        steps.append((t, step))
+        if until is not None and until(step):
+            break
+    return steps
+
+
+def _events(steps):
+    return [n.event for _, s in steps for n in s.notices]
+
+
+@pytest.fixture
+def walled():
+    site = corridor_site(wall=True)
+    return site, Pilot(site.grid(), CONFIG)
+
+
+def test_pilot_plans_round_the_wall_and_reaches_the_goal(walled):
+    site, pilot = walled
+    goal = site.markers[24].pose
+    base = KinematicBase(site.markers[29].pose)
+    pilot.go_to(24, goal, 0.0)
+    first = _run(pilot, base, 0.0, 0.2)
+    assert _events(first)[0] is NavEvent.PLANNED
+    grid = site.grid()
+    assert all(not grid.blocked[grid.cell_of(x, y)] for x, y in pilot.path)
+    assert max(y for _, y in pilot.path) > 1.8  # round the partition, below its end
+    steps = _run(pilot, base, 0.2, 120.0, until=lambda s: NavEvent.REACHED in [n.event for n in s.notices])
+    assert NavEvent.REACHED in _events(steps)
+    assert base.pose.distance_to(goal) <= CONFIG.goal_reach_m
+    assert pilot.phase in (PilotPhase.ALIGNING, PilotPhase.SCANNING)
+
+
+def test_pilot_replans_every_two_seconds_while_driving(walled):
+    site, pilot = walled
+    base = KinematicBase(site.markers[29].pose)
+    pilot.go_to(24, site.markers[24].pose, 0.0)
+    steps = _run(pilot, base, 0.0, 10.0)
+    planned = [t for t, s in steps for n in s.notices if n.event is NavEvent.PLANNED]
+    assert len(planned) == 5
+    assert [round(b - a, 6) for a, b in zip(planned, planned[1:], strict=False)] == [2.0] * 4
+
+
+def test_arrival_is_reported_only_when_the_destination_marker_is_seen():
+    site = corridor_site()
+    pilot = Pilot(site.grid(), CONFIG)
+    goal = site.markers[24].pose
+    base = KinematicBase(Pose(goal.x - 3.0, goal.y, 0.0))
+    pilot.go_to(24, goal, 0.0)
+    steps = _run(pilot, base, 0.0, 60.0, see=camera(site.markers.values()),
+                 until=lambda s: pilot.phase is PilotPhase.ARRIVED)
+    events = _events(steps)
+    assert events.count(NavEvent.ARRIVED) == 1
+    assert NavEvent.NO_MARKER not in events
+    assert base.pose.distance_to(goal) <= CONFIG.goal_reach_m
+    assert steps[-1][1].command == Command(Action.STOP)
+
+
+def test_goal_reached_without_the_marker_scans_then_says_so():
+    site = corridor_site()
+    pilot = Pilot(site.grid(), CONFIG)
+    goal = site.markers[24].pose
+    base = KinematicBase(Pose(goal.x - 2.0, goal.y, 0.0))
+    pilot.go_to(24, goal, 0.0)
+    steps = _run(pilot, base, 0.0, 40.0)
+    events = _events(steps)
+    assert events.count(NavEvent.NO_MARKER) == 1
+    assert NavEvent.ARRIVED not in events
+    reached = next(t for t, s in steps if NavEvent.REACHED in [n.event for n in s.notices])
+    told = next(t for t, s in steps if NavEvent.NO_MARKER in [n.event for n in s.notices])
+    assert told - reached == pytest.approx(CONFIG.marker_wait_s, abs=0.25)
+    turns = [s.command.action for t, s in steps if reached < t < told]
+    assert [a for a in turns if a in (Action.LEFT, Action.RIGHT)] == [Action.LEFT, Action.RIGHT, Action.LEFT]
+    assert pilot.phase is PilotPhase.UNCONFIRMED
+    # a late sighting still confirms the arrival
+    pilot.saw(24, 1.0, base.pose, 41.0)
+    assert [n.event for n in pilot.step(base.pose, Ranges(1, 1, 2, 2), 41.2).notices] == [NavEvent.ARRIVED]
+
+
+def test_an_other_marker_or_a_far_sighting_does_not_confirm():
+    site = corridor_site()
+    pilot = Pilot(site.grid(), CONFIG)
+    goal = site.markers[24].pose
+    pilot.go_to(24, goal, 0.0)
+    pilot.saw(29, 1.0, goal, 0.0)
+    pilot.saw(24, 3.0, goal, 0.0)  # beyond marker_range_m
+    pilot.saw(24, 1.0, Pose(goal.x - 2.0, goal.y), 0.0)  # not near the goal
+    base = KinematicBase(goal)
+    steps = _run(pilot, base, 0.0, 1.0)
+    assert NavEvent.ARRIVED not in _events(steps)
+
+
+def test_front_obstacle_stops_waits_then_evades_and_replans():
+    site = corridor_site()
+    pilot = Pilot(site.grid(), CONFIG)
+    trolley_x = 5.0
+
+    def ranges(pose):  # a trolley across the corridor ahead, more room on the right (y down)
+        ahead = trolley_x - pose.x if abs(math.cos(pose.theta)) > 0.9 and pose.x < trolley_x else 2.0
+        return 60, 120, max(0, min(200, round(ahead * 100))), 200
+
+    base = KinematicBase(Pose(2.0, 1.5, 0.0), ranges)
+    pilot.go_to(24, site.markers[24].pose, 0.0)
+    steps = _run(pilot, base, 0.0, 30.0, until=lambda s: NavEvent.EVADED in [n.event for n in s.notices])
+    events = _events(steps)
+    assert NavEvent.OBSTACLE in events and NavEvent.EVADING in events and NavEvent.EVADED in events
+    stopped = next(t for t, s in steps if NavEvent.OBSTACLE in [n.event for n in s.notices])
+    pivot_t, pivot = next((t, s.command) for t, s in steps if s.command.action in (Action.LEFT, Action.RIGHT)
+                          and t > stopped)
+    assert pivot == Command(Action.RIGHT, 90)  # right reads 120 cm, left 60 cm
+    assert pivot_t - stopped == pytest.approx(CONFIG.obstacle_wait_s, abs=0.25)
+    waiting = [s.command.action for t, s in steps if stopped < t < pivot_t]
+    assert set(waiting) <= {Action.HEARTBEAT, Action.STOP}
+    assert any(s.command.action is Action.FWD for t, s in steps if t > pivot_t)  # the advance
+    evaded = [n.event for n in steps[-1][1].notices]
+    assert evaded.index(NavEvent.PLANNED) > evaded.index(NavEvent.EVADED)  # replanned from here at once
+
+
+def test_never_forward_into_a_close_front():
+    site = corridor_site()
+    pilot = Pilot(site.grid(), CONFIG)
+    base = KinematicBase(Pose(2.0, 1.5, 0.0), lambda pose: (100, 100, 15, 200))
+    pilot.go_to(24, site.markers[24].pose, 0.0)
+    steps = _run(pilot, base, 0.0, 20.0)
+    assert all(s.command.action is not Action.FWD for _, s in steps)
+    assert NavEvent.OBSTACLE in _events(steps)
+
+
+def test_unreachable_goal_alerts_once_and_retries():
+    site = corridor_site()
+    pilot = Pilot(site.grid(), CONFIG)
+    pilot.go_to(24, Pose(40.0, 40.0, 0.0), 0.0)  # off the map
+    base = KinematicBase(site.markers[29].pose)
+    steps = _run(pilot, base, 0.0, 7.0)
+    assert _events(steps).count(NavEvent.NO_PATH) == 1
+    assert pilot.phase is PilotPhase.NO_PATH
+    assert all(s.command.action in (Action.STOP, Action.HEARTBEAT) for _, s in steps)
