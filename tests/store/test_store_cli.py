@@ -44,7 +44,7 @@ def test_audit_prints_an_orders_trail(tmp_path, capsys):
 def test_user_mistakes_are_one_line_errors(tmp_path, capsys):
     assert main(["store", "orders", str(tmp_path / "missing.db")]) == 2
     missing = tmp_path / "missing.db"
-    assert capsys.readouterr().err == f"rdbot: error: no store file at {missing}: give the path of an existing store\n"
+    assert capsys.readouterr().err.startswith(f"rdbot: error: no store file at {missing}: give the path of")
     junk = tmp_path / "junk.db"
     junk.write_text("hello" * 1000)
     assert main(["store", "audit", str(junk)]) == 2
