@@ -336,9 +336,10 @@ def _add_auth_routes(app: FastAPI, ctx: _Context) -> None:
         """Who is logged in, whether this is a simulation, and (staff) the account warnings."""
         body: dict[str, Any] = {"ok": True, "role": actor.role.value, "name": actor.name,
                                 "room": actor.room, "simulation": ctx.service.simulation}
+        defaults = ctx.accounts.defaults_in_force()
         if is_staff(actor):
-            body["warnings"] = [f"demonstration default still in force: {d}; change it with `rdbot users`"
-                                for d in ctx.accounts.defaults_in_force()]
+            body["warnings"] = [f"demonstration defaults in force ({', '.join(defaults)}):"
+                                " change them with `rdbot users`"] if defaults else []
         return body
 
 

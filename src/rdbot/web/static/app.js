@@ -235,7 +235,7 @@ function toast(text) {
   note.className = "toast";
   note.setAttribute("role", "status");
   note.textContent = text;
-  document.body.append(note);
+  $("toasts").append(note);
   setTimeout(() => note.remove(), 4000);
 }
 

@@ -41,7 +41,8 @@ export class FloorPlan {
     ctx.fillRect(0, 0, info.width_m, info.height_m);
     if (this.image) {
       const img = info.image;
-      ctx.imageSmoothingEnabled = false;
+      ctx.imageSmoothingEnabled = true; // averaging keeps thin walls visible when scaled down
+      ctx.imageSmoothingQuality = "high";
       ctx.drawImage(this.image, 0, 0, img.width * img.meters_per_pixel, img.height * img.meters_per_pixel);
     }
     const px = 1 / scale; // one CSS pixel, in metres
