@@ -63,7 +63,8 @@ def test_run_once_carries_commands_in_and_telemetry_out():
         received += decoder.feed(brain.read())
     assert len(received) >= 19
     assert (received[-1].left, received[-1].right, received[-1].battery) == (80, 90, 64)
-    assert bench.drives == (WheelDrive(180), WheelDrive(130))  # centring toward the right (larger) side
+    left, right = bench.drives
+    assert left == WheelDrive(180) and 130 <= right.pwm < 180  # centring toward the right (larger) side
     assert bench.servo_deg == 90
     assert bench.lines == ("Robot pret      ", "En attente...   ")
 

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from rdbot.base import BaseConfig, BaseMode, Steer, steer_for
+from rdbot.base import BaseConfig, BaseMode, CenteringRule, WallCentering, centering_rule
 from rdbot.protocol import Action
 
 CFG = BaseConfig()
@@ -69,49 +69,90 @@ def test_stop_is_immediate_with_brakes(rig):
     assert rig.controller.mode is BaseMode.STOPPED
 
 
-def test_steer_rules_pure():
-    assert steer_for(80, 60, CFG) is Steer.LEFT  # toward the larger side
-    assert steer_for(60, 80, CFG) is Steer.RIGHT
-    assert steer_for(72, 68, CFG) is Steer.STRAIGHT  # |L-R| <= 4: centred
-    assert steer_for(68, 73, CFG) is Steer.RIGHT
-    assert steer_for(40, 91, CFG) is Steer.STRAIGHT  # |L-R| > 50: intersection
-    assert steer_for(40, 90, CFG) is Steer.RIGHT
-    assert steer_for(14, 60, CFG) is Steer.RIGHT  # close wall: steer away
-    assert steer_for(60, 14, CFG) is Steer.LEFT
-    assert steer_for(10, 200, CFG) is Steer.RIGHT  # a close wall wins over the intersection rule
-    assert steer_for(200, 10, CFG) is Steer.LEFT
-    assert steer_for(12, 12, CFG) is Steer.STRAIGHT
+def test_centering_rules_pure():
+    assert centering_rule(80, 60, CFG) is CenteringRule.TRACKING  # steer toward the larger side
+    assert centering_rule(72, 68, CFG) is CenteringRule.CENTRED  # |L-R| <= 4
+    assert centering_rule(68, 73, CFG) is CenteringRule.TRACKING
+    assert centering_rule(40, 91, CFG) is CenteringRule.INTERSECTION  # |L-R| > 50
+    assert centering_rule(40, 90, CFG) is CenteringRule.TRACKING
+    assert centering_rule(14, 60, CFG) is CenteringRule.WALL_LEFT  # close wall: steer away
+    assert centering_rule(60, 14, CFG) is CenteringRule.WALL_RIGHT
+    assert centering_rule(10, 200, CFG) is CenteringRule.WALL_LEFT  # a close wall wins over the intersection
+    assert centering_rule(12, 12, CFG) is CenteringRule.CENTRED
+    assert centering_rule(200, 200, CFG) is CenteringRule.CENTRED
 
 
-def test_centering_slows_the_inner_wheel_toward_the_larger_side(rig):
+def test_centering_steers_toward_the_larger_side_within_the_inner_wheel_bound(rig):
     rig.set(left_cm=90, right_cm=60)
     rig.send(Action.FWD)
     rig.run(600)
-    assert rig.wheels == (130, 180)  # steering left: left wheel inside
+    left, right = rig.wheels
+    assert right == 180 and 130 <= left < 180  # turning left: the left wheel is inside
     rig.set(left_cm=60, right_cm=90)
     rig.run(600)
-    assert rig.wheels == (180, 130)
+    left, right = rig.wheels
+    assert left == 180 and 130 <= right < 180
 
 
-def test_centering_goes_straight_at_an_intersection_and_when_centred(rig):
-    rig.set(left_cm=30, right_cm=150)
+def steering(gaps: list[int], period: float = 0.05) -> list[int]:
+    """The steering differential after each update, for L-R taking these values (corridor 140 cm)."""
+    law = WallCentering(CFG)
+    return [law.update(i * period, 70 + g // 2, 70 - g + g // 2, 0.0, 180) for i, g in enumerate(gaps)]
+
+
+def test_steering_grows_with_the_gap():
+    assert 0 < steering([10] * 5)[-1] < steering([20] * 5)[-1] < steering([40] * 5)[-1]
+    assert steering([-20] * 5)[-1] == -steering([20] * 5)[-1]
+
+
+def test_steering_is_damped_when_the_robot_already_closes_the_gap():
+    closing = steering(list(range(40, 29, -1)))
+    static = steering([30] * 11)
+    assert closing[-1] < static[-1]
+
+
+def test_steering_learns_a_steady_pull_but_stays_within_authority():
+    held = steering([20] * 400)
+    assert held[40] > held[1]  # the integral term adds up while the gap persists
+    assert max(held) <= 50  # 180 - 130 at cruise
+
+
+def test_centering_goes_straight_when_centred(rig):
+    rig.set(left_cm=82, right_cm=78)
     rig.send(Action.FWD)
     rig.run(600)
     assert rig.wheels == (180, 180)
-    rig.set(left_cm=82, right_cm=78)
+
+
+def test_at_an_intersection_it_goes_straight_along_the_remaining_wall(rig):
+    rig.set(left_cm=30, right_cm=150)
+    rig.send(Action.FWD)
+    rig.run(600)
+    assert rig.wheels == (180, 180)  # the left wall stays at 30 cm: straight
+    rig.set(left_cm=24)
+    rig.run(200)
+    assert rig.wheels[0] == 180 > rig.wheels[1]  # drifting toward the followed wall: steer away
+
+
+def test_with_no_wall_in_sight_it_holds_its_heading(rig):
+    rig.set(left_cm=200, right_cm=200)
+    rig.send(Action.FWD)
     rig.run(600)
     assert rig.wheels == (180, 180)
+    rig.set(gyro_z_raw=131 * 20)  # turning clockwise at 20 °/s
+    rig.run(300)
+    assert rig.wheels[0] < 180 == rig.wheels[1]  # steer back left
 
 
-def test_centering_steers_away_from_a_close_wall(rig):
+def test_centering_steers_away_from_a_close_wall_at_full_authority(rig):
     rig.set(left_cm=12, right_cm=120)
     rig.send(Action.FWD)
     rig.run(600)
     assert rig.wheels == (180, 130)  # steering right, away from the left wall
 
 
-def test_inner_wheel_scales_with_a_slower_target(rig):
-    rig.set(left_cm=90, right_cm=60)
+def test_inner_wheel_bound_scales_with_a_slower_target(rig):
+    rig.set(left_cm=90, right_cm=12)
     rig.send(Action.FWD, 90)
     rig.run(600)
     assert rig.wheels == (65, 90)  # 90 × 130/180

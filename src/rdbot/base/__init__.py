@@ -1,7 +1,8 @@
 """The base (Arduino role): its controller, the hardware interfaces it talks through, and its pinout."""
 
+from rdbot.base.centering import CenteringRule, WallCentering, centering_rule
 from rdbot.base.config import BaseConfig
-from rdbot.base.controller import LCD_MESSAGES, BaseController, BaseMode, BaseStats, Steer, steer_for
+from rdbot.base.controller import LCD_MESSAGES, BaseController, BaseMode, BaseStats
 from rdbot.base.hal import (
     NO_ECHO_CM,
     BatteryGauge,
@@ -29,8 +30,9 @@ __all__ = [
     "BaseController",
     "BaseMode",
     "BaseStats",
-    "Steer",
-    "steer_for",
+    "CenteringRule",
+    "WallCentering",
+    "centering_rule",
     "BatteryGauge",
     "Controller",
     "Hardware",

@@ -37,6 +37,13 @@ class BaseConfig:
     intersection_cm: int = 50
     wall_close_cm: int = 15
     centered_cm: int = 4
+    centering_period_s: float = 0.05  # the side sensors' rate: the centering law runs at 20 Hz
+    centering_kp: float = 0.6  # PWM of steering per cm of L-R
+    centering_kd: float = 1.5  # PWM of steering per cm/s of change of L-R
+    rate_smoothing: float = 0.3  # weight of each new d(L-R)/dt sample in its running estimate
+    heading_kp: float = 4.0  # PWM of steering per degree off the held heading (intersections)
+    integral_time_s: float = 4.0  # the integral term repeats the proportional one in this time
+    integral_share: float = 0.6  # the integral term's bound, as a share of the steering authority
     gyro_lsb_per_dps: float = 131.0
     calibration_samples: int = 500
     gyro_dead_band_dps: float = 1.0
@@ -57,10 +64,14 @@ class BaseConfig:
                self.inner_pwm)
         _check(0 <= self.dead_pwm < 255, "dead_pwm", "a PWM in 0..254", self.dead_pwm)
         for name in ("ramp_period_s", "telemetry_period_s", "watchdog_s", "gyro_lsb_per_dps",
-                     "full_speed_mps"):
+                     "full_speed_mps", "centering_period_s", "integral_time_s"):
             value = getattr(self, name)
             _check(value > 0, name, "a positive number", value)
-        _check(self.gyro_dead_band_dps >= 0, "gyro_dead_band_dps", "0 or more", self.gyro_dead_band_dps)
+        for name in ("gyro_dead_band_dps", "centering_kp", "centering_kd", "heading_kp"):
+            value = getattr(self, name)
+            _check(value >= 0, name, "0 or more", value)
+        _check(0 < self.rate_smoothing <= 1, "rate_smoothing", "in (0, 1]", self.rate_smoothing)
+        _check(0 <= self.integral_share <= 1, "integral_share", "in [0, 1]", self.integral_share)
         for name in ("sensor_max_cm", "front_stop_cm", "back_stop_cm", "intersection_cm", "wall_close_cm",
                      "centered_cm"):
             value = getattr(self, name)

@@ -10,9 +10,9 @@ Decisions where SPEC §2 leaves room:
   until the front reads clear, and the base never resumes on its own: it waits for the next motion
   command. The same holds behind while reversing (< 15 cm), also reported as event 1. Pivots and
   the other direction stay allowed, so the brain can evade.
-- Wall centering: a wall closer than 15 cm is steered away from first (safety before the
-  intersection rule); then |L-R| > 50 cm is an intersection (straight), |L-R| <= 4 cm is centred
-  (straight), else the robot steers toward the larger side.
+- Wall centering (FWD only) is `rdbot.base.centering`: SPEC §2's rules choosing between steering
+  away from a close wall, going straight (along the remaining wall, or on the gyro's heading), and a
+  PID on L-R toward the larger side, the inner wheel never below 130 at cruise.
 - Delivery mode (UNLOCK) ends when the tray is taken (event 2) or on CLOSE_SERVO (a cancelled
   delivery); motion commands are refused while it lasts.
 - The watchdog trips once per silence; any valid packet (HEARTBEAT included) re-arms it.
@@ -26,6 +26,7 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
+from rdbot.base.centering import WallCentering
 from rdbot.base.config import BaseConfig
 from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
 from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, DecoderStats, Event, Telemetry
@@ -61,14 +62,6 @@ class BaseMode(enum.Enum):
     DELIVERY = "delivery"
 
 
-class Steer(enum.Enum):
-    """The wall-centering decision while going forward."""
-
-    STRAIGHT = "straight"
-    LEFT = "left"
-    RIGHT = "right"
-
-
 _MOTIONS = (BaseMode.FORWARD, BaseMode.BACKWARD, BaseMode.PIVOT_LEFT, BaseMode.PIVOT_RIGHT)
 
 
@@ -81,18 +74,6 @@ class BaseStats:
     bad_arguments: int = 0
     obstacle_stops: int = 0
     watchdog_trips: int = 0
-
-
-def steer_for(left_cm: int, right_cm: int, config: BaseConfig) -> Steer:
-    """Wall centering (SPEC §2) from the side distances: away from a close wall, else the corridor rules."""
-    if min(left_cm, right_cm) < config.wall_close_cm:
-        if left_cm == right_cm:
-            return Steer.STRAIGHT
-        return Steer.RIGHT if left_cm < right_cm else Steer.LEFT
-    gap = left_cm - right_cm
-    if abs(gap) > config.intersection_cm or abs(gap) <= config.centered_cm:
-        return Steer.STRAIGHT
-    return Steer.LEFT if gap > 0 else Steer.RIGHT
 
 
 def _ramp_step(current: int, target: int, step: int) -> int:
@@ -129,7 +110,7 @@ class BaseController:
             Action.CLOSE_SERVO: self._on_servo,
             Action.LCD_MSG: self._on_lcd,
         }
-        self._inner_ratio = cfg.inner_pwm / cfg.cruise_pwm
+        self._centering = WallCentering(cfg)
         self._cm_per_s = [cfg.wheel_speed_mps(pwm) * 50.0 for pwm in range(-255, 256)]  # half, in cm/s
         self._t0: float | None = None
         self._t_last = 0.0
@@ -271,7 +252,10 @@ class BaseController:
             self._refuse()
         else:
             self._accept()
-            self._motion = BaseMode.FORWARD if forward else BaseMode.BACKWARD
+            motion = BaseMode.FORWARD if forward else BaseMode.BACKWARD
+            if motion is not self._motion:
+                self._centering.reset()
+            self._motion = motion
             self._speed = command.arg or self._cfg.cruise_pwm
             self._pivot_goal = None
 
@@ -384,15 +368,13 @@ class BaseController:
         self._counts["obstacle_stops"] += 1
         self._event(Event.OBSTACLE)
 
-    def _targets(self, readings: Readings) -> tuple[int, int]:
+    def _targets(self, now: float, readings: Readings) -> tuple[int, int]:
         motion, speed = self._motion, self._speed
         if motion is BaseMode.FORWARD:
             maximum = self._cfg.sensor_max_cm
-            steer = steer_for(min(readings.left_cm, maximum), min(readings.right_cm, maximum), self._cfg)
-            if steer is Steer.STRAIGHT:
-                return speed, speed
-            inner = round(speed * self._inner_ratio)
-            return (inner, speed) if steer is Steer.LEFT else (speed, inner)
+            steer = self._centering.update(now, min(readings.left_cm, maximum),
+                                           min(readings.right_cm, maximum), self._yaw, speed)
+            return (speed - steer, speed) if steer > 0 else (speed, speed + steer)
         if motion is BaseMode.BACKWARD:
             return -speed, -speed
         if motion is BaseMode.PIVOT_LEFT:
@@ -402,7 +384,7 @@ class BaseController:
         return 0, 0
 
     def _drive_wheels(self, now: float, readings: Readings) -> None:
-        left_target, right_target = self._targets(readings)
+        left_target, right_target = self._targets(now, readings)
         self._left_target, self._right_target = left_target, right_target
         if self._left == left_target and self._right == right_target:
             self._ramping = False

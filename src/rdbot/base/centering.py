@@ -1,0 +1,127 @@
+"""Wall centering while going forward (SPEC §2): the firmware's rules, with a PD law on L-R between them.
+
+The rules decide which law steers, from the two side distances:
+- a wall closer than `wall_close_cm`: steer away from it with full authority (checked first: safety
+  before the intersection rule);
+- |L-R| > `intersection_cm`: an intersection or an opening (a missing echo reads as 200): go
+  straight, holding the heading the gyro had when the rule took over;
+- |L-R| <= `centered_cm`: centred, go straight (only the damping term acts);
+- otherwise steer toward the larger side, proportionally to L-R and damped by its rate of change.
+
+The law runs at the side sensors' rate (`centering_period_s`, 20 Hz) and its output, the steering
+differential in PWM, is held between updates. Authority is bounded by the firmware's inner-wheel
+figure: at cruise the inner wheel never drops below `inner_pwm`.
+"""
+
+from __future__ import annotations
+
+import enum
+
+from rdbot.base.config import BaseConfig
+
+
+class CenteringRule(enum.Enum):
+    """Which of SPEC §2's centering rules applies to a pair of side distances."""
+
+    WALL_LEFT = "wall_left"  # too close on the left: steer right
+    WALL_RIGHT = "wall_right"  # too close on the right: steer left
+    INTERSECTION = "intersection"
+    CENTRED = "centred"
+    TRACKING = "tracking"  # steer toward the larger side
+
+
+def centering_rule(left_cm: int, right_cm: int, config: BaseConfig) -> CenteringRule:
+    """The rule for these side distances (whole cm, already clamped to the sensor maximum)."""
+    if min(left_cm, right_cm) < config.wall_close_cm and left_cm != right_cm:
+        return CenteringRule.WALL_LEFT if left_cm < right_cm else CenteringRule.WALL_RIGHT
+    gap = abs(left_cm - right_cm)
+    if gap > config.intersection_cm:
+        return CenteringRule.INTERSECTION
+    if gap <= config.centered_cm:
+        return CenteringRule.CENTRED
+    return CenteringRule.TRACKING
+
+
+class _Signal(enum.Enum):
+    GAP = "gap"  # L-R
+    LEFT_WALL = "left_wall"  # the left distance against the one it had when the rule took over
+    RIGHT_WALL = "right_wall"
+    HEADING = "heading"  # no wall in sight: the gyro's yaw against the one it had
+
+
+class WallCentering:
+    """The steering law, sans-I/O: `update` gives the steering differential, positive = turn left.
+
+    Errors are in L-R units (cm): a single wall followed counts twice its distance error, since
+    moving 1 cm sideways changes L-R by 2 cm; so one PD and one rate estimate serve every rule.
+    """
+
+    __slots__ = ("_cfg", "_next_t", "_last_t", "_signal", "_error", "_rate", "_reference", "_steer",
+                 "_integral", "rule")
+
+    def __init__(self, config: BaseConfig) -> None:
+        self._cfg = config
+        self.rule = CenteringRule.CENTRED
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the past (a new FWD command): the next `update` computes afresh."""
+        self._next_t = self._last_t = float("-inf")
+        self._signal: _Signal | None = None
+        self._error = 0.0  # at the previous update, L-R units
+        self._rate = 0.0  # smoothed d(error)/dt, cm/s
+        self._reference = 0.0  # the distance (cm) or yaw (deg) held by the wall or heading signal
+        self._steer = 0
+        self._integral = 0.0  # PWM: learns the steady pull of mismatched wheels, kept across rules
+
+    def update(self, now: float, left_cm: int, right_cm: int, yaw_deg: float, speed_pwm: int) -> int:
+        """Steering differential in PWM for a forward speed `speed_pwm`: the inner wheel runs this much
+        slower (positive: the left wheel, turning left)."""
+        cfg = self._cfg
+        if now < self._next_t:
+            return self._steer
+        self._next_t = now + cfg.centering_period_s - 1e-9
+        authority = speed_pwm - round(speed_pwm * cfg.inner_pwm / cfg.cruise_pwm)
+        rule = self.rule = centering_rule(left_cm, right_cm, cfg)
+        if rule is CenteringRule.WALL_LEFT:
+            steer: float = -authority
+        elif rule is CenteringRule.WALL_RIGHT:
+            steer = authority
+        else:
+            proportional, damping = self._pd(now, rule, left_cm, right_cm, yaw_deg)
+            limit = cfg.integral_share * authority
+            self._integral += proportional * cfg.centering_period_s / cfg.integral_time_s
+            self._integral = max(-limit, min(limit, self._integral))
+            steer = proportional + self._integral + damping
+        self._steer = max(-authority, min(authority, round(steer)))
+        return self._steer
+
+    def _pd(self, now: float, rule: CenteringRule, left_cm: int, right_cm: int,
+            yaw_deg: float) -> tuple[float, float]:
+        """The proportional and damping terms, PWM, of the signal the rule selects."""
+        cfg = self._cfg
+        blind = cfg.sensor_max_cm
+        if rule is CenteringRule.INTERSECTION or left_cm >= blind and right_cm >= blind:
+            signal = _Signal.LEFT_WALL if left_cm < right_cm else _Signal.RIGHT_WALL
+            if min(left_cm, right_cm) >= blind:
+                signal = _Signal.HEADING
+        else:
+            signal = _Signal.GAP
+        if signal is not self._signal:
+            self._reference = {_Signal.LEFT_WALL: left_cm, _Signal.RIGHT_WALL: right_cm,
+                               _Signal.HEADING: yaw_deg, _Signal.GAP: 0.0}[signal]
+        if signal is _Signal.HEADING:
+            self._signal = signal
+            return cfg.heading_kp * (yaw_deg - self._reference), 0.0  # turned clockwise: steer left
+        if signal is _Signal.GAP:
+            error = float(left_cm - right_cm)
+        elif signal is _Signal.LEFT_WALL:
+            error = 2.0 * (left_cm - self._reference)
+        else:
+            error = 2.0 * (self._reference - right_cm)
+        if signal is self._signal:
+            raw = (error - self._error) / (now - self._last_t)
+            self._rate += cfg.rate_smoothing * (raw - self._rate)
+        self._signal, self._error, self._last_t = signal, error, now
+        proportional = 0.0 if rule is CenteringRule.CENTRED else cfg.centering_kp * error
+        return proportional, cfg.centering_kd * self._rate
