@@ -79,8 +79,9 @@ def test_walls_are_measured_to_a_centimetre(corridor):
 
 
 def test_the_field_is_computed_once_per_raster(corridor):
+    first = Floor(corridor.walls, corridor.meters_per_pixel, [Disc(5.0, 1.0, 0.3)])
     again = Floor(corridor.walls.copy(), corridor.meters_per_pixel)
-    assert again.field is corridor.field
+    assert again.field is first.field
 
 
 def test_bad_rasters_and_obstacles_get_clear_errors():

@@ -92,7 +92,9 @@ def wall_field(walls: np.ndarray, meters_per_pixel: float, cell_m: float = DEFAU
     digest = hashlib.blake2b(walls.tobytes(), digest_size=16)
     digest.update(repr(walls.shape).encode())
     key = (digest.digest(), meters_per_pixel, pixels)
-    if key not in _field_cache:
+    if key in _field_cache:
+        _field_cache[key] = _field_cache.pop(key)  # most recently used last
+    else:
         if len(_field_cache) >= _CACHE_SIZE:
             del _field_cache[next(iter(_field_cache))]
         rows, cols = -(-walls.shape[0] // pixels), -(-walls.shape[1] // pixels)
