@@ -1,0 +1,376 @@
+"""BrainCore: the brain's sans-I/O heart, wiring telemetry, localisation, the pilot and the mission.
+
+Time, telemetry bytes, marker detections and staff/patient requests go in; command bytes for
+the base, dashboard messages, records to persist and error texts come out (`BrainOutput`).
+One command goes to the base every navigation step (`nav_step_s`) in every state, so the
+base's watchdog stays fed; the pilot's motion, STOP or HEARTBEAT. See docs/brain.md.
+"""
+
+from __future__ import annotations
+
+import math
+import secrets
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from rdbot.brain.api import SYSTEM, Actor, Message, Record, Request, Role
+from rdbot.brain.config import BrainConfig
+from rdbot.brain.events import NavEvent, NavNotice
+from rdbot.brain.pilot import Pilot
+from rdbot.brain.safety import HEARTBEAT, OPEN_RANGES, STOP, Ranges
+from rdbot.geometry import Detection, Pose
+from rdbot.locate import Localiser, Recalibration, RecalKind
+from rdbot.mission import AuditEvent, MissionConfig, MissionMachine, MissionState, Outcome, SavedMission
+from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, Event, Telemetry
+from rdbot.sites.model import Site
+
+_RECENT_ALERTS = 20
+
+
+@dataclass(frozen=True, slots=True)
+class BrainOutput:
+    """One tick's effects: persist `records` first, then send `command` and `messages`."""
+
+    command: bytes  # zero or more 6-byte commands, in order
+    messages: tuple[Message, ...] = ()
+    records: tuple[Record, ...] = ()
+    errors: tuple[str, ...] = ()
+
+
+class _Collect:
+    """What the tick being handled has produced so far."""
+
+    def __init__(self) -> None:
+        self.commands: list[Command] = []
+        self.messages: list[Message] = []
+        self.records: list[Record] = []
+        self.errors: list[str] = []
+
+    def add(self, outcome: Outcome) -> None:
+        self.messages += outcome.messages
+        self.records += outcome.records
+        self.commands += outcome.base_commands
+        if outcome.error:
+            self.errors.append(outcome.error)
+
+    def output(self) -> BrainOutput:
+        command = b"".join(c.to_bytes() for c in self.commands)
+        return BrainOutput(command, tuple(self.messages), tuple(self.records), tuple(self.errors))
+
+
+class BrainCore:
+    """The brain, tick by tick; see the module docstring.
+
+    `mission` defaults to a `MissionMachine` for the site's rooms; `restored` (a `SavedMission`
+    from the store) is resumed on the first tick; `start` is the first pose estimate (default:
+    the home marker's calibrated pose).
+    """
+
+    def __init__(
+        self,
+        site: Site,
+        config: BrainConfig | None = None,
+        *,
+        mission: MissionMachine | None = None,
+        restored: SavedMission | None = None,
+        start: Pose | None = None,
+    ) -> None:
+        self._site = site
+        self._config = config or BrainConfig.from_settings(site.brain_settings)
+        self._home = _mission_config(site).home_marker
+        self._mission = mission or MissionMachine(site.room_markers, _mission_config(site))
+        self._restored = restored
+        self._markers = site.markers
+        self._localiser = Localiser(start or self._markers[self._home].pose)
+        self._grid = site.grid()
+        self._pilot = Pilot(self._grid, self._config)
+        self._decoder: Decoder[Telemetry] = Decoder(Telemetry)
+        self._telemetry: Telemetry | None = None
+        self._ranges = OPEN_RANGES
+        self._heard_at: float | None = None  # the last valid telemetry packet
+        self._lost = False
+        self._started_at: float | None = None
+        self._now = 0.0
+        self._next_step = 0.0
+        self._next_push = 0.0
+        self._leg: tuple[MissionState, int | None] = (self._mission.state, None)
+        self._hatch_open = False
+        self._alerts: deque[dict[str, Any]] = deque(maxlen=_RECENT_ALERTS)
+        self._fx = _Collect()
+        self._run = secrets.token_hex(4)  # audit ids stay unique across restarts
+        self._audit_seq = 0
+
+    # -- the tick ------------------------------------------------------------------------------------
+
+    def tick(
+        self,
+        now: float,
+        telemetry: bytes = b"",
+        detections: Sequence[Detection] = (),
+        requests: Sequence[Request] = (),
+    ) -> BrainOutput:
+        """Everything that arrived since the last tick, at time `now` (seconds, monotonic)."""
+        self._fx = fx = _Collect()
+        self._now = now
+        if self._started_at is None:
+            self._started_at = self._next_step = self._next_push = now
+            if self._restored is not None:
+                self._apply(self._mission.restore(self._restored, now))
+        for packet in self._decoder.feed(bytes(telemetry)):
+            self._on_telemetry(packet, now)
+        for request in requests:
+            self._on_request(request, now)
+        for detection in detections:
+            self._on_detection(detection, now)
+        self._check_link(now)
+        self._apply(self._mission.tick(now))
+        if now >= self._next_step:
+            self._next_step = max(self._next_step + self._config.nav_step_s, now)
+            self._nav_step(now)
+        if now >= self._next_push:
+            period = self._config.pose_push_s if self._pilot.moving else self._config.idle_push_s
+            self._next_push = now + period
+            fx.messages.append(self._pose_message())
+        self._track_hatch(fx.commands)
+        for message in fx.messages:
+            if message.action == "alert":
+                self._alerts.append({"at": now, **message.data})
+        return fx.output()
+
+    def _apply(self, outcome: Outcome) -> None:
+        """Collect a mission outcome and point the pilot at the mission's destination."""
+        self._fx.add(outcome)
+        leg = (self._mission.state, self._mission.destination)
+        if leg == self._leg:
+            return
+        self._leg = leg
+        marker_id = leg[1]
+        if marker_id is None:
+            self._pilot.stand()
+            return
+        marker = self._markers.get(marker_id)
+        if marker is None:
+            self._alert(f"the mission's destination marker {marker_id} is not in this site's registry")
+            self._pilot.stand()
+            return
+        self._pilot.go_to(marker_id, marker.pose, self._now)
+
+    # -- inputs --------------------------------------------------------------------------------------
+
+    def _on_telemetry(self, packet: Telemetry, now: float) -> None:
+        previous = self._telemetry
+        self._telemetry = packet
+        self._heard_at = now
+        self._ranges = Ranges.from_telemetry(packet)
+        pose = self._localiser.update(packet.imu_deg, packet.delta_cm, now)
+        if self._lost:
+            self._lost = False
+            self._pilot.replan_soon(now)
+            self._tell("telemetry_back", "telemetry is back: resuming", pose)
+        new_event = previous is None or packet.event != previous.event
+        if new_event and packet.event is Event.OBSTACLE:
+            self._on_notices(self._pilot.obstacle(self._ranges, now), now)
+        if new_event and packet.event is Event.HATCH_OPENED:
+            self._hatch_open = False
+            self._apply(self._mission.hatch_opened(now))
+        if previous is None or packet.button != previous.button:
+            self._apply(self._mission.tray(bool(packet.button), now))
+        if previous is None or packet.battery != previous.battery:
+            battery = None if packet.battery == BATTERY_UNKNOWN else packet.battery
+            self._apply(self._mission.battery(battery, now))
+
+    def _on_request(self, request: Request, now: float) -> None:
+        if not isinstance(request, Request):
+            self._refuse(f"a request must be a Request value, got {type(request).__name__}", None)
+            return
+        if request.action == "hello":
+            self._fx.messages += self._hello()
+            return
+        try:
+            outcome = self._mission.request(request, now)
+        except Exception as exc:  # the tick must survive any request; the text says what went wrong
+            self._refuse(f"request {request.action!r} could not be handled: {exc}", request.actor)
+            return
+        self._apply(outcome)
+
+    def _on_detection(self, detection: Detection, now: float) -> None:
+        try:
+            fix = self._localiser.recalibrate(detection, self._markers, now)
+        except (ValueError, AttributeError) as exc:
+            self._refuse(f"marker detection refused: {exc}", None)
+            return
+        self._fx.messages.append(Message("recalibration", _recalibration_data(fix), staff_only=True))
+        if fix.kind is RecalKind.UNKNOWN_MARKER:
+            return
+        pose = self._localiser.pose
+        self._fx.messages.append(self._pose_message())
+        if fix.correction_m > self._config.goal_reach_m:
+            self._pilot.replan_soon(now)
+        self._pilot.saw(fix.marker_id, detection.range_m, pose, now)
+
+    def _check_link(self, now: float) -> None:
+        assert self._started_at is not None
+        heard = self._started_at if self._heard_at is None else self._heard_at
+        if self._lost or now - heard < self._config.telemetry_loss_s:
+            return
+        self._lost = True
+        text = f"no valid telemetry from the base for {now - heard:.1f} s: no motion until it is back"
+        self._alert(text, "telemetry_lost")
+
+    # -- navigation ----------------------------------------------------------------------------------
+
+    def _nav_step(self, now: float) -> None:
+        if self._lost:
+            self._fx.commands.append(STOP if self._pilot.moving else HEARTBEAT)
+            return
+        step = self._pilot.step(self._localiser.pose, self._ranges, now)
+        self._fx.commands.append(step.command)
+        self._on_notices(step.notices, now)
+
+    def _on_notices(self, notices: Sequence[NavNotice], now: float) -> None:
+        for notice in notices:
+            if notice.event is NavEvent.ARRIVED and self._pilot.marker is not None:
+                self._apply(self._mission.arrived(self._pilot.marker, now))
+            elif notice.event is NavEvent.NO_MARKER:
+                self._apply(self._mission.reached_without_marker(now))
+            elif notice.alert:
+                self._alert(notice.detail, kind=str(notice.event))
+            else:
+                self._tell(str(notice.event), notice.detail, self._localiser.pose)
+
+    # -- outputs -------------------------------------------------------------------------------------
+
+    def _alert(self, text: str, kind: str = "brain") -> None:
+        """Tell staff at once and keep it in the audit trail."""
+        order = self._mission.current_order
+        order_id = order.id if order else None
+        data = {"msg": text, "kind": kind, "order_id": order_id}
+        self._fx.messages.append(Message("alert", data, staff_only=True))
+        self._audit_seq += 1
+        audit = {
+            "id": f"brain-{self._run}-{self._audit_seq}",
+            "event": str(AuditEvent.ALERT),
+            "order_id": order_id,
+            "actor": SYSTEM.name,
+            "role": str(SYSTEM.role),
+            "detail": text,
+        }
+        self._fx.records.append(Record("audit", audit, self._now))
+
+    def _tell(self, kind: str, text: str, pose: Pose) -> None:
+        data = {"kind": kind, "msg": text, "x": pose.x, "y": pose.y, "angle": math.degrees(pose.theta)}
+        self._fx.messages.append(Message("nav_event", data, staff_only=True))
+
+    def _refuse(self, text: str, actor: Actor | None) -> None:
+        self._fx.errors.append(text)
+        room = actor.room if actor is not None and actor.role is Role.PATIENT else None
+        self._fx.messages.append(Message("error", {"msg": text}, room=room, staff_only=room is None))
+
+    def _pose_message(self) -> Message:
+        pose = self._localiser.pose
+        order = self._mission.current_order
+        data = {
+            "x": pose.x,
+            "y": pose.y,
+            "angle": math.degrees(pose.theta),
+            "uncertainty_m": self._localiser.uncertainty.position_m,
+            "moving": self._pilot.moving,
+        }
+        return Message("robot_pos", data, room=order.room if order else None)
+
+    def _hello(self) -> tuple[Message, ...]:
+        markers = [
+            {"id": m_id, "x": m.x, "y": m.y, "facing_deg": math.degrees(m.facing)}
+            for m_id, m in sorted(self._markers.items())
+        ]
+        rows, cols = self._grid.shape
+        info = {
+            "site": self._site.name,
+            "width_m": self._site.width_m,
+            "height_m": self._site.height_m,
+            "cell_m": self._grid.cell_size_m,
+            "rows": rows,
+            "cols": cols,
+            "markers": markers,
+            "kitchen": self._site.kitchen_marker,
+            "home": self._home,
+        }
+        status = self._mission.status()
+        robot = {k: status[k] for k in ("state", "destination")} | {
+            "order_id": status["order"]["id"] if status["order"] else None,
+            "room": status["order"]["room"] if status["order"] else None,
+            "queue": [o["id"] for o in status["queue"]],
+        }
+        return (
+            Message("map_info", info, public=True),
+            Message("robot_status", robot, staff_only=True),
+            self._pose_message(),
+        )
+
+    def _track_hatch(self, commands: Sequence[Command]) -> None:
+        for command in commands:
+            if command.action is Action.OPEN_SERVO:
+                self._hatch_open = True
+            elif command.action is Action.CLOSE_SERVO:
+                self._hatch_open = False
+
+    # -- the status snapshot -------------------------------------------------------------------------
+
+    def snapshot(self) -> dict[str, Any]:
+        """The whole state for `/status` and dashboards, JSON-able (codes never included)."""
+        pose = self._localiser.pose
+        packet = self._telemetry
+        status = self._mission.status()
+        order = status["order"]
+        path = self._pilot.path
+        remaining = self._pilot.remaining_m
+        stats = self._decoder.stats
+        heard = None if self._heard_at is None else self._now - self._heard_at
+        return {
+            "state": status["state"],
+            "x": pose.x,
+            "y": pose.y,
+            "angle": math.degrees(pose.theta),
+            "sensors": self._ranges.as_cm() if packet else dict.fromkeys(("left", "right", "front", "back")),
+            "button": packet.button if packet else None,
+            "battery": None if packet is None or packet.battery == BATTERY_UNKNOWN else packet.battery,
+            "hatch": "open" if self._hatch_open else "locked",
+            "order": order,
+            "room": order["room"] if order else None,
+            "destination": status["destination"],
+            "eta_s": None if remaining is None else remaining / self._config.eta_speed_mps,
+            "queue": status["queue"],
+            "keypad_locked": status["keypad_locked"],
+            "path": [[x, y] for x, y in path],
+            "uncertainty_m": self._localiser.uncertainty.position_m,
+            "uncertainty": self._localiser.uncertainty.as_dict(),
+            "pilot": {
+                "phase": self._pilot.phase.value,
+                "guard": self._pilot.guard_phase.value,
+                "marker": self._pilot.marker,
+            },
+            "telemetry": {
+                "ok": not self._lost and packet is not None,
+                "age_s": heard,
+                "packets": stats.packets,
+                "crc_failures": stats.crc_failures,
+                "dropped_bytes": stats.dropped_bytes,
+            },
+            "alerts": list(self._alerts),
+        }
+
+
+def _recalibration_data(fix: Recalibration) -> dict[str, Any]:
+    data = fix.as_dict()
+    if fix.kind is RecalKind.UNKNOWN_MARKER:
+        data["msg"] = f"marker {fix.marker_id} is not in this site's registry: the pose is unchanged"
+    return data
+
+
+def _mission_config(site: Site) -> MissionConfig:
+    """The site's [mission] settings with its kitchen and home markers (the kitchen first if it is home)."""
+    homes = sorted(site.home_markers, key=lambda m: (m != site.kitchen_marker, m))
+    places = {"kitchen_marker": site.kitchen_marker, "home_markers": tuple(homes)}
+    return MissionConfig.from_settings(places | dict(site.mission_settings))
