@@ -1,5 +1,6 @@
 """`rdbot wire`: decode captures to JSON lines, encode packets to hex, one-line errors with status 2."""
 
+import io
 import json
 import subprocess
 import sys
@@ -69,13 +70,11 @@ def test_decode_a_capture_file(capsys, tmp_path, as_hex):
     assert summary["commands_inside_telemetry"] == 1
 
 
-def test_decode_reads_stdin():
-    done = subprocess.run(
-        [*RDBOT, "wire", "decode", "--kind", "telemetry"],
-        input=TELEMETRY.to_bytes().hex().encode(), capture_output=True, check=False,
-    )
-    packets, summary = decode_lines(done.stdout.decode())
-    assert done.returncode == 0 and [p["imu_deg"] for p in packets] == [-90]
+def test_decode_reads_stdin(capsys, monkeypatch):
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(TELEMETRY.to_bytes().hex().encode())))
+    status, out, _ = run(capsys, "wire", "decode", "--kind", "telemetry")
+    packets, summary = decode_lines(out)
+    assert status == 0 and [p["imu_deg"] for p in packets] == [-90]
     assert "command" not in summary
 
 
@@ -95,8 +94,15 @@ def test_decode_of_pure_garbage_reports_the_drops(capsys):
      (("decode",), b"bb 01 0", "odd number of digits"),
      (("decode", "/no/such/capture"), b"", "cannot read capture")],
 )
-def test_bad_input_is_one_line_and_status_2(argv, stdin, words):
-    done = subprocess.run([*RDBOT, "wire", *argv], input=stdin, capture_output=True, check=False)
+def test_bad_input_is_one_line_and_status_2(capsys, monkeypatch, argv, stdin, words):
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(stdin)))
+    status, out, err = run(capsys, "wire", *argv)
+    assert status == 2 and out == ""
+    assert words in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_real_process_answers_bad_input_without_a_traceback():
+    done = subprocess.run([*RDBOT, "wire", "decode"], input=b"bb 01 0", capture_output=True, check=False)
     err = done.stderr.decode()
-    assert done.returncode == 2
-    assert words in err and len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert done.returncode == 2 and "Traceback" not in err
+    assert err.strip() == "rdbot: error: hex capture has an odd number of digits (5): every byte needs two"
