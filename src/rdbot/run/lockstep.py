@@ -73,13 +73,12 @@ class Simulation:
         self.base = BaseController(BaseConfig.from_settings(site.base_settings))
         self._hardware = sim_hardware(self.world)
         self.brain_link, self.base_link = memory_pair(lambda: self.now, faults=opts.faults, seed=opts.seed)
+        self._store_path = store_path
         self.store = Store(store_path)
-        core = BrainCore(site, restored=self.store.restore(), start=home)
-        self.service = BrainService(
-            site, core, self.store, self.brain_link, lambda: self.now, simulation=True, extras=self.truth
-        )
+        self.service = self._brain(start=home)
         self._pending: list[Request] = []
         self._next_brain = 0.0
+        self.brain_restarts = 0
         self.messages: deque[tuple[float, Message]] = deque(maxlen=100_000)  # the newest, for tests
         rng = np.random.default_rng(np.random.SeedSequence(opts.seed).spawn(2)[1])
         self.people: People | None = None
@@ -90,6 +89,27 @@ class Simulation:
             hands = WardHands(self.world, home)
             self._hands = lambda _now: hands.step()
         self.service.subscribe(self._hear)
+
+    def _brain(self, start: Pose | None) -> BrainService:
+        core = BrainCore(self.site, restored=self.store.restore(), start=start)
+        return BrainService(
+            self.site, core, self.store, self.brain_link, lambda: self.now, simulation=True, extras=self.truth
+        )
+
+    def restart_brain(self) -> None:
+        """Kill the brain mid-whatever and start a new one from the store, as the supervisor would.
+
+        Nothing of the old brain survives but its store file: the new one does not know where the
+        robot is (it assumes home until a marker says otherwise) and resumes what the store holds.
+        The base, the world and the wire go on untouched.
+        """
+        listeners = self.service.listeners
+        self.store.close()
+        self.store = Store(self._store_path)
+        self.service = self._brain(start=None)
+        for listener in listeners:
+            self.service.subscribe(listener)
+        self.brain_restarts += 1
 
     def _hear(self, message: Message) -> None:
         self.messages.append((self.now, message))

@@ -134,6 +134,11 @@ class BrainService:
             for e in self.store.audit(limit=limit)
         ]
 
+    @property
+    def listeners(self) -> tuple[Listener, ...]:
+        """Who hears the messages (a restarted brain's service takes them over)."""
+        return tuple(self._listeners)
+
     def subscribe(self, listener: Listener) -> Callable[[], None]:
         """Hear every message from now on; call the result to stop."""
         self._listeners.append(listener)

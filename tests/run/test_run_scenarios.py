@@ -1,0 +1,160 @@
+"""The scenario suite: whole deliveries in the simulated hospital, through the real wire, in virtual time.
+
+Each scenario asserts its outcome, zero collisions, and that the store lost nothing: every order
+placed is stored with its whole chain of custody, and no audit row is written twice.
+"""
+
+from __future__ import annotations
+
+import collections
+import math
+
+import numpy as np
+import pytest
+
+from rdbot.brain.api import Request
+from rdbot.protocol import LinkFaults
+from rdbot.run import scenario
+from rdbot.run.lockstep import NURSE, SimOptions, Simulation
+from rdbot.sim.floor import Box
+from rdbot.sites import demo_site
+
+SITE = demo_site()
+
+
+def _simulate(tmp_path, **options) -> Simulation:
+    return Simulation(SITE, tmp_path / "rdbot.sqlite", SimOptions(**options))
+
+
+def _run(tmp_path, max_sim_s=None, **options):
+    sim = _simulate(tmp_path, **options)
+    result = scenario.run(sim, max_sim_s=max_sim_s)
+    return sim, result
+
+
+def _assert_store_complete(sim: Simulation, delivered: int) -> None:
+    orders = sim.store.orders()
+    assert len(orders) == len(sim.options.orders), "every order placed is in the store"
+    assert sum(o.order.status == "delivered" for o in orders) == delivered
+    audit = sim.store.audit(limit=100_000)
+    ids = [row.id for row in audit]
+    assert len(ids) == len(set(ids)), "no audit row is written twice"
+    events = collections.Counter((row.order_id, row.event) for row in audit)
+    for stored in orders:
+        assert events[(stored.order.id, "created")] == 1
+        if stored.order.status == "delivered":
+            for event in ("loaded", "hatch_opened", "delivered"):
+                assert events[(stored.order.id, event)] == 1, event
+
+
+@pytest.mark.parametrize("room", list(SITE.rooms))
+def test_a_delivery_reaches_every_room(tmp_path, room):
+    sim, result = _run(tmp_path, seed=3, orders=(room,))
+    assert result["delivered"] == 1, result["deliveries"]
+    assert result["collisions"] == 0, result["collision_log"]
+    assert result["final_state"] == "MISSION_IDLE"
+    assert math.hypot(sim.world.truth.x - 13.22, sim.world.truth.y - 55.3) < 1.0, "back home"
+    _assert_store_complete(sim, delivered=1)
+
+
+def test_three_deliveries_among_people_in_the_corridors(tmp_path):
+    sim, result = _run(tmp_path, seed=7, people=6, orders=("F-032", "F-024", "F-041"))
+    assert result["delivered"] == 3, result["deliveries"]
+    assert result["collisions"] == 0, result["collision_log"]
+    assert result["min_clearance_m"] > 0
+    _assert_store_complete(sim, delivered=3)
+
+
+def test_the_same_seed_gives_the_same_run(tmp_path):
+    first = _run(tmp_path / "a", seed=11, people=2, orders=("F-030",))[1]
+    second = _run(tmp_path / "b", seed=11, people=2, orders=("F-030",))[1]
+    keep = ("delivered", "sim_s", "distance_m", "loc_error_mean_m", "min_clearance_m")
+    assert {k: first[k] for k in keep} == {k: second[k] for k in keep}
+
+
+def test_dropped_and_corrupted_bytes_do_not_stop_a_delivery(tmp_path):
+    faults = LinkFaults(drop_rate=0.002, flip_rate=0.0005)
+    sim, result = _run(tmp_path, seed=5, orders=("F-032",), faults=faults)
+    assert result["delivered"] == 1, result["deliveries"]
+    assert result["collisions"] == 0
+    errors = result["protocol_errors"]
+    assert errors["telemetry_crc_failures"] + errors["telemetry_dropped_bytes"] > 0, "faults happened"
+    _assert_store_complete(sim, delivered=1)
+
+
+def test_a_five_second_cut_stops_the_base_alerts_staff_and_the_delivery_resumes(tmp_path):
+    sim = _simulate(tmp_path, seed=2, orders=("F-041",), faults=LinkFaults(cuts=((60.0, 5.0),)))
+    sim.run_for(59.0)
+    assert sim.state == "GOING_TO_ROOM"
+    assert max(abs(v) for v in sim.world.wheel_speeds) > 0.1, "driving when the line is cut"
+    sim.run_for(3.5)  # 2.5 s into the cut: the base's 3 s watchdog has not fired yet
+    sim.run_for(1.0)  # 3.5 s into the cut: it has
+    assert max(abs(v) for v in sim.world.wheel_speeds) < 0.02, "the base stopped within 3 s"
+    alerts = [m for t, m in sim.messages if m.action == "alert" and 60.0 <= t <= 65.0]
+    assert alerts, "staff were alerted of the lost link"
+    result = scenario.run(sim)
+    assert result["delivered"] == 1, result["deliveries"]
+    assert result["collisions"] == 0
+
+
+def test_a_trolley_blocking_a_corridor_is_evaded_and_the_robot_finds_another_way(tmp_path):
+    # The right-hand corridor (x from about 14.3 to 16.1 m) blocked wall to wall at y = 45 m.
+    trolley = Box(15.2, 45.0, 2.0, 0.6, 0.0)
+    sim, result = _run(tmp_path, seed=4, orders=("F-041",), obstacles=(trolley,), max_sim_s=1500)
+    assert result["delivered"] == 1, result["deliveries"]
+    assert result["collisions"] == 0, result["collision_log"]
+    said = [m.data for _, m in sim.messages if m.action in ("alert", "nav_event")]
+    assert said, "the obstacle was reported"
+    _assert_store_complete(sim, delivered=1)
+
+
+def test_low_battery_at_home_holds_the_robot_until_it_is_charged(tmp_path):
+    sim, result = _run(tmp_path, seed=1, orders=("F-032", "F-030"), battery_pct=19.5, max_sim_s=900)
+    assert result["final_state"] == "NEEDS_CHARGE" or result["delivered"] < 2
+    assert all(m.data.get("state") != "GOING_TO_KITCHEN" for _, m in sim.messages if m.action == "robot_status")
+
+
+def test_a_leg_not_finished_in_ten_minutes_is_cancelled_and_the_robot_returns_home(tmp_path):
+    # Every way out of the kitchen's corridor is walled off by trolleys: F-041 cannot be reached.
+    walls = (Box(15.2, 45.0, 2.0, 0.6, 0.0), Box(8.0, 55.5, 0.6, 2.0, 0.0))
+    sim, result = _run(tmp_path, seed=6, orders=("F-041",), obstacles=walls, max_sim_s=1500)
+    assert result["delivered"] == 0
+    assert result["deliveries"][0]["status"] == "failed", result["deliveries"]
+    assert result["collisions"] == 0
+    assert result["final_state"] in ("MISSION_IDLE", "NEEDS_CHARGE")
+
+
+def test_cancel_mid_way_returns_home_with_the_tray_and_alerts(tmp_path):
+    sim = _simulate(tmp_path, seed=8, orders=("F-041",))
+    assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
+    sim.run_for(20.0)
+    sim.request(Request("order_cancelled", NURSE, {"id": "order-001"}))
+    result = scenario.run(sim)
+    assert result["deliveries"][0]["status"] == "cancelled"
+    assert result["final_state"] == "MISSION_IDLE"
+    assert sim.world.button, "the tray came back home, still aboard"
+    assert result["collisions"] == 0
+    _assert_store_complete(sim, delivered=0)
+
+
+def test_the_brain_killed_mid_mission_resumes_from_the_store(tmp_path):
+    sim = _simulate(tmp_path, seed=9, orders=("F-032", "F-030"))
+    assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
+    sim.run_for(15.0)
+    sim.restart_brain()
+    result = scenario.run(sim)
+    assert result["delivered"] == 2, result["deliveries"]
+    assert result["collisions"] == 0, result["collision_log"]
+    _assert_store_complete(sim, delivered=2)
+    resumed = [row for row in sim.store.audit(limit=1000) if row.event == "resumed"]
+    assert len(resumed) == 1
+
+
+def test_parked_trolleys_are_seeded_and_clear_of_home():
+    from rdbot.run.lockstep import parked_trolleys
+
+    home = SITE.markers[SITE.kitchen_marker].pose
+    a = parked_trolleys(SITE, 3, np.random.default_rng(1), (home,))
+    b = parked_trolleys(SITE, 3, np.random.default_rng(1), (home,))
+    assert a == b and len(a) == 3
+    assert all(math.hypot(t.x - home.x, t.y - home.y) >= 2.5 for t in a)
