@@ -189,4 +189,5 @@ def pty_pair() -> tuple[PtyLink, str]:
     master, slave = os.openpty()
     tty.setraw(slave)
     os.set_blocking(master, False)
-    return PtyLink(master, slave, os.ttyname(slave)), os.ttyname(slave)
+    path = os.ttyname(slave)
+    return PtyLink(master, slave, path), path
