@@ -2,8 +2,10 @@
 
 Run: python bench/protocol.py [--packets N]. Prints packets/s, the multiple of the line rate
 (115200 baud, 10 bits a byte, 12-byte telemetry: 960 packets/s), and each row's ratio to ours.
-Peers: a naive per-byte state-machine decoder (the usual firmware-style parser, CRC byte by byte,
-validated constructor) and raw struct.iter_unpack (no CRC, no objects): an upper bound.
+The 10 % garbage is spread between every pair of packets (a fifth of it stray 0xBB headers), the
+hardest case for resynchronisation. Peers: a naive per-byte state-machine decoder (the usual
+firmware-style parser, CRC byte by byte, validated constructor) and raw struct.iter_unpack (no CRC,
+no objects): an upper bound.
 """
 
 from __future__ import annotations

@@ -46,6 +46,7 @@ class Decoder(Generic[P]):
     range) is dropped and counted, and scanning resumes at the byte after its header, so a stray
     header byte inside garbage never swallows the real packet that follows. The packets returned
     depend only on the bytes, never on how they were chunked. It never raises on any bytes.
+    Commands carry no checksum (SPEC §1): in garbage, a 0xAA followed by 0..9 reads as a command.
     """
 
     __slots__ = ("_header", "_size", "_parse", "_pending", "_offset", "_bytes", "_packets",
