@@ -120,14 +120,16 @@ class _Person:
 class Crowd:
     """Every person in the world; `step` moves them all, `discs` is their (x, y, radius) array."""
 
-    def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream) -> None:
+    def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
         self.floor = floor
+        self._keep_off_m = robot_radius_m + params.radius_m + 0.02  # how close anyone comes to the robot
         self.params = params
         self._noise = noise
         self._people: list[_Person] = []
         self.discs = np.zeros((0, 3))
         self._vel = np.zeros((0, 2))
         self._wanted = np.zeros((0, 2))
+        self._keep_off = np.zeros(0)
         self._next_think = 0.0
         self._blocked, self._free = self._walk_grid()
 
@@ -159,6 +161,7 @@ class Crowd:
         self.discs = np.vstack([self.discs, [plan.x, plan.y, self.params.radius_m]])
         self._vel = np.vstack([self._vel, [0.0, 0.0]])
         self._wanted = np.vstack([self._wanted, [0.0, 0.0]])
+        self._keep_off = np.append(self._keep_off, self._keep_off_m)
 
     def populate(self, count: int, avoid: tuple[float, float], keep_away_m: float = 1.5) -> None:
         """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""
@@ -209,28 +212,25 @@ class Crowd:
             for p, d, v in zip(self._people, self.discs, self._vel, strict=True)
         )
 
-    def step(self, now: float, dt: float, robot: tuple[float, float, float], robot_radius: float) -> None:
+    def step(self, now: float, dt: float, robot: tuple[float, float, float]) -> None:
         """Advance everyone by `dt` to time `now + dt`, the robot standing at (x, y, θ)."""
         if not self._people:
             return
         if now >= self._next_think:
             self._next_think = now + self.params.think_s
             for k, person in enumerate(self._people):
-                self._think(k, person, now, robot, robot_radius)
-        keep_off = np.full(len(self._people), robot_radius + self.params.radius_m + 0.02)
+                self._think(k, person, now, robot)
         raycast.advance_discs(
             self.discs, self._vel, self._wanted, self.discs[:, 2], dt, self.params.accel_mps2,
             self.floor.field.distances, self.floor.field.cell_m, self.floor.discs, self.floor.boxes,
-            robot[0], robot[1], keep_off,
+            robot[0], robot[1], self._keep_off,
         )
 
     def _span(self, bounds: tuple[float, float]) -> float:
         low, high = bounds
         return low + (high - low) * self._noise.uniform()
 
-    def _think(
-        self, k: int, person: _Person, now: float, robot: tuple[float, float, float], rr: float
-    ) -> None:
+    def _think(self, k: int, person: _Person, now: float, robot: tuple[float, float, float]) -> None:
         x, y = float(self.discs[k, 0]), float(self.discs[k, 1])
         if person.activity in (Activity.WAITING, Activity.PAUSED) and now >= person.until:
             person.activity = Activity.WALKING
@@ -240,7 +240,7 @@ class Crowd:
         if person.activity is Activity.BLOCKING and now >= person.until:
             person.activity, person.encounter = Activity.WALKING, True
         walk = self._route_velocity(person, x, y, now) if person.activity is Activity.WALKING else (0.0, 0.0)
-        wanted = self._around_robot(person, x, y, walk, now, robot, rr)
+        wanted = self._around_robot(person, x, y, walk, now, robot)
         self._wanted[k] = wanted
 
     def _route_velocity(self, person: _Person, x: float, y: float, now: float) -> tuple[float, float]:
@@ -265,7 +265,7 @@ class Crowd:
 
     def _around_robot(
         self, person: _Person, x: float, y: float, walk: tuple[float, float], now: float,
-        robot: tuple[float, float, float], rr: float,
+        robot: tuple[float, float, float],
     ) -> tuple[float, float]:
         p = self.params
         rx, ry, rth = robot
@@ -276,7 +276,7 @@ class Crowd:
         hx, hy = math.cos(rth), math.sin(rth)
         ahead = relx * hx + rely * hy
         lateral = hx * rely - hy * relx  # > 0: the person is on the robot's right
-        lane = rr + p.radius_m + p.passing_gap_m
+        lane = self._keep_off_m + p.passing_gap_m
         speed = math.hypot(*walk)
         toward_robot = speed > 0 and (walk[0] * -relx + walk[1] * -rely) > 0
         in_lane = ahead > 0 and abs(lateral) < lane

@@ -46,7 +46,8 @@ class Wheels:
     """Both drive wheels: their commanded drive, their actual speeds and the motion they produce."""
 
     __slots__ = ("params", "left_gain", "right_gain", "left_mps", "right_mps", "_left", "_right",
-                 "_slip_l", "_slip_r", "_noise", "_dt", "_run_a", "_brake_a", "_slip_a", "_slip_b")
+                 "_slip_l", "_slip_r", "_noise", "_dt", "_run_a", "_brake_a", "_slip_a", "_slip_b",
+                 "_left_mps", "_right_mps", "load")
 
     def __init__(self, params: BodyParams, noise: NoiseStream) -> None:
         self.params = params
@@ -55,16 +56,21 @@ class Wheels:
         self.right_gain = 1.0 + params.gain_error_std * noise.normal()
         self.left_mps = 0.0
         self.right_mps = 0.0
-        self._left = WheelDrive()
-        self._right = WheelDrive()
+        self._left = self._right = WheelDrive()
+        self._left_mps = self._right_mps = 0.0  # the speeds the drive asks for, gains included
+        self.load = 0.0  # how hard the motors work, 0 (idle) .. 1 (both at full PWM), for the battery
         self._slip_l = 0.0
         self._slip_r = 0.0
         self._dt = -1.0
 
     def drive(self, left: WheelDrive, right: WheelDrive) -> None:
         """Set what the motor drivers are told until the next call."""
-        self._left = left
-        self._right = right
+        if left is self._left and right is self._right:
+            return
+        self._left, self._right = left, right
+        self._left_mps = self._target(left) * self.left_gain
+        self._right_mps = self._target(right) * self.right_gain
+        self.load = (left.pwm + right.pwm) / 510.0
 
     @property
     def commanded(self) -> tuple[WheelDrive, WheelDrive]:
@@ -90,11 +96,10 @@ class Wheels:
         """Move the wheels on by `dt`; returns the ground speed (m/s) and turn rate (rad/s, clockwise)."""
         if dt != self._dt:
             self._prepare(dt)
-        left, right = self._left, self._right
-        a = self._brake_a if left.brake else self._run_a
-        self.left_mps += (self._target(left) * self.left_gain - self.left_mps) * a
-        a = self._brake_a if right.brake else self._run_a
-        self.right_mps += (self._target(right) * self.right_gain - self.right_mps) * a
+        a = self._brake_a if self._left.brake else self._run_a
+        self.left_mps += (self._left_mps - self.left_mps) * a
+        a = self._brake_a if self._right.brake else self._run_a
+        self.right_mps += (self._right_mps - self.right_mps) * a
         self._slip_l = self._slip_a * self._slip_l + self._slip_b * self._noise.normal()
         self._slip_r = self._slip_a * self._slip_r + self._slip_b * self._noise.normal()
         ground_l = self.left_mps * (1.0 - self._slip_l)
@@ -105,11 +110,6 @@ class Wheels:
         """The robot is held (pressed against something): its wheels stop turning over the floor."""
         self.left_mps = 0.0
         self.right_mps = 0.0
-
-    @property
-    def load(self) -> float:
-        """How hard the motors work, 0 (idle) .. 1 (both at full PWM), for the battery."""
-        return (self._left.pwm + self._right.pwm) / 510.0
 
 
 @dataclass(frozen=True, slots=True)

@@ -103,7 +103,7 @@ class World:
         self._sonars = Sonars(params.sonar, params.body.radius_m, noise["sonar"])
         self._gyro = Gyro(params.gyro, noise["gyro"])
         self._camera = Camera(params.camera, markers, noise["camera"])
-        self._crowd = Crowd(floor, params.crowd, noise["crowd"])
+        self._crowd = Crowd(floor, params.crowd, noise["crowd"], params.body.radius_m)
         self._radius = params.body.radius_m
         self.now = 0.0
         self._x, self._y, self._theta = float(start.x), float(start.y), float(start.theta)
@@ -164,7 +164,7 @@ class World:
             self.apply(outputs)
         speed, turn = self._wheels.advance(dt)
         self._move(dt, speed, turn)
-        self._crowd.step(self.now, dt, (self._x, self._y, self._theta), self._radius)
+        self._crowd.step(self.now, dt, (self._x, self._y, self._theta))
         self._gyro_raw = self._gyro.sample(turn, dt)
         self._battery.drain(dt, self._wheels.load)
         self._move_servo(dt)
