@@ -79,12 +79,13 @@ class Hub:
 
     def publish(self, message: Message) -> None:
         """Send `message` to every socket whose actor may see it (Message.visible_to)."""
-        if self._loop is None:
-            return
+        loop = self._loop
+        if loop is None or loop.is_closed():
+            return  # the app is not serving: no socket can be open
         if threading.get_ident() == self._loop_thread:
             self._deliver(message)
         else:
-            self._loop.call_soon_threadsafe(self._deliver, message)
+            loop.call_soon_threadsafe(self._deliver, message)
 
     def _deliver(self, message: Message) -> None:
         frame = None
