@@ -119,7 +119,7 @@ class BrainService:
     def orders(self, room: str | None = None) -> Sequence[Mapping[str, Any]]:
         """Every stored order, newest first, or those of `room`."""
         rows = [
-            {**s.order.summary(), "created_at": s.created_at, "updated_at": s.updated_at}
+            {**s.order.as_row(), "created_at": s.created_at, "updated_at": s.updated_at}
             for s in self.store.orders(room)
         ]
         return sorted(rows, key=lambda row: row["created_at"], reverse=True)
