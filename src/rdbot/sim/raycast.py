@@ -180,3 +180,26 @@ def advance_discs(
         if not moved:
             vel[k, 0] = 0.0
             vel[k, 1] = 0.0
+
+
+@numba.njit(cache=True)
+def ranger_hits(
+    field: np.ndarray, cell: float, x: float, y: float, theta: float, rim: float, mounts: np.ndarray,
+    spread: np.ndarray, max_range: float, discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """out[i] = the nearest hit over the cone `spread` of the ranger on the rim at angle mounts[i]."""
+    ox = np.empty(1)
+    oy = np.empty(1)
+    angle = np.empty(1)
+    hit = np.empty(1)
+    for i in range(mounts.shape[0]):
+        direction = theta + mounts[i]
+        ox[0] = x + rim * math.cos(direction)
+        oy[0] = y + rim * math.sin(direction)
+        best = max_range
+        for j in range(spread.shape[0]):
+            angle[0] = direction + spread[j]
+            cast_rays(field, cell, ox, oy, angle, best, discs, boxes, people, hit)  # only nearer counts
+            best = min(best, hit[0])
+        out[i] = best

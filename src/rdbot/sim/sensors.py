@@ -19,6 +19,7 @@ import numpy as np
 
 from rdbot.base.hal import NO_ECHO_CM
 from rdbot.geometry import Detection, wrap_angle
+from rdbot.sim import raycast
 from rdbot.sim.floor import Floor
 from rdbot.sim.noise import NoiseStream
 
@@ -52,7 +53,7 @@ class SonarParams:
 class Sonars:
     """The four rangers on the robot's rim; `sample` returns (left, right, front, back) in whole cm."""
 
-    __slots__ = ("params", "_noise", "_rim", "_mounts", "_offsets", "_max_m", "_out", "disabled")
+    __slots__ = ("params", "_noise", "_rim", "_mounts", "_spread", "_max_m", "_out", "disabled")
 
     def __init__(self, params: SonarParams, rim_m: float, noise: NoiseStream) -> None:
         self.params = params
@@ -60,20 +61,21 @@ class Sonars:
         self._rim = rim_m
         half = math.radians(params.cone_deg) / 2
         spread = np.linspace(-half, half, params.rays) if params.rays > 1 else np.zeros(1)
-        self._mounts = np.repeat(np.array(_MOUNTS), params.rays)
-        self._offsets = self._mounts + np.tile(spread, 4)
+        self._mounts = np.array(_MOUNTS)
+        self._spread = np.asarray(spread, dtype=np.float64)
         self._max_m = params.max_cm / 100.0
-        self._out = np.empty(4 * params.rays)
+        self._out = np.empty(4)
         self.disabled: set[int] = set()  # indices 0..3 (L, R, F, B) of rangers that never answer
 
     def sample(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> tuple[int, ...]:
         """One reading of each ranger from the robot at (x, y, θ) among `people` (rows x, y, radius)."""
-        mounts = self._mounts + theta
-        ox = x + self._rim * np.cos(mounts)
-        oy = y + self._rim * np.sin(mounts)
-        hits = floor.cast_many(ox, oy, self._offsets + theta, self._max_m, people, self._out)
-        nearest = hits.reshape(4, self.params.rays).min(axis=1).tolist()
-        return tuple(self._reading(i, d) for i, d in enumerate(nearest))
+        raycast.ranger_hits(
+            floor.field.distances, floor.field.cell_m, x, y, theta, self._rim, self._mounts, self._spread,
+            self._max_m, floor.discs, floor.boxes, people, self._out,
+        )
+        left, right, front, back = self._out.tolist()
+        reading = self._reading
+        return reading(0, left), reading(1, right), reading(2, front), reading(3, back)
 
     def _reading(self, index: int, distance_m: float) -> int:
         p = self.params

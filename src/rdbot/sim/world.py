@@ -130,6 +130,7 @@ class World:
         self._frame_period = 1.0 / params.camera.rate_hz
         self._next_frame = 0.0
         self._detections: list[Detection] = []
+        self._applied: Outputs | None = None
         self._track_clearance(self._x, self._y)
 
     # -- actuators -----------------------------------------------------------------------------
@@ -160,8 +161,9 @@ class World:
         """Apply `outputs` if given, then advance everything by `dt` seconds."""
         if not 0 < dt <= self.params.max_step_s:
             raise ValueError(f"dt must be in (0, {self.params.max_step_s}] s, got {dt!r}: use smaller steps")
-        if outputs is not None:
+        if outputs is not None and outputs is not self._applied:
             self.apply(outputs)
+            self._applied = outputs
         speed, turn = self._wheels.advance(dt)
         self._move(dt, speed, turn)
         self._crowd.step(self.now, dt, (self._x, self._y, self._theta))
