@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rdbot.geometry import Detection, Pose
-from rdbot.locate import Localiser, RecalKind, imu_delta_deg
+from rdbot.locate import Localiser, LocaliserConfig, RecalKind, imu_delta_deg, solve_pose
 
 
 @dataclass(frozen=True, slots=True)
@@ -95,25 +95,69 @@ def test_id_only_detection_overrides_with_the_calibrated_pose():
     assert math.isclose(fix.correction_deg, -90.0)
 
 
+# Robot at (4, 4) facing -y (θ = -π/2); the marker at (5, 2) seen along atan2(-2, 1).
+THETA = -math.pi / 2
+SIGHT = math.atan2(-2.0, 1.0)
+YAW = math.pi / 2 - math.pi - THETA  # marker facing = θ + π + yaw
+SIGHTING = Detection(7, math.hypot(1.0, 2.0), SIGHT - THETA, YAW)
+
+
 def test_range_and_bearing_with_yaw_solve_the_pose_from_the_marker():
-    loc = Localiser(Pose(0.0, 0.0, 0.0))
-    # Robot at (4, 4) facing -y (θ = -π/2); the marker at (5, 2) is 45° to its right... set up exactly:
-    # sight direction from (4, 4) to (5, 2) is atan2(-2, 1); bearing = sight - θ.
-    theta = -math.pi / 2
-    sight = math.atan2(-2.0, 1.0)
-    yaw = math.pi / 2 - math.pi - theta  # marker facing = θ + π + yaw
-    fix = loc.recalibrate(Detection(7, math.hypot(1.0, 2.0), sight - theta, yaw), REGISTRY, 1.0)
-    assert fix.kind is RecalKind.RANGE_BEARING
-    assert _close(loc.pose, Pose(4.0, 4.0, theta))
-    assert math.isclose(fix.correction_m, math.hypot(4.0, 4.0))
+    assert _close(solve_pose(SIGHTING, REGISTRY[7], heading=1.0), Pose(4.0, 4.0, THETA))
 
 
 def test_range_and_bearing_without_yaw_keep_the_current_heading():
     theta = math.radians(-80)
-    loc = Localiser(Pose(9.0, 9.0, theta))
-    fix = loc.recalibrate(Detection(7, 2.0, math.radians(-10)), REGISTRY, 1.0)
-    assert _close(loc.pose, Pose(5.0, 4.0, theta))  # sight straight up: θ + bearing = -90°
-    assert fix.correction_deg == 0.0
+    solved = solve_pose(Detection(7, 2.0, math.radians(-10)), REGISTRY[7], theta)
+    assert _close(solved, Pose(5.0, 4.0, theta))  # sight straight up: θ + bearing = -90°
+
+
+def test_a_sighting_is_taken_whole_when_the_camera_is_far_more_certain():
+    exact = LocaliserConfig(measured_position_m=1e-9, measured_heading=1e-9)
+    loc = Localiser(Pose(0.0, 0.0, 0.0), exact)
+    fix = loc.recalibrate(SIGHTING, REGISTRY, 1.0)
+    assert fix.kind is RecalKind.RANGE_BEARING
+    assert _close(loc.pose, Pose(4.0, 4.0, THETA))
+    assert math.isclose(fix.correction_m, math.hypot(4.0, 4.0))
+    assert math.isclose(fix.correction_deg, -90.0)
+
+
+def test_a_sighting_is_weighed_against_dead_reckoning_by_their_errors():
+    config = LocaliserConfig()
+    loc = Localiser(Pose(4.2, 4.0, THETA + math.radians(4)), config)
+    prior = loc.uncertainty
+    loc.recalibrate(SIGHTING, REGISTRY, 0.0)
+    k_heading = prior.heading**2 / (prior.heading**2 + config.measured_heading**2)
+    theta = THETA + math.radians(4) * (1 - k_heading)
+    sigma_heading = prior.heading * math.sqrt(1 - k_heading)
+    measured = math.hypot(1.0, 2.0)
+    x_seen = REGISTRY[7].x - measured * math.cos(theta + SIGHT - THETA)
+    y_seen = REGISTRY[7].y - measured * math.sin(theta + SIGHT - THETA)
+    sigma_seen = config.measured_position_m + measured * sigma_heading
+    k = prior.position_m**2 / (prior.position_m**2 + sigma_seen**2)
+    assert _close(loc.pose, Pose(4.2 + k * (x_seen - 4.2), 4.0 + k * (y_seen - 4.0), theta))
+    assert math.isclose(loc.uncertainty.position_m, prior.position_m * math.sqrt(1 - k))
+    assert math.isclose(loc.uncertainty.heading, sigma_heading)
+
+
+def test_repeated_sightings_converge_on_the_marker_and_grow_more_certain():
+    loc = Localiser(Pose(5.0, 5.0, THETA + 0.2))
+    sigmas = []
+    for i in range(30):
+        loc.recalibrate(SIGHTING, REGISTRY, 0.1 * i)
+        sigmas.append(loc.uncertainty.position_m)
+    assert loc.pose.distance_to(Pose(4.0, 4.0)) < 0.01
+    assert abs(loc.pose.theta - THETA) < math.radians(0.5)
+    assert sigmas == sorted(sigmas, reverse=True)
+
+
+def test_after_a_long_drive_a_sighting_corrects_almost_wholly():
+    loc = Localiser(Pose(4.0, 14.0, THETA))
+    loc.update(0, 0, 0.0)
+    for i in range(20):
+        loc.update(0, 50, 0.1 * (i + 1))  # 10 m toward -y: dead reckoning says (4, 4), truth is (4.5, 4)
+    loc.recalibrate(Detection(7, math.hypot(0.5, 2.0), math.atan2(-2.0, 0.5) - THETA, YAW), REGISTRY, 2.0)
+    assert loc.pose.x - 4.0 > 0.9 * 0.5 and math.isclose(loc.pose.y, 4.0, abs_tol=1e-9)
 
 
 def test_unknown_marker_changes_nothing_but_is_reported():
@@ -155,4 +199,4 @@ def test_uncertainty_grows_with_distance_and_resets_on_a_fix():
     fixed = loc.uncertainty
     assert fixed.since_fix_m == 0.0
     assert fixed.position_m < grown.position_m / 5
-    assert math.isclose(fixed.heading, math.radians(3.0))
+    assert fixed.heading < math.radians(3.0)

@@ -1,7 +1,15 @@
 """Where the robot is: IMU and odometry dead reckoning, recalibrated on ArUco markers (SPEC §3)."""
 
 from rdbot.locate.localiser import Localiser, LocaliserConfig, Uncertainty, imu_delta_deg
-from rdbot.locate.markers import MarkerLike, Recalibration, RecalKind, check_detection, solve_pose
+from rdbot.locate.markers import (
+    MarkerLike,
+    Recalibration,
+    RecalKind,
+    check_detection,
+    sighted_heading,
+    sighted_position,
+    solve_pose,
+)
 
 __all__ = [
     "Localiser",
@@ -12,5 +20,7 @@ __all__ = [
     "Uncertainty",
     "check_detection",
     "imu_delta_deg",
+    "sighted_heading",
+    "sighted_position",
     "solve_pose",
 ]

@@ -7,7 +7,14 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from rdbot.geometry import Detection, Pose, wrap_angle
-from rdbot.locate.markers import MarkerLike, Recalibration, RecalKind, check_detection, solve_pose
+from rdbot.locate.markers import (
+    MarkerLike,
+    Recalibration,
+    RecalKind,
+    check_detection,
+    sighted_heading,
+    sighted_position,
+)
 
 
 def imu_delta_deg(previous: int, current: int) -> int:
@@ -97,16 +104,15 @@ class Localiser:
         self._now = max(self._now, now)
         return self._pose
 
-    def reset(self, pose: Pose, now: float) -> None:
-        """Place the robot at a known pose (start-up, restore) with the id-only fix's uncertainty."""
-        self._pose = Pose(pose.x, pose.y, wrap_angle(pose.theta))
-        self._fix(self._config.id_only_position_m, self._config.id_only_heading, now)
-
     def recalibrate(
         self, detection: Detection, registry: Mapping[int, MarkerLike], now: float | None = None
     ) -> Recalibration:
         """Correct the pose from a marker detection; an unknown id changes nothing but is reported.
 
+        Id only: the pose becomes the marker's calibrated pose (the seed's rule). Range and bearing
+        (and yaw): the pose the sighting implies is weighed against the dead-reckoned one by their
+        1-sigma errors (a scalar Kalman update, heading first, then position), so one noisy sighting
+        cannot throw the estimate and a long drive without markers is corrected almost wholly.
         Raises ValueError (naming the field) for a detection whose measurements are not usable.
         """
         check_detection(detection)
@@ -115,16 +121,23 @@ class Localiser:
         marker = registry.get(detection.marker_id)
         if marker is None:
             return Recalibration(detection.marker_id, RecalKind.UNKNOWN_MARKER, before, before)
-        self._pose = solve_pose(detection, marker, before.theta)
         c = self._config
         if detection.range_m is None:
-            kind = RecalKind.ID_ONLY
+            self._pose = marker.pose
             self._fix(c.id_only_position_m, c.id_only_heading, when)
-        else:
-            kind = RecalKind.RANGE_BEARING
-            heading = c.measured_heading if detection.yaw is not None else self.uncertainty.heading
-            self._fix(c.measured_position_m + detection.range_m * heading, heading, when)
-        return Recalibration(detection.marker_id, kind, before, self._pose)
+            return Recalibration(detection.marker_id, RecalKind.ID_ONLY, before, self._pose)
+        prior = self.uncertainty
+        theta, sigma_heading = before.theta, prior.heading
+        measured = sighted_heading(detection, marker)
+        if measured is not None:
+            gain = _gain(sigma_heading, c.measured_heading)
+            theta = wrap_angle(theta + gain * wrap_angle(measured - theta))
+            sigma_heading *= math.sqrt(1.0 - gain)
+        x, y = sighted_position(detection, marker, theta)
+        gain = _gain(prior.position_m, c.measured_position_m + detection.range_m * sigma_heading)
+        self._pose = Pose(before.x + gain * (x - before.x), before.y + gain * (y - before.y), theta)
+        self._fix(prior.position_m * math.sqrt(1.0 - gain), sigma_heading, when)
+        return Recalibration(detection.marker_id, RecalKind.RANGE_BEARING, before, self._pose)
 
     def _fix(self, position_m: float, heading: float, now: float) -> None:
         self._sigma_fix_m = position_m
@@ -133,3 +146,8 @@ class Localiser:
         self._turned_since_fix = 0.0
         self._fix_time = now
         self._now = max(self._now, now)
+
+
+def _gain(prior: float, measured: float) -> float:
+    """The weight of a measurement with 1-sigma error `measured` against an estimate with `prior`."""
+    return prior**2 / (prior**2 + measured**2)

@@ -80,19 +80,29 @@ def check_detection(detection: Detection) -> None:
         raise ValueError("detection range_m and bearing come together: give both or neither")
 
 
+def sighted_heading(detection: Detection, marker: MarkerLike) -> float | None:
+    """The robot heading a detection's yaw implies (marker facing = θ + π + yaw); None without a yaw."""
+    if detection.yaw is None:
+        return None
+    return wrap_angle(marker.facing - math.pi - detection.yaw)
+
+
+def sighted_position(detection: Detection, marker: MarkerLike, heading: float) -> tuple[float, float]:
+    """Where the robot stands if it sees `marker` at the detection's range and bearing, heading `heading`."""
+    if detection.range_m is None or detection.bearing is None:
+        raise ValueError(f"detection of marker {detection.marker_id}: range_m and bearing are needed here")
+    sight = heading + detection.bearing
+    return marker.x - detection.range_m * math.cos(sight), marker.y - detection.range_m * math.sin(sight)
+
+
 def solve_pose(detection: Detection, marker: MarkerLike, heading: float) -> Pose:
-    """The robot pose implied by a detection of `marker` (see `Detection` for the conventions).
+    """The robot pose a detection of `marker` implies on its own (see `Detection` for the conventions).
 
     Id only: the marker's calibrated pose. With range and bearing: the marker's position minus the
-    sighting vector; the heading comes from the yaw (marker facing = θ + π + yaw) or, without a yaw,
-    is the current `heading`.
+    sighting vector; the heading comes from the yaw or, without a yaw, is the current `heading`.
     """
-    if detection.range_m is None or detection.bearing is None:
+    if detection.range_m is None:
         return marker.pose
-    theta = heading if detection.yaw is None else wrap_angle(marker.facing - math.pi - detection.yaw)
-    sight = theta + detection.bearing
-    return Pose(
-        marker.x - detection.range_m * math.cos(sight),
-        marker.y - detection.range_m * math.sin(sight),
-        theta,
-    )
+    theta = sighted_heading(detection, marker)
+    theta = heading if theta is None else theta
+    return Pose(*sighted_position(detection, marker, theta), theta)
