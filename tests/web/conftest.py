@@ -104,10 +104,10 @@ class WardService:
             "button": int(self.tray),
             "battery": self.battery,
             "hatch": self.hatch,
-            "order": self.rows[current.id] if current else None,
+            "order": self._summary(current.id) if current else None,
             "room": current.room if current else None,
             "eta_s": None if distance is None else distance / SPEED_M_S,
-            "queue": [self.rows[o.id] for o in self.machine.queue],
+            "queue": [self._summary(o.id) for o in self.machine.queue],
             "path": [[self.x, self.y], list(goal)] if goal else [],
         }
         if self._simulation:
@@ -125,7 +125,7 @@ class WardService:
             return SubmitResult(False, outcome.error)
         data: dict[str, Any] = {}
         if request.action == "new_order":
-            data["order"] = {k: v for k, v in self.rows[request.fields["order"]["id"]].items() if k != "code"}
+            data["order"] = self._summary(request.fields["order"]["id"])
         return SubmitResult(True, None, data)
 
     async def detection(self, detection: Detection) -> SubmitResult:
@@ -180,6 +180,9 @@ class WardService:
         if state == "WAITING_DELIVERY" and self.hatch == "open":
             self.tray = False  # the patient takes the tray: the base reports event 2
             self._apply(self.machine.tray(False, self.now) + self.machine.hatch_opened(self.now))
+
+    def _summary(self, order_id: str) -> dict[str, Any]:
+        return {k: v for k, v in self.rows[order_id].items() if k != "code"}  # as the brain: no codes
 
     def _goal(self) -> tuple[float, float] | None:
         target = self.machine.destination

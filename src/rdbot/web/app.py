@@ -12,7 +12,7 @@ import json
 import logging
 import math
 import time
-from collections.abc import AsyncIterator, Callable, Sequence
+from collections.abc import AsyncIterator, Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any
@@ -420,7 +420,7 @@ def _add_robot_routes(app: FastAPI, ctx: _Context) -> None:
     @app.get("/status", tags=["robot"], responses=_PROBLEMS)
     async def status(actor: Annotated[Actor, Depends(current_actor)]) -> dict[str, Any]:
         """Position (x, y in metres, angle in degrees), state, sensors, tray button, battery, order."""
-        return {"ok": True, **status_for(actor, service.snapshot())}
+        return {"ok": True, **_status(ctx, actor)}
 
     @app.get("/orders", tags=["orders"], responses=_PROBLEMS)
     async def list_orders(
@@ -501,6 +501,13 @@ def _add_robot_routes(app: FastAPI, ctx: _Context) -> None:
         return {"ok": True, **result.data}
 
 
+def _status(ctx: _Context, actor: Actor, snapshot: Mapping[str, Any] | None = None) -> dict[str, Any]:
+    """What `actor` may see of the robot now (a patient's code comes from their room's order rows)."""
+    snapshot = ctx.service.snapshot() if snapshot is None else snapshot
+    own = () if is_staff(actor) else ctx.service.orders(room=actor.room)
+    return status_for(actor, snapshot, own)
+
+
 def _camera_or_staff(ctx: _Context, request: HttpRequest, token: str | None) -> Actor:
     session = ctx.session(token)
     if session is not None and is_staff(session.actor):
@@ -552,7 +559,7 @@ def _greet(ctx: _Context, client: Client) -> None:
     client.push(encode("hello", {"role": actor.role.value, "name": actor.name, "room": actor.room,
                                  "simulation": service.simulation}))
     client.push(encode("map_info", map_info(service.site_map, map_scale(service.site_map.walls))))
-    client.push(encode("snapshot", status_for(actor, service.snapshot())))
+    client.push(encode("snapshot", _status(ctx, actor)))
 
 
 async def _run_socket(ctx: _Context, websocket: WebSocket, client: Client) -> None:
@@ -638,7 +645,7 @@ async def _status_loop(ctx: _Context) -> None:
                 staff_frame = staff_frame or encode("snapshot", status_for(client.actor, snapshot))
                 client.push(staff_frame)
             else:
-                client.push(encode("snapshot", status_for(client.actor, snapshot)))
+                client.push(encode("snapshot", _status(ctx, client.actor, snapshot)))
 
 
 # ---- the dashboard page -------------------------------------------------------------------------

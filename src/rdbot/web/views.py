@@ -17,29 +17,31 @@ def is_staff(actor: Actor) -> bool:
     return actor.role is not Role.PATIENT
 
 
-def status_for(actor: Actor, snapshot: Mapping[str, Any]) -> dict[str, Any]:
+def status_for(
+    actor: Actor, snapshot: Mapping[str, Any], own_orders: Iterable[Mapping[str, Any]] = ()
+) -> dict[str, Any]:
     """The /status body for `actor`: the whole snapshot for staff, a patient's own delivery otherwise.
 
-    A patient sees the battery, their order (current or queued, with its code and its place in the
-    queue: 0 = on its way now) and, only while the robot serves their room, its state, position,
-    hatch and ETA. Nothing of another room, nor the sensors, the path or the simulation's truth.
+    A patient sees the battery, their order (current or queued, with its place in the queue:
+    0 = on its way now, and its code, taken from `own_orders`, their room's order rows) and, only
+    while the robot serves their room, its state, position, hatch and ETA. Nothing of another
+    room, nor the sensors, the path or the simulation's truth.
     """
     if is_staff(actor):
         return dict(snapshot)
+    codes = {r.get("id"): r["code"] for r in own_orders if r.get("room") == actor.room and r.get("code")}
     current = snapshot.get("order")
     queue = list(snapshot.get("queue") or ())
     view: dict[str, Any] = {"room": actor.room, "battery": snapshot.get("battery"), "order": None}
-    if current and current.get("room") == actor.room:
-        view["order"] = _patient_order(current)
-        view["queue_position"] = 0
-        view.update({k: snapshot.get(k) for k in _PATIENT_LIVE_KEYS})
-        return view
-    for position, order in enumerate(queue, start=1):
-        if order.get("room") == actor.room:
-            view["order"] = _patient_order(order)
-            view["queue_position"] = position
-            break
     view["state"] = None
+    candidates = [(0, current), *enumerate(queue, start=1)] if current else list(enumerate(queue, start=1))
+    for position, order in candidates:
+        if order.get("room") == actor.room:
+            view["order"] = _patient_order({**order, "code": codes.get(order.get("id"))})
+            view["queue_position"] = position
+            if position == 0:
+                view.update({k: snapshot.get(k) for k in _PATIENT_LIVE_KEYS})
+            break
     return view
 
 
