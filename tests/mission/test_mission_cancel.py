@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import PATIENT_24, S, actions, audit_events, commands, lcd
+from mission_support import PATIENT_24, S, actions, audit_events, commands, lcd
 
 from rdbot.protocol import Action
 

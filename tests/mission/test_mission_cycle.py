@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from conftest import PATIENT_24, STAFF, S, actions, audit_events, commands, lcd
+from mission_support import PATIENT_24, STAFF, S, actions, audit_events, commands, lcd
 
 from rdbot.brain.api import SYSTEM
 from rdbot.protocol import Action

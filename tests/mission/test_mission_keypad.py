@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import PATIENT_24, PATIENT_25, Robot, S, actions, audit_events, commands, lcd
+from mission_support import PATIENT_24, PATIENT_25, Robot, S, actions, audit_events, commands, lcd
 
 from rdbot.mission import MissionConfig, parse_key
 from rdbot.mission.keypad import Keypad, Press

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import PATIENT_24, STAFF, Robot, S, actions
+from mission_support import PATIENT_24, STAFF, Robot, S, actions
 
 from rdbot.brain.api import SYSTEM
 from rdbot.mission import MissionConfig

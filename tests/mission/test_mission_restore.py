@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import ROOMS, Robot, S, audit_events, commands, lcd
+from mission_support import ROOMS, Robot, S, audit_events, commands, lcd
 
 from rdbot.mission import MissionMachine, MissionState, Order, OrderStatus, SavedMission
 from rdbot.protocol import Action

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import Robot, S, audit_events
+from mission_support import Robot, S, audit_events
 
 from rdbot.mission import MissionConfig
 

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import ROOMS, STAFF, Robot, S, actions, commands, lcd
+from mission_support import ROOMS, STAFF, Robot, S, actions, commands, lcd
 
 from rdbot.brain.api import SYSTEM, Request
 from rdbot.mission import MissionConfig, MissionMachine, MissionState

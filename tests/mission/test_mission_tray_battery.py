@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import Robot, S, actions, audit_events, commands, lcd
+from mission_support import Robot, S, actions, audit_events, commands, lcd
 
 from rdbot.mission import MissionConfig
 

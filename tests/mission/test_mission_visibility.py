@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from conftest import PATIENT_24, PATIENT_25, STAFF, Robot, S
+from mission_support import PATIENT_24, PATIENT_25, STAFF, Robot, S
 
 from rdbot.mission import Outcome
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import json
 
-from conftest import S, Shell
+from store_support import S, Shell
 
 from rdbot.cli import main
 from rdbot.store import Store

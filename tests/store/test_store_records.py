@@ -7,7 +7,7 @@ import stat
 from datetime import datetime
 
 import pytest
-from conftest import S, Shell
+from store_support import S, Shell
 
 from rdbot.brain.api import Record
 from rdbot.mission import OrderStatus

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import ROOMS, S, Shell
+from store_support import ROOMS, S, Shell
 
 from rdbot.mission import MissionMachine, MissionState, OrderStatus
 from rdbot.protocol import Action
