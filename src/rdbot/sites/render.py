@@ -99,11 +99,13 @@ def _rooms(site: Site) -> list[_RoomLabel]:
     """Every room of the plan if the site has a geometry (tinted when ordered to), else one per marker."""
     named = {room.name: site.markers[room.marker_id] for room in site.rooms.values()}
     kitchen = site.markers[site.kitchen_marker]
-    if site.geometry_path is None:
-        return [
-            _RoomLabel(name, *_behind(marker, 1.2), ordered=True)
-            for name, marker in [*named.items(), ("Kitchen", kitchen)]
-        ]
+    if site.geometry_path is None:  # only the markers are known: name each room just behind its marker
+        labels = []
+        for name, marker in [*named.items(), ("Kitchen", kitchen)]:
+            x, y = _behind(marker, 1.2)
+            x, y = min(max(x, 1.0), site.width_m - 1.0), min(max(y, 0.5), site.height_m - 0.5)
+            labels.append(_RoomLabel(name, x, y, ordered=True))
+        return labels
     labels = []
     for space in load_geometry(site.geometry_path)[1].spaces:
         if space.kind is not SpaceKind.ROOM:
