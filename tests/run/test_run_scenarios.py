@@ -23,7 +23,7 @@ SITE = demo_site()
 
 
 def _simulate(tmp_path, **options) -> Simulation:
-    return Simulation(SITE, tmp_path / "rdbot.sqlite", SimOptions(**options))
+    return scenario.simulation(SITE, tmp_path, SimOptions(**options))
 
 
 def _run(tmp_path, max_sim_s=None, **options):
@@ -84,15 +84,18 @@ def test_dropped_and_corrupted_bytes_do_not_stop_a_delivery(tmp_path):
 
 def test_a_five_second_cut_stops_the_base_alerts_staff_and_the_delivery_resumes(tmp_path):
     sim = _simulate(tmp_path, seed=2, orders=("F-041",), faults=LinkFaults(cuts=((60.0, 5.0),)))
-    sim.run_for(59.0)
+    watch = scenario.Scenario(sim)
+    sim.run_for(55.0)
+    before = sim.world.distance_m
+    sim.run_for(4.0)
     assert sim.state == "GOING_TO_ROOM"
-    assert max(abs(v) for v in sim.world.wheel_speeds) > 0.1, "driving when the line is cut"
+    assert sim.world.distance_m - before > 0.5, "driving when the line is cut"
     sim.run_for(3.5)  # 2.5 s into the cut: the base's 3 s watchdog has not fired yet
     sim.run_for(1.0)  # 3.5 s into the cut: it has
     assert max(abs(v) for v in sim.world.wheel_speeds) < 0.02, "the base stopped within 3 s"
     alerts = [m for t, m in sim.messages if m.action == "alert" and 60.0 <= t <= 65.0]
     assert alerts, "staff were alerted of the lost link"
-    result = scenario.run(sim)
+    result = watch.run()
     assert result["delivered"] == 1, result["deliveries"]
     assert result["collisions"] == 0
 
@@ -111,7 +114,8 @@ def test_a_trolley_blocking_a_corridor_is_evaded_and_the_robot_finds_another_way
 def test_low_battery_at_home_holds_the_robot_until_it_is_charged(tmp_path):
     sim, result = _run(tmp_path, seed=1, orders=("F-032", "F-030"), battery_pct=19.5, max_sim_s=900)
     assert result["final_state"] == "NEEDS_CHARGE" or result["delivered"] < 2
-    assert all(m.data.get("state") != "GOING_TO_KITCHEN" for _, m in sim.messages if m.action == "robot_status")
+    states = [m.data.get("state") for _, m in sim.messages if m.action == "robot_status"]
+    assert "GOING_TO_KITCHEN" not in states
 
 
 def test_a_leg_not_finished_in_ten_minutes_is_cancelled_and_the_robot_returns_home(tmp_path):
@@ -126,10 +130,11 @@ def test_a_leg_not_finished_in_ten_minutes_is_cancelled_and_the_robot_returns_ho
 
 def test_cancel_mid_way_returns_home_with_the_tray_and_alerts(tmp_path):
     sim = _simulate(tmp_path, seed=8, orders=("F-041",))
+    watch = scenario.Scenario(sim)
     assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
     sim.run_for(20.0)
     sim.request(Request("order_cancelled", NURSE, {"id": "order-001"}))
-    result = scenario.run(sim)
+    result = watch.run()
     assert result["deliveries"][0]["status"] == "cancelled"
     assert result["final_state"] == "MISSION_IDLE"
     assert sim.world.button, "the tray came back home, still aboard"
@@ -139,10 +144,11 @@ def test_cancel_mid_way_returns_home_with_the_tray_and_alerts(tmp_path):
 
 def test_the_brain_killed_mid_mission_resumes_from_the_store(tmp_path):
     sim = _simulate(tmp_path, seed=9, orders=("F-032", "F-030"))
+    watch = scenario.Scenario(sim)
     assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
     sim.run_for(15.0)
     sim.restart_brain()
-    result = scenario.run(sim)
+    result = watch.run()
     assert result["delivered"] == 2, result["deliveries"]
     assert result["collisions"] == 0, result["collision_log"]
     _assert_store_complete(sim, delivered=2)

@@ -43,37 +43,57 @@ class _Tally:
             self.alerts.append(str(data.get("msg") or data.get("text") or data))
 
 
-def run(
-    sim: Simulation,
-    *,
-    max_sim_s: float | None = None,
-    sample_s: float = 0.5,
-    progress: Callable[[float, float], None] | None = None,
-) -> dict[str, Any]:
-    """Run `sim` until every ordered delivery is closed and the robot is at rest; the summary dict."""
-    orders = sim.options.orders
-    limit = max_sim_s if max_sim_s is not None else 120.0 + 900.0 * max(1, len(orders))
-    tally = _Tally()
-    sim.service.subscribe(lambda message: tally.hear(sim.now, message))
-    wall_start = time.perf_counter()
-    sim_start = sim.now
-    next_sample = sim.now
+class Scenario:
+    """Watches a simulation from its start and tells, when asked, how it went.
 
-    while sim.now - sim_start < limit:
-        sim.step()
-        if sim.now >= next_sample:
-            next_sample += sample_s
-            error = sim.localisation_error()
-            tally.errors.append(error)
-            if tally.fix_pending:
-                tally.after_fix.append(error)
-                tally.fix_pending = False
-            if progress is not None:
-                progress(sim.now - sim_start, limit)
-            if len(tally.ended) >= len(orders) and sim.state in _AT_REST:
-                break
-    wall_s = time.perf_counter() - wall_start
-    return summary(sim, tally, sim.now - sim_start, wall_s)
+    Create it before the simulation's first step (it must hear every order being placed); step
+    the simulation yourself if a test needs to act mid-way, then `run()` it to completion.
+    """
+
+    def __init__(self, sim: Simulation, *, sample_s: float = 0.5) -> None:
+        self.sim = sim
+        self._tally = _Tally()
+        self._sample_s = sample_s
+        self._next_sample = sim.now
+        self._sim_s = 0.0
+        self._wall_s = 0.0
+        sim.service.subscribe(lambda message: self._tally.hear(sim.now, message))
+
+    def _sample(self) -> None:
+        tally, sim = self._tally, self.sim
+        self._next_sample += self._sample_s
+        error = sim.localisation_error()
+        tally.errors.append(error)
+        if tally.fix_pending:
+            tally.after_fix.append(error)
+            tally.fix_pending = False
+
+    def run(
+        self, *, max_sim_s: float | None = None, progress: Callable[[float, float], None] | None = None
+    ) -> dict[str, Any]:
+        """Step until every ordered delivery is closed and the robot is at rest; the summary."""
+        sim, tally = self.sim, self._tally
+        limit = max_sim_s if max_sim_s is not None else 120.0 + 900.0 * max(1, len(sim.options.orders))
+        wall_start, sim_start = time.perf_counter(), sim.now
+        while sim.now - sim_start < limit:
+            sim.step()
+            if sim.now >= self._next_sample:
+                self._sample()
+                if progress is not None:
+                    progress(sim.now - sim_start, limit)
+                settled = len(tally.ended) >= len(tally.started) >= len(sim.options.orders)
+                if settled and sim.state in _AT_REST:
+                    break
+        self._wall_s += time.perf_counter() - wall_start
+        self._sim_s += sim.now - sim_start
+        return summary(sim, tally, self._sim_s, self._wall_s)
+
+
+def run(
+    sim: Simulation, *, max_sim_s: float | None = None, progress: Callable[[float, float], None] | None = None
+) -> dict[str, Any]:
+    """Run a fresh `sim` to completion (see `Scenario`); the summary dict."""
+    return Scenario(sim).run(max_sim_s=max_sim_s, progress=progress)
 
 
 def summary(sim: Simulation, tally: _Tally, sim_s: float, wall_s: float) -> dict[str, Any]:
