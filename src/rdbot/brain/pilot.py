@@ -20,19 +20,30 @@ from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.safety import HEARTBEAT, STOP, GuardPhase, ObstacleGuard, Ranges
 from rdbot.geometry import Pose, wrap_angle
-from rdbot.nav import FollowerConfig, PathFollower, astar, waypoints
+from rdbot.nav import FollowerConfig, NoPath, PathFollower, astar, waypoints
+from rdbot.nav.grid import inflate
 from rdbot.protocol import Action, Command
 
 Point = tuple[float, float]
+Cell = tuple[int, int]
 
 
 class GridLike(Protocol):
-    """What the pilot needs of the site's coarse grid."""
+    """What the pilot needs of the site's coarse grid (`rdbot.nav.CoarseGrid`)."""
+
+    @property
+    def walls(self) -> np.ndarray: ...
 
     @property
     def blocked(self) -> np.ndarray: ...
 
-    def cell_of(self, x: float, y: float) -> tuple[int, int]: ...
+    @property
+    def cell_size_m(self) -> float: ...
+
+    @property
+    def robot_radius_m(self) -> float: ...
+
+    def cell_of(self, x: float, y: float) -> Cell: ...
 
     def center_of(self, row: int, col: int) -> Point: ...
 
@@ -82,6 +93,8 @@ class Pilot:
     ) -> None:
         self._grid = grid
         self._config = c = config or BrainConfig()
+        wide = (grid.robot_radius_m + c.clearance_m) / grid.cell_size_m
+        self._grids = (inflate(grid.walls, wide), grid.blocked)
         self._follower = follower or PathFollower(FollowerConfig(step_s=c.nav_step_s, reach_m=c.goal_reach_m))
         self._guard = ObstacleGuard(self._config)
         self._phase = PilotPhase.IDLE
@@ -216,12 +229,10 @@ class Pilot:
         """Plan from `pose`; a notice for a new path or for the first failure, None otherwise."""
         assert self._goal is not None
         self._replan_at = now + self._config.replan_s
-        blocked = self._grid.blocked
         try:
             start = self._grid.cell_of(pose.x, pose.y)
             goal = self._grid.cell_of(self._goal.x, self._goal.y)
-            cells = astar(blocked, start, goal)
-            corners = waypoints(cells, blocked, smooth=self._config.smooth_path)
+            corners = self._route(start, goal)
         except ValueError as exc:  # NoPath, PathTooLong, a pose off the map
             self._phase = PilotPhase.NO_PATH
             self._path = ()
@@ -238,6 +249,17 @@ class Pilot:
         length = path_length((pose.x, pose.y), self._path)
         detail = f"{len(self._path)} waypoints, {length:.1f} m to marker {self._marker}"
         return NavNotice(NavEvent.PLANNED, detail)
+
+    def _route(self, start: Cell, goal: Cell) -> list[Cell]:
+        """Waypoint cells, `clearance_m` from walls where the floor allows it, else just clear of them."""
+        wide, plain = self._grids
+        try:
+            return self._corners(wide, start, goal)
+        except NoPath:
+            return self._corners(plain, start, goal)
+
+    def _corners(self, blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
+        return waypoints(astar(blocked, start, goal), blocked, smooth=self._config.smooth_path)
 
     def _to_goal(self, pose: Pose) -> float:
         return pose.distance_to(self._goal) if self._goal is not None else 0.0
