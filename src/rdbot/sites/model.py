@@ -68,9 +68,11 @@ class Room:
         return (self.marker_id, *self.other_markers)
 
 
-@dataclass(frozen=True, slots=True)
+@dataclass(frozen=True, slots=True, eq=False)
 class Site:
     """A validated site: build one with `rdbot.sites.load_site`, never by hand in production code.
+
+    Sites compare and hash by identity: one object per loaded file, usable as a cache key.
 
     `map_path` is the map.bin; for a site described by a geometry file (`geometry_path`), it is
     the generated map in the cache. The settings tables are the file's [base], [brain], [mission]
@@ -93,7 +95,7 @@ class Site:
     mission_settings: dict[str, Any] = field(default_factory=dict)
     sim_settings: dict[str, Any] = field(default_factory=dict)
     geometry_path: Path | None = None
-    _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
+    _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False)
 
     def walls(self) -> np.ndarray:
         """The fine wall raster (bool, True = wall, row 0 at the top), read once and kept (read-only)."""
