@@ -11,7 +11,6 @@ import asyncio
 import math
 import os
 import shutil
-import socket
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
@@ -281,25 +280,23 @@ def browser_type_launch_args(browser_type_launch_args):
 
 
 class LiveWard:
-    """The app on a real uvicorn at 127.0.0.1 with the ward advancing in real time times `speed`."""
+    """The app on a real uvicorn at 127.0.0.1 with the ward advancing in real time times `speed`.
+
+    uvicorn binds its own free port: a socket handed to it ready-made loses TCP_NODELAY.
+    """
 
     def __init__(self, service: WardService, app, speed: float):
         self.service = service
-        self._app = app
         self._speed = speed
-        self._sock = socket.socket()
-        self._sock.bind(("127.0.0.1", 0))
-        self.url = f"http://127.0.0.1:{self._sock.getsockname()[1]}"
-        self._server = uvicorn.Server(uvicorn.Config(app, log_level="warning", ws="websockets-sansio"))
-        self._thread = threading.Thread(target=self._serve, daemon=True)
-
-    def _serve(self) -> None:
-        asyncio.run(self._main())
+        config = uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning", ws="websockets-sansio")
+        self._server = uvicorn.Server(config)
+        self._thread = threading.Thread(target=asyncio.run, args=(self._main(),), daemon=True)
+        self.url = ""
 
     async def _main(self) -> None:
         ticker = asyncio.create_task(self._tick())
         try:
-            await self._server.serve(sockets=[self._sock])
+            await self._server.serve()
         finally:
             ticker.cancel()
 
@@ -314,6 +311,7 @@ class LiveWard:
         while not self._server.started:
             assert time.monotonic() < deadline, "uvicorn did not start"
             time.sleep(0.02)
+        self.url = f"http://127.0.0.1:{self._server.servers[0].sockets[0].getsockname()[1]}"
         return self
 
     def __exit__(self, *exc: object) -> None:
