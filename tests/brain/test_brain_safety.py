@@ -2,6 +2,8 @@
 
 import math
 
+import pytest
+
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent
 from rdbot.brain.safety import GuardPhase, ObstacleGuard, Ranges
@@ -114,3 +116,26 @@ def test_evasions_spread_over_more_than_a_minute_never_hold():
     guard = ObstacleGuard(CONFIG)
     for i in range(5):
         assert NavEvent.HOLDING not in _events(_evade_once(guard, 31.0 * i, 10.0))
+
+
+def test_a_clear_spell_from_before_the_obstacle_does_not_count():
+    guard = ObstacleGuard(CONFIG)
+    _evade_once(guard, 0.0, 10.0)
+    _run(guard, OPEN, 0.0, 7.0, 20.0)  # long clear, guard idle
+    guard.trigger(BLOCKED_LEFT_FREE, 20.0)
+    steps = _run(guard, OPEN, 0.0, 20.2, 20.6)  # the obstacle left at once, but not clear_s ago yet
+    assert _events(steps) == []
+    assert _events(_run(guard, OPEN, 0.0, 20.6, 21.2)) == [NavEvent.CLEARED]
+
+
+def test_a_hold_facing_a_wall_looks_the_freer_way_each_period_then_resumes():
+    guard = ObstacleGuard(CONFIG)
+    for i in range(4):
+        _evade_once(guard, 10.0 * i, 10.0)
+    assert guard.phase is GuardPhase.HOLDING
+    wall = Ranges(left=0.5, right=1.2, front=0.15, back=2.0)
+    steps = _run(guard, wall, 0.0, 35.2, 56.0)
+    looks = [(t, s.command) for t, s in steps if s.command.action is not Action.HEARTBEAT]
+    assert [c for _, c in looks] == [Command(Action.RIGHT, 90), Command(Action.RIGHT, 90)]
+    assert looks[1][0] - looks[0][0] == pytest.approx(CONFIG.hold_min_s, abs=0.21)
+    assert _events(_run(guard, OPEN, 0.0, 56.0, 57.0)) == [NavEvent.RESUMED]

@@ -67,6 +67,7 @@ class ObstacleGuard:
         self._clear_since: float | None = None
         self._pivot_from = 0.0
         self._pivot_target = 0.0
+        self._looked_at = 0.0  # the last look-around pivot of a hold
         self._evasions: deque[tuple[float, float]] = deque()  # (time, distance to goal then)
 
     @property
@@ -105,12 +106,13 @@ class ObstacleGuard:
         if self._phase is GuardPhase.ADVANCING:
             return self._advance(ranges, now)
         if self._phase is GuardPhase.HOLDING:
-            return self._hold(now)
+            return self._hold(ranges, now)
         return GuardStep(None)
 
     def _enter(self, phase: GuardPhase, now: float) -> None:
         self._phase = phase
-        self._since = now
+        self._since = self._looked_at = now
+        self._clear_since = None  # each phase needs its own clear spell
 
     def _done(self, event: NavEvent, detail: str) -> GuardStep:
         self._phase = GuardPhase.CLEAR
@@ -141,19 +143,22 @@ class ObstacleGuard:
             )
             return GuardStep(STOP, (NavNotice(NavEvent.HOLDING, detail),))
         self._evasions.append((now, to_goal_m))
-        if ranges.left >= ranges.right:
-            side, action, sign = "left", Action.LEFT, -1.0  # counter-clockwise: θ decreases
-        else:
-            side, action, sign = "right", Action.RIGHT, 1.0
+        side, pivot = self._freer_side(ranges)
         self._pivot_from = heading
-        self._pivot_target = sign * math.radians(c.evade_pivot_deg)
+        self._pivot_target = math.radians(c.evade_pivot_deg) * (1.0 if pivot.action is Action.RIGHT else -1.0)
         self._enter(GuardPhase.PIVOTING, now)
         detail = (
             f"still blocked after {c.obstacle_wait_s:.0f} s: evading {side}"
             f" (left {ranges.left:.2f} m, right {ranges.right:.2f} m)"
         )
-        pivot = Command(action, round(c.evade_pivot_deg))
         return GuardStep(pivot, (NavNotice(NavEvent.EVADING, detail),))
+
+    def _freer_side(self, ranges: Ranges) -> tuple[str, Command]:
+        """The side with more room (left on a tie) and the pivot toward it (LEFT: counter-clockwise)."""
+        angle = round(self._config.evade_pivot_deg)
+        if ranges.left >= ranges.right:
+            return "left", Command(Action.LEFT, angle)
+        return "right", Command(Action.RIGHT, angle)
 
     def _pivot(self, ranges: Ranges, heading: float, now: float) -> GuardStep:
         c = self._config
@@ -171,7 +176,14 @@ class ObstacleGuard:
             return GuardStep(CRUISE)
         return self._done(NavEvent.EVADED, "evasion done: replanning from here")
 
-    def _hold(self, now: float) -> GuardStep:
-        if now - self._since >= self._config.hold_min_s and self._clear_for(now):
+    def _hold(self, ranges: Ranges, now: float) -> GuardStep:
+        """Stand still; after each `hold_min_s` resume if the front is clear, else look the freer way."""
+        period = self._config.hold_min_s
+        if now - self._since < period:
+            return GuardStep(HEARTBEAT)
+        if self._clear_for(now):
             return self._done(NavEvent.RESUMED, "the way cleared: resuming")
-        return GuardStep(HEARTBEAT)
+        if now - self._looked_at < period:
+            return GuardStep(HEARTBEAT)
+        self._looked_at = now  # a pivot in place pushes into nothing, and may face a clear way
+        return GuardStep(self._freer_side(ranges)[1])
