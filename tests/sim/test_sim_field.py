@@ -27,20 +27,22 @@ def test_distance_transform_refuses_a_raster_without_walls():
         distance_transform(np.zeros((3, 3), dtype=bool))
 
 
-def _march(walls: np.ndarray, mpp: float, x: float, y: float, angle: float, max_range: float) -> float:
-    """The naive answer: walk the ray a tenth of a pixel at a time until it enters a wall pixel."""
-    step = mpp / 10
-    for k in range(int(max_range / step)):
-        t = k * step
-        col, row = int((x + t * math.cos(angle)) / mpp), int((y + t * math.sin(angle)) / mpp)
-        if not (0 <= row < walls.shape[0] and 0 <= col < walls.shape[1]) or walls[row, col]:
-            return t
-    return max_range
+def _exact(walls: np.ndarray, mpp: float, x: float, y: float, angle: float, max_range: float) -> float:
+    """The independent answer: intersect the ray with every wall pixel's square (slab method)."""
+    rows, cols = np.nonzero(walls)
+    dx, dy = math.cos(angle), math.sin(angle)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        tx = np.stack([(cols * mpp - x) / dx, ((cols + 1) * mpp - x) / dx])
+        ty = np.stack([(rows * mpp - y) / dy, ((rows + 1) * mpp - y) / dy])
+    enter = np.maximum(tx.min(axis=0), ty.min(axis=0))
+    leave = np.minimum(tx.max(axis=0), ty.max(axis=0))
+    crossed = leave >= np.maximum(enter, 0.0)
+    return float(min(max_range, np.maximum(enter[crossed], 0.0).min(initial=max_range)))
 
 
 @settings(max_examples=20, deadline=None)
 @given(st.integers(0, 2**32 - 1))
-def test_rays_hit_where_a_per_pixel_march_does_and_never_pass_a_thin_wall(seed):
+def test_rays_hit_the_first_wall_pixel_exactly_and_never_pass_a_thin_wall(seed):
     rng = np.random.default_rng(seed)
     mpp = 0.01
     walls = np.zeros((300, 300), dtype=bool)
@@ -57,10 +59,8 @@ def test_rays_hit_where_a_per_pixel_march_does_and_never_pass_a_thin_wall(seed):
         if floor.wall_distance(x, y) < 0.03:
             continue
         angle = rng.uniform(-math.pi, math.pi)
-        errors.append(floor.cast(x, y, angle, 2.0) - _march(walls, mpp, x, y, angle, 2.0))
-    errors = np.array(errors)
-    assert errors.max() <= 0.011  # never beyond the wall (a coarse cell is blocked by any wall pixel)
-    assert np.median(np.abs(errors)) <= 0.015  # early by up to a 2 cm cell, more when grazing
+        errors.append(floor.cast(x, y, angle, 2.0) - _exact(walls, mpp, x, y, angle, 2.0))
+    assert np.abs(errors).max() <= 1e-9
 
 
 def test_obstacles_are_seen_by_rays_and_clearance(corridor):

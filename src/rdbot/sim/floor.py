@@ -141,7 +141,7 @@ class Floor:
             raise ValueError(f"walls must be a non-empty 2-D raster (rows = y, cols = x), got {walls.shape}")
         if walls.dtype != np.bool_:
             raise ValueError(f"walls must be a bool raster (True = wall), got dtype {walls.dtype}")
-        self.walls = walls
+        self.walls = np.ascontiguousarray(walls)
         self.meters_per_pixel = _check_positive("meters_per_pixel", meters_per_pixel)
         self.obstacles = tuple(obstacles)
         for obstacle in self.obstacles:
@@ -173,8 +173,8 @@ class Floor:
         """How far the ray from (x, y) at `angle` goes before a wall, obstacle or person (<= max_range)."""
         out = np.empty(1)
         raycast.cast_rays(
-            self.field.distances, self.field.cell_m, np.array([x]), np.array([y]), np.array([angle]),
-            max_range, self.discs, self.boxes, people, out,
+            self.field.distances, self.field.cell_m, self.walls, self.meters_per_pixel, np.array([x]),
+            np.array([y]), np.array([angle]), max_range, self.discs, self.boxes, people, out,
         )
         return float(out[0])
 
@@ -185,7 +185,7 @@ class Floor:
         """`cast` for arrays of rays at once (the fast path the sensors use)."""
         out = np.empty(len(angles)) if out is None else out
         raycast.cast_rays(
-            self.field.distances, self.field.cell_m, ox, oy, angles, max_range,
-            self.discs, self.boxes, people, out,
+            self.field.distances, self.field.cell_m, self.walls, self.meters_per_pixel, ox, oy, angles,
+            max_range, self.discs, self.boxes, people, out,
         )
         return out

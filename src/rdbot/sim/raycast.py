@@ -16,7 +16,10 @@ import numba
 import numpy as np
 
 WALL, OBSTACLE, PERSON = 0, 1, 2
-_MAX_STEPS = 400
+# The bilinear field can overstate the distance to the nearest wall pixel by up to this many cells
+# (0.15 from interpolating a cone, 0.21 from a blocked cell's corner lying farther than its side).
+_OVERSTATE = 0.36
+_SHAPE_HIT = 0.002  # metres: a ray this close to a disc or box has hit it
 
 
 @numba.njit(cache=True)
@@ -92,36 +95,93 @@ def nearest(
 
 
 @numba.njit(cache=True)
+def _shapes_sdf(x: float, y: float, discs: np.ndarray, boxes: np.ndarray, people: np.ndarray) -> float:
+    return min(_disc_sdf(discs, x, y)[0], _box_sdf(boxes, x, y)[0], _disc_sdf(people, x, y)[0])
+
+
+@numba.njit(cache=True)
 def _scene_sdf(
     field: np.ndarray, cell: float, x: float, y: float,
     discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
 ) -> float:
-    d = wall_sdf(field, cell, x, y)
-    d = min(d, _disc_sdf(discs, x, y)[0])
-    d = min(d, _box_sdf(boxes, x, y)[0])
-    return min(d, _disc_sdf(people, x, y)[0])
+    return min(wall_sdf(field, cell, x, y), _shapes_sdf(x, y, discs, boxes, people))
+
+
+@numba.njit(cache=True)
+def _first_wall_pixel(
+    walls: np.ndarray, mpp: float, x0: float, y0: float, dx: float, dy: float, t0: float, t1: float
+) -> float:
+    """Where, in [t0, t1], the ray first enters a wall pixel (or leaves the raster); -1 if it does not.
+
+    A grid traversal (Amanatides & Woo): every pixel the ray crosses is visited, however short the
+    chord, so a one-pixel diagonal wall is never slipped through.
+    """
+    rows, cols = walls.shape
+    x = x0 + t0 * dx
+    y = y0 + t0 * dy
+    c = int(math.floor(x / mpp))
+    r = int(math.floor(y / mpp))
+    step_c = 1 if dx > 0 else -1
+    step_r = 1 if dy > 0 else -1
+    next_x = math.inf if dx == 0 else t0 + ((c + (dx > 0)) * mpp - x) / dx
+    next_y = math.inf if dy == 0 else t0 + ((r + (dy > 0)) * mpp - y) / dy
+    span_x = math.inf if dx == 0 else mpp / abs(dx)
+    span_y = math.inf if dy == 0 else mpp / abs(dy)
+    t = t0
+    while t <= t1:
+        if r < 0 or c < 0 or r >= rows or c >= cols or walls[r, c]:
+            return t
+        if next_x < next_y:
+            c += step_c
+            t = next_x
+            next_x += span_x
+        else:
+            r += step_r
+            t = next_y
+            next_y += span_y
+    return -1.0
+
+
+@numba.njit(cache=True)
+def _trace(
+    field: np.ndarray, cell: float, walls: np.ndarray, mpp: float, x0: float, y0: float, dx: float,
+    dy: float, max_range: float, discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
+) -> float:
+    least = 0.5 * mpp
+    t = 0.0
+    while t < max_range:
+        x = x0 + t * dx
+        y = y0 + t * dy
+        shape = _shapes_sdf(x, y, discs, boxes, people)
+        if shape < _SHAPE_HIT:
+            return min(max(t + shape, 0.0), max_range)
+        step = max(shape, least)
+        if wall_sdf(field, cell, x, y) - _OVERSTATE * cell < mpp:  # near a wall: walk its pixels
+            step = min(step, 4.0 * mpp)
+            hit = _first_wall_pixel(walls, mpp, x0, y0, dx, dy, t, min(t + step, max_range))
+            if hit >= 0.0:
+                return min(hit, max_range)
+        else:
+            step = min(step, wall_sdf(field, cell, x, y) - _OVERSTATE * cell)
+        t += step
+    return max_range
 
 
 @numba.njit(cache=True)
 def cast_rays(
-    field: np.ndarray, cell: float, ox: np.ndarray, oy: np.ndarray, angles: np.ndarray,
-    max_range: float, discs: np.ndarray, boxes: np.ndarray, people: np.ndarray, out: np.ndarray,
+    field: np.ndarray, cell: float, walls: np.ndarray, mpp: float, ox: np.ndarray, oy: np.ndarray,
+    angles: np.ndarray, max_range: float, discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
+    out: np.ndarray,
 ) -> None:
-    """Sphere-trace ray k from (ox[k], oy[k]) along angles[k]; out[k] = hit distance or max_range."""
-    hit = 0.2 * cell
+    """out[k] = how far the ray from (ox[k], oy[k]) along angles[k] goes before something, or max_range.
+
+    Sphere tracing over the field while far from walls; within a pixel of one (by the field's
+    conservative bound), a traversal of the fine raster itself, so walls are hit exactly where
+    their pixels are and no wall, however thin, is stepped over.
+    """
     for k in range(angles.shape[0]):
-        dx = math.cos(angles[k])
-        dy = math.sin(angles[k])
-        t = 0.0
-        out[k] = max_range
-        for _ in range(_MAX_STEPS):
-            d = _scene_sdf(field, cell, ox[k] + t * dx, oy[k] + t * dy, discs, boxes, people)
-            if d < hit:
-                out[k] = max(t + d, 0.0)
-                break
-            t += d
-            if t >= max_range:
-                break
+        out[k] = _trace(field, cell, walls, mpp, ox[k], oy[k], math.cos(angles[k]), math.sin(angles[k]),
+                        max_range, discs, boxes, people)
 
 
 @numba.njit(cache=True)
@@ -184,22 +244,19 @@ def advance_discs(
 
 @numba.njit(cache=True)
 def ranger_hits(
-    field: np.ndarray, cell: float, x: float, y: float, theta: float, rim: float, mounts: np.ndarray,
+    field: np.ndarray, cell: float, walls: np.ndarray, mpp: float, x: float, y: float, theta: float,
+    rim: float, mounts: np.ndarray,
     spread: np.ndarray, max_range: float, discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
     out: np.ndarray,
 ) -> None:
     """out[i] = the nearest hit over the cone `spread` of the ranger on the rim at angle mounts[i]."""
-    ox = np.empty(1)
-    oy = np.empty(1)
-    angle = np.empty(1)
-    hit = np.empty(1)
     for i in range(mounts.shape[0]):
         direction = theta + mounts[i]
-        ox[0] = x + rim * math.cos(direction)
-        oy[0] = y + rim * math.sin(direction)
+        ox = x + rim * math.cos(direction)
+        oy = y + rim * math.sin(direction)
         best = max_range
         for j in range(spread.shape[0]):
-            angle[0] = direction + spread[j]
-            cast_rays(field, cell, ox, oy, angle, best, discs, boxes, people, hit)  # only nearer counts
-            best = min(best, hit[0])
+            a = direction + spread[j]  # each ray only as far as the nearest hit so far: only nearer counts
+            best = min(best, _trace(field, cell, walls, mpp, ox, oy, math.cos(a), math.sin(a), best, discs,
+                                    boxes, people))
         out[i] = best

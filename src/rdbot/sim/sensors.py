@@ -70,8 +70,8 @@ class Sonars:
     def sample(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> tuple[int, ...]:
         """One reading of each ranger from the robot at (x, y, θ) among `people` (rows x, y, radius)."""
         raycast.ranger_hits(
-            floor.field.distances, floor.field.cell_m, x, y, theta, self._rim, self._mounts, self._spread,
-            self._max_m, floor.discs, floor.boxes, people, self._out,
+            floor.field.distances, floor.field.cell_m, floor.walls, floor.meters_per_pixel, x, y, theta,
+            self._rim, self._mounts, self._spread, self._max_m, floor.discs, floor.boxes, people, self._out,
         )
         left, right, front, back = self._out.tolist()
         reading = self._reading
