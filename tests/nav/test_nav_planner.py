@@ -77,6 +77,22 @@ def test_path_cost_equals_independent_dijkstra_and_path_is_legal(case):
     assert abs(legal_cost(path, blocked) - best) <= 1e-9
 
 
+@settings(max_examples=60, deadline=None)
+@given(maps_with_query(), st.lists(st.tuples(st.integers(0, 13), st.integers(0, 13)), min_size=4, max_size=4))
+def test_repeated_queries_on_one_grid_stay_optimal(case, others):
+    # From the second query on an identical grid the planner adds landmark distances to its heuristic.
+    blocked, start, goal = case
+    rows, cols = blocked.shape
+    goals = [goal] + [(r % rows, c % cols) for r, c in others if not blocked[r % rows, c % cols]]
+    for target in goals:
+        best = dijkstra_cost(blocked, start, target)
+        if math.isinf(best):
+            with pytest.raises(NoPath):
+                astar(blocked, start, target)
+        else:
+            assert abs(legal_cost(astar(blocked.copy(), start, target), blocked) - best) <= 1e-9
+
+
 @pytest.mark.parametrize("seed", range(6))
 def test_optimal_on_larger_random_maps(seed):
     rng = np.random.default_rng(seed)

@@ -9,6 +9,9 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
+from rdbot.nav import heap
+from rdbot.nav.landmarks import NO_LANDMARKS, GridCache, padded_free
+
 Cell = tuple[int, int]
 
 SNAP_RADIUS = 5
@@ -81,17 +84,23 @@ def astar(blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
 
     A start or goal inside a wall is first moved to the nearest free cell within 5 cells
     (Euclidean distance; ties go to the smaller row, then the smaller column); the path then
-    begins or ends at that cell.
+    begins or ends at that cell. From the second query on the same grid, landmark distances
+    (built once, about 50 ms of CPU at 50,000 cells) make the search faster; results are the same.
     """
     grid = check_grid(blocked)
     start = _free_cell("start", _cell("start", start, grid.shape), grid)
     goal = _free_cell("goal", _cell("goal", goal, grid.shape), grid)
     work = _workspace(grid.shape)
-    np.logical_not(grid, out=work.free[1:-1, 1:-1])
+    known = _PREPARED.lookup(grid)
+    if known is None:
+        free, landmarks = padded_free(grid, work.free), NO_LANDMARKS
+    else:
+        free, landmarks = known.free, known.landmarks
     width = grid.shape[1] + 2
     path, closed = _search(
-        work.free.ravel(), width, (start[0] + 1) * width + start[1] + 1, (goal[0] + 1) * width + goal[1] + 1,
-        work.state, work.steps_a, work.steps_b, work.parent, work.direction, work.pos, work.keys, work.nodes,
+        free.ravel(), width, (start[0] + 1) * width + start[1] + 1, (goal[0] + 1) * width + goal[1] + 1,
+        landmarks, work.state, work.steps_a, work.steps_b, work.parent, work.d_row, work.d_col, work.pos,
+        work.keys, work.nodes,
     )
     if path.size == 0:
         raise NoPath(
@@ -102,16 +111,20 @@ def astar(blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
     return list(zip((rows - 1).tolist(), (cols - 1).tolist(), strict=True))
 
 
+_PREPARED = GridCache()
+
+
 @dataclass(slots=True)
 class _Workspace:
     """Work arrays for one grid shape, reused from query to query (one set per thread)."""
 
-    free: np.ndarray  # the grid inverted, with a blocked border one cell wide
+    free: np.ndarray  # padded_free(grid) of a grid seen for the first time
     state: np.ndarray
     steps_a: np.ndarray
     steps_b: np.ndarray
     parent: np.ndarray
-    direction: np.ndarray
+    d_row: np.ndarray  # the direction each jump point was reached in; (0, 0) at the start
+    d_col: np.ndarray
     pos: np.ndarray
     keys: np.ndarray
     nodes: np.ndarray
@@ -127,65 +140,16 @@ def _workspace(shape: tuple[int, int]) -> _Workspace:
         n = padded[0] * padded[1]
         work = _Workspace(
             np.zeros(padded, np.bool_), np.empty(n, np.int8), np.empty(n, np.int32), np.empty(n, np.int32),
-            np.empty(n, np.int32), np.empty(n, np.int8), np.empty(n, np.int32), np.empty(n, np.int64),
-            np.empty(n, np.int32),
+            np.empty(n, np.int32), np.empty(n, np.int8), np.empty(n, np.int8), np.empty(n, np.int32),
+            np.empty(n, np.int64), np.empty(n, np.int32),
         )
         _WORKSPACES.work = work
     return work
 
 
 # The search is Jump Point Search (Harabor & Grastien, in the no-corner-cutting form of their 2014
-# paper) over the padded, flattened grid. Costs are held exactly as step counts (a cardinal, b
-# diagonal); heap keys pack floor(f * 2**23) above a 20-bit tie-break that prefers larger g
-# (docs/planner.md proves the packing orders every two distinct f values correctly).
-_KEY_SCALE = float(1 << 23)
-_TIE_BITS = 20
-_TIE_MAX = (1 << _TIE_BITS) - 1
-# Directions 0..7 as (d_row, d_col); 8 marks the start (no parent direction).
-_D_ROW = np.array([-1, 1, 0, 0, -1, -1, 1, 1], np.int64)
-_D_COL = np.array([0, 0, -1, 1, -1, 1, -1, 1], np.int64)
-_START = 8
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _key(f_a, f_b, g):
-    tie = min(np.int64(g), _TIE_MAX)
-    return (np.int64((f_a + f_b * np.sqrt(2.0)) * _KEY_SCALE) << _TIE_BITS) | (_TIE_MAX - tie)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _sift_up(keys, nodes, pos, i, key, node):
-    while i > 0:
-        up = (i - 1) >> 1
-        if keys[up] <= key:
-            break
-        keys[i] = keys[up]
-        nodes[i] = nodes[up]
-        pos[nodes[i]] = i
-        i = up
-    keys[i] = key
-    nodes[i] = node
-    pos[node] = i
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _sift_down(keys, nodes, pos, size, key, node):
-    i = 0
-    while True:
-        child = 2 * i + 1
-        if child >= size:
-            break
-        if child + 1 < size and keys[child + 1] < keys[child]:
-            child += 1
-        if key <= keys[child]:
-            break
-        keys[i] = keys[child]
-        nodes[i] = nodes[child]
-        pos[nodes[i]] = i
-        i = child
-    keys[i] = key
-    nodes[i] = node
-    pos[node] = i
+# paper) over the padded, flattened grid, with costs held exactly as step counts (a straight,
+# b diagonal) and the heuristic max(octile, landmark bounds) (docs/planner.md).
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -204,9 +168,13 @@ def _straight(free, x, step, side, goal):
 
 
 @njit(cache=True, nogil=True, inline="always")
-def _diagonal(free, x, d_row, d_col, width, goal):
-    """Steps to the next jump point from x along a diagonal, or 0 if the way closes first."""
+def _jump(free, x, d_row, d_col, width, goal):
+    """Steps to the next jump point from x in direction (d_row, d_col), or 0 if there is none."""
+    if d_row == 0:
+        return _straight(free, x, d_col, width, goal)
     vertical = d_row * width
+    if d_col == 0:
+        return _straight(free, x, vertical, 1, goal)
     k = 0
     while free[x + d_col] and free[x + vertical] and free[x + vertical + d_col]:
         x += vertical + d_col
@@ -216,36 +184,20 @@ def _diagonal(free, x, d_row, d_col, width, goal):
     return 0
 
 
-@njit(cache=True, nogil=True, inline="always")
-def _jump(free, x, direction, width, goal):
-    d_row, d_col = _D_ROW[direction], _D_COL[direction]
-    if direction >= 4:
-        return _diagonal(free, x, d_row, d_col, width, goal)
-    if d_row:
-        return _straight(free, x, d_row * width, 1, goal)
-    return _straight(free, x, d_col, width, goal)
-
-
-@njit(cache=True, nogil=True, inline="always")
-def _direction(d_row, d_col):
-    for direction in range(8):
-        if _D_ROW[direction] == d_row and _D_COL[direction] == d_col:
-            return direction
-    return _START
-
-
 @njit(cache=True, nogil=True)
-def _successors(free, u, came, width, out):
-    """The directions JPS explores from u reached along `came`; returns how many it wrote to `out`."""
-    if came == _START:
-        for direction in range(8):
-            out[direction] = direction
-        return 8
-    d_row, d_col = _D_ROW[came], _D_COL[came]
-    out[0] = came
-    if came >= 4:
-        out[1] = _direction(d_row, 0)
-        out[2] = _direction(0, d_col)
+def _successors(free, u, d_row, d_col, width, rows, cols):
+    """The directions JPS explores from u reached along (d_row, d_col); returns how many it wrote."""
+    if d_row == 0 and d_col == 0:
+        count = 0
+        for r in (-1, 0, 1):
+            for c in (-1, 0, 1):
+                if r or c:
+                    rows[count], cols[count] = r, c
+                    count += 1
+        return count
+    rows[0], cols[0] = d_row, d_col
+    if d_row and d_col:
+        rows[1], cols[1], rows[2], cols[2] = d_row, 0, 0, d_col
         return 3
     count = 1
     for side in (-1, 1):
@@ -253,70 +205,73 @@ def _successors(free, u, came, width, out):
         s_row, s_col = (0, side) if d_row else (side, 0)
         beside = u + s_row * width + s_col
         if free[beside] and not free[beside - d_row * width - d_col]:
-            out[count] = _direction(s_row, s_col)
-            out[count + 1] = _direction(s_row + d_row, s_col + d_col)
+            rows[count], cols[count] = s_row, s_col
+            rows[count + 1], cols[count + 1] = s_row + d_row, s_col + d_col
             count += 2
     return count
 
 
 @njit(cache=True, nogil=True)
-def _search(free, width, start, goal, state, steps_a, steps_b, parent, direction, pos, keys, nodes):
+def _search(free, width, start, goal, landmarks, state, steps_a, steps_b, parent, d_row, d_col, pos, keys,
+            nodes):
     """JPS from start to goal on the padded flat grid: (path of padded indices or empty, cells closed)."""
     sqrt2 = np.sqrt(2.0)
     state[:] = 0  # 0 unseen, 1 open, 2 closed
     goal_r, goal_c = goal // width, goal % width
+    to_goal = landmarks[goal if landmarks.shape[1] else 0]
     steps_a[start] = 0
     steps_b[start] = 0
     parent[start] = -1
-    direction[start] = _START
+    d_row[start] = 0
+    d_col[start] = 0
     state[start] = 1
-    keys[0] = 0
-    nodes[0] = start
-    pos[start] = 0
-    size = 1
+    size = heap.push(keys, nodes, pos, 0, 0, start)
     closed = 0
-    todo = np.empty(8, np.int64)
+    todo_r = np.empty(8, np.int64)
+    todo_c = np.empty(8, np.int64)
     while size > 0:
-        u = nodes[0]
-        size -= 1
-        if size > 0:
-            _sift_down(keys, nodes, pos, size, keys[size], nodes[size])
+        u, size = heap.pop(keys, nodes, pos, size)
         state[u] = 2
         closed += 1
         if u == goal:
-            return _trace(parent, direction, width, goal), closed
+            return _trace(parent, d_row, d_col, width, goal), closed
         u_r, u_c = u // width, u % width
-        for i in range(_successors(free, u, direction[u], width, todo)):
-            d = todo[i]
-            k = _jump(free, u, d, width, goal)
+        for i in range(_successors(free, u, d_row[u], d_col[u], width, todo_r, todo_c)):
+            e_r, e_c = todo_r[i], todo_c[i]
+            k = _jump(free, u, e_r, e_c, width, goal)
             if k == 0:
                 continue
-            v = u + k * (_D_ROW[d] * width + _D_COL[d])
+            v = u + k * (e_r * width + e_c)
             seen = state[v]
             if seen == 2:
                 continue
-            a = steps_a[u] + (0 if d >= 4 else k)
-            b = steps_b[u] + (k if d >= 4 else 0)
+            diagonal = e_r != 0 and e_c != 0
+            a = steps_a[u] + (0 if diagonal else k)
+            b = steps_b[u] + (k if diagonal else 0)
             g = a + b * sqrt2
             if seen == 1 and g >= steps_a[v] + steps_b[v] * sqrt2:
                 continue
             steps_a[v] = a
             steps_b[v] = b
             parent[v] = u
-            direction[v] = d
-            h_r, h_c = abs(u_r + k * _D_ROW[d] - goal_r), abs(u_c + k * _D_COL[d] - goal_c)
-            key = _key(a + abs(h_r - h_c), b + min(h_r, h_c), g)
+            d_row[v] = e_r
+            d_col[v] = e_c
+            h_r, h_c = abs(u_r + k * e_r - goal_r), abs(u_c + k * e_c - goal_c)
+            h = abs(h_r - h_c) + min(h_r, h_c) * sqrt2
+            for j in range(landmarks.shape[1]):
+                if to_goal[j] >= 0.0:
+                    h = max(h, abs(to_goal[j] - landmarks[v, j]))
+            key = heap.cost_key(g + h, g)
             if seen == 1:
-                _sift_up(keys, nodes, pos, pos[v], key, v)
+                heap.decrease(keys, nodes, pos, key, v)
             else:
                 state[v] = 1
-                _sift_up(keys, nodes, pos, size, key, v)
-                size += 1
+                size = heap.push(keys, nodes, pos, size, key, v)
     return np.empty(0, np.int64), closed
 
 
 @njit(cache=True, nogil=True)
-def _trace(parent, direction, width, goal):
+def _trace(parent, d_row, d_col, width, goal):
     """Every cell from the start to `goal`, filling in the straight runs between jump points."""
     length = 1
     node = goal
@@ -328,7 +283,7 @@ def _trace(parent, direction, width, goal):
     i = length - 1
     path[i] = node
     while parent[node] != -1:
-        back = -(_D_ROW[direction[node]] * width + _D_COL[direction[node]])
+        back = -(d_row[node] * width + d_col[node])
         target = parent[node]
         while node != target:
             node += back
