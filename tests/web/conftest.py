@@ -1,8 +1,9 @@
 """Fixtures for the web tests: a small RobotService over the real MissionMachine, the app, a browser.
 
-`WardService` plays the robot for the web: the real mission state machine decides (orders, queue,
-codes, keypad, refusals, audit), a straight-line mover stands in for planning and driving until
-the issue-6 runner can serve the app, and scripted people load the tray and take it.
+`WardService` plays the robot for the fast TestClient tests: the real mission state machine
+decides (orders, queue, codes, keypad, refusals, audit), a straight-line mover drives on command
+(`advance`), and scripted hands load and take the tray. The browser tests run the real thing:
+`LiveSim`, the issue-6 Simulation of floor-f behind a real uvicorn.
 """
 
 from __future__ import annotations
@@ -26,6 +27,9 @@ from rdbot.brain.api import Message, Request
 from rdbot.geometry import Detection
 from rdbot.mission import MissionMachine, Outcome
 from rdbot.protocol import Action
+from rdbot.run.lockstep import SimOptions, Simulation
+from rdbot.run.simserve import pace
+from rdbot.sites import demo_site
 from rdbot.web.accounts import ScryptParams, open_accounts
 from rdbot.web.app import create_app
 from rdbot.web.service import MarkerInfo, RoomInfo, SiteMap, SubmitResult
@@ -279,35 +283,41 @@ def browser_type_launch_args(browser_type_launch_args):
     return {**browser_type_launch_args, "executable_path": CHROMIUM, "args": CHROME_ARGS}
 
 
-class LiveWard:
-    """The app on a real uvicorn at 127.0.0.1 with the ward advancing in real time times `speed`.
+class LiveSim:
+    """`rdbot sim` in a thread: the issue-6 lock-step Simulation (world, base, brain, store) paced
+    `speed` times faster than the wall clock, and the app on a real uvicorn at 127.0.0.1.
 
     uvicorn binds its own free port: a socket handed to it ready-made loses TCP_NODELAY.
     """
 
-    def __init__(self, service: WardService, app, speed: float):
-        self.service = service
-        self._speed = speed
+    def __init__(self, data_dir: Path, speed: float):
+        self.site = demo_site()
+        self.sim = Simulation(
+            self.site, data_dir / "rdbot.sqlite", SimOptions(seed=7, people=2, scripted=False)
+        )
+        app = create_app(
+            self.sim.service, open_accounts(data_dir, self.site.rooms, FAST_KDF), status_period_s=0.5
+        )
         config = uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning", ws="websockets-sansio")
         self._server = uvicorn.Server(config)
+        self._speed = speed
         self._thread = threading.Thread(target=asyncio.run, args=(self._main(),), daemon=True)
         self.url = ""
 
     async def _main(self) -> None:
-        ticker = asyncio.create_task(self._tick())
+        stepping = asyncio.create_task(pace(self.sim, self._speed))
         try:
             await self._server.serve()
         finally:
-            ticker.cancel()
+            stepping.cancel()
 
-    async def _tick(self) -> None:
-        while True:
-            await asyncio.sleep(0.05)
-            self.service.advance(0.05 * self._speed, step=0.05 * self._speed)
+    def order_row(self, room: str) -> dict[str, Any]:
+        """The newest order of `room`, as the store holds it (code included while open)."""
+        return dict(self.sim.service.orders(room)[0])
 
-    def __enter__(self) -> LiveWard:
+    def __enter__(self) -> LiveSim:
         self._thread.start()
-        deadline = time.monotonic() + 20
+        deadline = time.monotonic() + 30
         while not self._server.started:
             assert time.monotonic() < deadline, "uvicorn did not start"
             time.sleep(0.02)
@@ -317,14 +327,13 @@ class LiveWard:
     def __exit__(self, *exc: object) -> None:
         self._server.should_exit = True
         self._thread.join(timeout=10)
+        self.sim.close()
 
 
 @pytest.fixture
-def live_ward(tmp_path: Path) -> Iterator[LiveWard]:
-    service = WardService()
-    app = create_app(service, open_accounts(tmp_path, ROOMS, FAST_KDF), status_period_s=0.5)
-    with LiveWard(service, app, speed=4.0) as ward:
-        yield ward
+def live_sim(tmp_path: Path) -> Iterator[LiveSim]:
+    with LiveSim(tmp_path, speed=10.0) as running:
+        yield running
 
 
 @pytest.fixture(scope="session")

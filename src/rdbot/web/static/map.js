@@ -64,7 +64,9 @@ export class FloorPlan {
       const side = (kitchen ? 9 : 6) * px;
       ctx.fillRect(marker.x - side / 2, marker.y - side / 2, side, side);
       const label = kitchen ? "Kitchen" : rooms.get(marker.id) ?? `#${marker.id}`;
-      ctx.fillText(label, marker.x + 7 * px, marker.y);
+      const width = ctx.measureText(label).width;
+      const right = marker.x + 7 * px + width <= this.info.width_m; // else write it on the left
+      ctx.fillText(label, right ? marker.x + 7 * px : marker.x - 7 * px - width, marker.y);
     }
   }
 
