@@ -23,16 +23,16 @@ from rdbot.mission.model import (
 from rdbot.mission.outcome import NOTHING, Outcome
 from rdbot.protocol import BATTERY_UNKNOWN, Action, Command
 
-S = MissionState
+_S = MissionState
 
 # LCD message ids (SPEC §1)
 LCD_CODE_OK, LCD_CODE_WRONG, LCD_ENTER_CODE, LCD_READY, LCD_BATTERY_LOW, LCD_STARS = 1, 2, 3, 4, 7, 100
 
 _ORDER_STATES = {
-    S.GOING_TO_KITCHEN: OrderStatus.ACTIVE,
-    S.WAITING_LOADING: OrderStatus.ACTIVE,
-    S.GOING_TO_ROOM: OrderStatus.LOADED,
-    S.WAITING_DELIVERY: OrderStatus.LOADED,
+    _S.GOING_TO_KITCHEN: OrderStatus.ACTIVE,
+    _S.WAITING_LOADING: OrderStatus.ACTIVE,
+    _S.GOING_TO_ROOM: OrderStatus.LOADED,
+    _S.WAITING_DELIVERY: OrderStatus.LOADED,
 }
 _STAFF_ROLES = frozenset({Role.STAFF, Role.SYSTEM})
 _MAX_ID_LENGTH = 64
@@ -76,7 +76,7 @@ class MissionMachine:
         self._config = config or MissionConfig()
         self._rooms = _check_rooms(site_rooms)
         self._draw = code_source or partial(draw_code, self._config.code_digits)
-        self._state = S.MISSION_IDLE
+        self._state = _S.MISSION_IDLE
         self._current: Order | None = None
         self._queue: deque[Order] = deque()
         self._known: set[str] = set()
@@ -110,11 +110,11 @@ class MissionMachine:
     @property
     def destination(self) -> int | None:
         """The marker id to drive to now, or None: hold still."""
-        if self._state is S.GOING_TO_KITCHEN:
+        if self._state is _S.GOING_TO_KITCHEN:
             return self._config.kitchen_marker
-        if self._state is S.GOING_TO_ROOM and self._current is not None:
+        if self._state is _S.GOING_TO_ROOM and self._current is not None:
             return self._rooms[self._current.room][0]
-        if self._state is S.RETURNING_HOME:
+        if self._state is _S.RETURNING_HOME:
             return self._config.home_marker
         return None
 
@@ -161,19 +161,19 @@ class MissionMachine:
     def arrived(self, marker_id: int, now: float) -> Outcome:
         """A marker was detected; it confirms arrival when it is the current leg's target."""
         state, current = self._state, self._current
-        if state is S.GOING_TO_KITCHEN and marker_id == self._config.kitchen_marker:
+        if state is _S.GOING_TO_KITCHEN and marker_id == self._config.kitchen_marker:
             self._fx = _Effects(now)
             self._audit(AuditEvent.ARRIVED, current, detail=f"kitchen (marker {marker_id})")
-            self._set_state(S.WAITING_LOADING)
+            self._set_state(_S.WAITING_LOADING)
             self._command(Action.LCD_MSG, LCD_READY)
-        elif state is S.GOING_TO_ROOM and current is not None and marker_id in self._rooms[current.room]:
+        elif state is _S.GOING_TO_ROOM and current is not None and marker_id in self._rooms[current.room]:
             self._fx = _Effects(now)
             self._audit(AuditEvent.ARRIVED, current, detail=f"room {current.room} (marker {marker_id})")
-            self._set_state(S.WAITING_DELIVERY)
+            self._set_state(_S.WAITING_DELIVERY)
             self._keypad = self._new_keypad(current)
             self._command(Action.UNLOCK, int(current.code or 0))
             self._command(Action.LCD_MSG, LCD_ENTER_CODE)
-        elif state is S.RETURNING_HOME and marker_id in self._config.home_markers:
+        elif state is _S.RETURNING_HOME and marker_id in self._config.home_markers:
             self._fx = _Effects(now)
             self._audit(AuditEvent.ARRIVED, None, detail=f"home (marker {marker_id})")
             self._arrive_home()
@@ -196,7 +196,7 @@ class MissionMachine:
     def hatch_opened(self, now: float) -> Outcome:
         """Event 2: the tray was taken after unlock. Repeats and events outside a delivery do nothing."""
         current = self._current
-        if self._state is not S.WAITING_DELIVERY or current is None:
+        if self._state is not _S.WAITING_DELIVERY or current is None:
             return NOTHING
         self._fx = _Effects(now)
         if current.opened_by is None:
@@ -213,7 +213,7 @@ class MissionMachine:
         self._command(Action.CLOSE_SERVO)
         self._current = None
         self._keypad = None
-        self._leave(S.RETURNING_HOME)
+        self._leave(_S.RETURNING_HOME)
         return self._finish()
 
     def tray(self, present: bool, now: float) -> Outcome:
@@ -236,15 +236,15 @@ class MissionMachine:
             return Outcome(error=f"battery must be a percentage 0..100 or {BATTERY_UNKNOWN}, got {pct!r}")
         self._battery = pct
         config = self._config
-        if self._state is S.MISSION_IDLE and pct < config.battery_low_pct:
+        if self._state is _S.MISSION_IDLE and pct < config.battery_low_pct:
             self._fx = _Effects(now)
             self._charge()
-        elif self._state is S.NEEDS_CHARGE and pct >= config.battery_charged_pct:
+        elif self._state is _S.NEEDS_CHARGE and pct >= config.battery_charged_pct:
             self._fx = _Effects(now)
-            self._set_state(S.MISSION_IDLE)
+            self._set_state(_S.MISSION_IDLE)
             self._command(Action.LCD_MSG, LCD_READY)
             self._start_next()
-        elif self._state in (S.GOING_TO_KITCHEN, S.GOING_TO_ROOM) and pct < config.battery_critical_pct:
+        elif self._state in (_S.GOING_TO_KITCHEN, _S.GOING_TO_ROOM) and pct < config.battery_critical_pct:
             self._fx = _Effects(now)
             reason = f"battery {pct} % fell below the critical {config.battery_critical_pct} %"
             self._end_current(OrderStatus.FAILED, SYSTEM, reason)
@@ -271,7 +271,7 @@ class MissionMachine:
 
     def restore(self, saved: SavedMission, now: float) -> Outcome:
         """Resume after a restart (docs/missions.md, "Restart"); only on a machine that has done nothing."""
-        if self._known or self._state is not S.MISSION_IDLE:
+        if self._known or self._state is not _S.MISSION_IDLE:
             raise ValueError("restore() takes a fresh MissionMachine: this one has already handled orders")
         _check_saved(saved, self._rooms)
         self._fx = _Effects(now)
@@ -301,7 +301,7 @@ class MissionMachine:
             raise _Refused(f"new_order: unknown room {room!r}; this site's rooms are {shown}")
         if order_id in self._known:
             raise _Refused(f"new_order: order id {order_id!r} is already used; give each order a new id")
-        busy = self._state is not S.MISSION_IDLE
+        busy = self._state is not _S.MISSION_IDLE
         if busy and len(self._queue) >= self._config.queue_limit:
             raise _Refused(
                 f"the robot is busy and its queue is full ({self._config.queue_limit} orders waiting):"
@@ -329,7 +329,7 @@ class MissionMachine:
     def _kitchen_loaded(self, req: Request) -> None:
         _require_staff(req)
         current = self._current
-        if self._state is not S.WAITING_LOADING or current is None:
+        if self._state is not _S.WAITING_LOADING or current is None:
             raise _Refused(f"kitchen_loaded refused: the robot is {self._state}, not WAITING_LOADING")
         if "id" in req.fields and _order_id(req.fields["id"], "kitchen_loaded: id") != current.id:
             raise _Refused(
@@ -348,7 +348,7 @@ class MissionMachine:
         self._current = self._put(replace(current, status=OrderStatus.LOADED, loaded_by=req.actor.name))
         self._audit(AuditEvent.LOADED, current, req.actor)
         self._command(Action.CLOSE_SERVO)
-        self._leave(S.GOING_TO_ROOM)
+        self._leave(_S.GOING_TO_ROOM)
 
     def _order_cancelled(self, req: Request) -> None:
         _require_staff(req)
@@ -379,7 +379,7 @@ class MissionMachine:
         except ValueError as exc:
             raise _Refused(str(exc)) from None
         current, keypad = self._current, self._keypad
-        if self._state is not S.WAITING_DELIVERY or current is None or keypad is None:
+        if self._state is not _S.WAITING_DELIVERY or current is None or keypad is None:
             raise _Refused(f"keypad refused: no delivery is waiting for a code (the robot is {self._state})")
         if req.actor.role is Role.PATIENT and req.actor.room != current.room:
             raise _Refused("keypad refused: the robot is delivering to another room")
@@ -425,10 +425,10 @@ class MissionMachine:
     def _start(self, order: Order) -> None:
         self._current = self._put(replace(order, status=OrderStatus.ACTIVE))
         self._audit(AuditEvent.STARTED, order)
-        self._leave(S.GOING_TO_KITCHEN)
+        self._leave(_S.GOING_TO_KITCHEN)
 
     def _start_next(self) -> None:
-        if self._state is S.MISSION_IDLE and self._queue:
+        if self._state is _S.MISSION_IDLE and self._queue:
             self._start(self._queue.popleft())
 
     def _leave(self, state: MissionState) -> None:
@@ -437,7 +437,7 @@ class MissionMachine:
         self._leg_since = self._fx.now
 
     def _charge(self) -> None:
-        self._set_state(S.NEEDS_CHARGE)
+        self._set_state(_S.NEEDS_CHARGE)
         self._command(Action.LCD_MSG, LCD_BATTERY_LOW)
 
     def _arrive_home(self) -> None:
@@ -451,7 +451,7 @@ class MissionMachine:
         if self._battery is not None and self._battery < self._config.battery_low_pct:
             self._charge()
             return
-        self._set_state(S.MISSION_IDLE)
+        self._set_state(_S.MISSION_IDLE)
         self._command(Action.LCD_MSG, LCD_READY)
         self._start_next()
 
@@ -463,7 +463,7 @@ class MissionMachine:
         event = AuditEvent.CANCELLED if status is OrderStatus.CANCELLED else AuditEvent.FAILED
         self._audit(event, current, actor, detail=reason)
         tray_aboard = current.status is OrderStatus.LOADED
-        if self._state is S.WAITING_DELIVERY:
+        if self._state is _S.WAITING_DELIVERY:
             self._command(Action.CLOSE_SERVO)
             self._command(Action.LCD_MSG, LCD_READY)
         self._current = None
@@ -472,18 +472,18 @@ class MissionMachine:
             self._returning_tray = current.id
         tray_note = ": its tray stays locked aboard; unload it at the kitchen" if tray_aboard else ""
         self._alert(f"order {current.id} for room {current.room} {status}: {reason}{tray_note}", current)
-        if self._state is S.WAITING_LOADING and self._config.kitchen_is_home:
+        if self._state is _S.WAITING_LOADING and self._config.kitchen_is_home:
             self._arrive_home()
         else:
-            self._leave(S.RETURNING_HOME)
+            self._leave(_S.RETURNING_HOME)
 
     def _leg_timed_out(self) -> None:
         timeout = self._config.leg_timeout_s
-        if self._state is S.RETURNING_HOME:
+        if self._state is _S.RETURNING_HOME:
             self._alert(f"home (marker {self.destination}) not reached within {timeout:.0f} s: still trying")
             self._leg_since = self._fx.now
             return
-        target = "the kitchen" if self._state is S.GOING_TO_KITCHEN else f"room {self._current.room}"
+        target = "the kitchen" if self._state is _S.GOING_TO_KITCHEN else f"room {self._current.room}"
         reason = f"timeout: {target} (marker {self.destination}) not reached in {timeout:.0f} s"
         self._end_current(OrderStatus.FAILED, SYSTEM, reason)
 
@@ -502,7 +502,7 @@ class MissionMachine:
                 " the position is uncertain until the next marker",
                 current,
             )
-        elif saved.state is S.WAITING_DELIVERY and current is not None:
+        elif saved.state is _S.WAITING_DELIVERY and current is not None:
             self._keypad = self._new_keypad(current, saved.keypad_failures)
             if saved.keypad_locked:
                 self._keypad.lock(now)
@@ -511,7 +511,7 @@ class MissionMachine:
             else:
                 self._command(Action.UNLOCK, int(current.code or 0))
                 self._command(Action.LCD_MSG, LCD_ENTER_CODE)
-        elif saved.state is S.NEEDS_CHARGE:
+        elif saved.state is _S.NEEDS_CHARGE:
             self._command(Action.LCD_MSG, LCD_BATTERY_LOW)
         else:
             self._command(Action.LCD_MSG, LCD_READY)
@@ -524,11 +524,11 @@ class MissionMachine:
         return Keypad(order.code or "", config.keypad_attempts, config.keypad_lockout_s, failures)
 
     def _tray_expected(self) -> bool:
-        if self._state is S.GOING_TO_ROOM:
+        if self._state is _S.GOING_TO_ROOM:
             return True
-        if self._state is S.WAITING_DELIVERY:
+        if self._state is _S.WAITING_DELIVERY:
             return self._current is not None and self._current.opened_by is None
-        return self._state is S.RETURNING_HOME and self._returning_tray is not None
+        return self._state is _S.RETURNING_HOME and self._returning_tray is not None
 
     def _set_state(self, state: MissionState) -> None:
         self._state = state
