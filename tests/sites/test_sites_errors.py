@@ -126,6 +126,12 @@ def test_room_without_digits_needs_a_pin(site_folder):
     assert site.rooms["Pharmacy"].pin == "4321"
 
 
+def test_two_rooms_cannot_share_a_marker(site_folder):
+    text = site_folder.base.replace("marker = 3", "marker = 3\nsecond_doors = [2]")
+    (message,) = _problems(site_folder.write(text))
+    assert message == "small.toml: room[1] (R-102): second_doors: marker 2 is already a door of room R-101"
+
+
 def test_a_room_cannot_use_the_kitchen_marker(site_folder):
     text = site_folder.base.replace('name = "R-102"\nmarker = 3', 'name = "R-102"\nmarker = 1')
     (message,) = _problems(site_folder.write(text))

@@ -89,7 +89,9 @@ class Problems:
             return None
         return value
 
-    def numbers(self, table: Mapping[str, Any], key: str, where: str, count: int, default: Any = _MISSING):
+    def numbers(
+        self, table: Mapping[str, Any], key: str, where: str, count: int, default: Any = _MISSING
+    ) -> tuple[float, ...] | None:
         """A list of exactly `count` finite numbers, as a tuple of floats; None after recording a problem."""
         value, present = self._get(table, key, where, default)
         if not present:

@@ -186,6 +186,7 @@ def _rooms(
     problems: Problems, doc: Mapping[str, Any], markers: Mapping[int, tuple[str, Marker]], kitchen: int | None
 ) -> dict[str, Room]:
     rooms: dict[str, Room] = {}
+    owners: dict[int, str] = {}  # marker id -> the room it confirms: one room per marker
     for i, table in enumerate(problems.tables(doc, "room")):
         name = problems.text(table, "name", f"room[{i}]")
         where = f"room[{i}] ({name})" if name else f"room[{i}]"
@@ -204,6 +205,9 @@ def _rooms(
         for key, ids in (("marker", [marker_id]), ("second_doors", others)):
             for unknown in (m for m in ids if m not in markers):
                 problems.add(f"{where}: {key}", f"no marker has id {unknown}; add it as a [[marker]] first")
+            for shared in (m for m in ids if m in owners):
+                problems.add(f"{where}: {key}", f"marker {shared} is already a door of room {owners[shared]}")
+        owners.update(dict.fromkeys([marker_id, *others], name))
         if marker_id == kitchen:
             problems.add(f"{where}: marker", f"{marker_id} is the kitchen marker; a room needs its own")
         if pin is None:

@@ -63,8 +63,13 @@ def render_site(
         for x, y in (points[0], points[-1]):
             r = max(3, round(0.2 * scale))
             draw.ellipse((x - r, y - r, x + r, y + r), fill=_PATH)
+    room_doors = {m for room in site.rooms.values() for m in room.marker_ids}
     for marker in site.markers.values():
-        _draw_marker(draw, site, marker, scale, small)
+        if marker.id in site.home_markers:
+            colour = _KITCHEN_MARK
+        else:
+            colour = _ROOM_MARK if marker.id in room_doors else _WAYPOINT_MARK
+        _draw_marker(draw, marker, colour, scale, small)
     header = max(24, round(1.4 * scale))
     image = Image.new("RGB", (plan.width, plan.height + header), _FLOOR)
     image.paste(plan, (0, header))
@@ -122,15 +127,10 @@ def _contains(box: Box, point: tuple[float, float]) -> bool:
 
 
 def _draw_marker(
-    draw: ImageDraw.ImageDraw, site: Site, marker: Marker, scale: float, font: ImageFont.ImageFont
+    draw: ImageDraw.ImageDraw, marker: Marker, colour: tuple[int, int, int], scale: float,
+    font: ImageFont.ImageFont,
 ) -> None:
-    rooms = {m for room in site.rooms.values() for m in room.marker_ids}
-    if marker.id in site.home_markers:
-        colour = _KITCHEN_MARK
-    elif marker.id in rooms:
-        colour = _ROOM_MARK
-    else:
-        colour = _WAYPOINT_MARK
+    """A dot on the wall, a tick toward where the marker faces, and its id in front of it."""
     x, y = marker.x * scale, marker.y * scale
     r = max(3, round(0.16 * scale))
     tip = (x + 0.45 * scale * math.cos(marker.facing), y + 0.45 * scale * math.sin(marker.facing))
