@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from mission_support import PATIENT_24, STAFF, Robot, S, actions
 
-from rdbot.brain.api import SYSTEM
+from rdbot.brain.api import SYSTEM, Request
 from rdbot.mission import MissionConfig
 
 
@@ -128,3 +128,8 @@ def test_loaded_naming_another_order_is_refused(robot):
 def test_errors_go_to_staff_only_when_staff_asked(robot):
     outcome = robot.do("kitchen_loaded", STAFF)
     assert outcome.messages[0].staff_only and outcome.messages[0].room is None
+
+
+def test_fields_that_are_not_an_object_are_refused(robot):
+    outcome = robot.m.request(Request("new_order", STAFF, ["A1"]), 0.0)
+    assert outcome.error == "new_order: the request's fields must be an object, got ['A1']"

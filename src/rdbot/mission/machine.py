@@ -153,6 +153,8 @@ class MissionMachine:
         try:
             if handler is None:
                 raise _Refused(f"unknown action {req.action!r}: expected one of {sorted(_REQUESTS)}")
+            if not isinstance(req.fields, Mapping):
+                raise _Refused(f"{req.action}: the request's fields must be an object, got {req.fields!r}")
             handler(self, req)
         except _Refused as refusal:
             return _refusal(req, str(refusal), refusal.action)
