@@ -124,14 +124,23 @@ def test_centering_goes_straight_when_centred(rig):
     assert rig.wheels == (180, 180)
 
 
-def test_at_an_intersection_it_goes_straight_along_the_remaining_wall(rig):
+def test_at_an_intersection_it_goes_straight_and_never_toward_the_opening(rig):
     rig.set(left_cm=30, right_cm=150)
     rig.send(Action.FWD)
     rig.run(600)
-    assert rig.wheels == (180, 180)  # the left wall stays at 30 cm: straight
+    assert rig.wheels == (180, 180)
+    rig.set(left_cm=60, right_cm=200)  # both sides recede: still straight
+    rig.run(300)
+    assert rig.wheels == (180, 180)
+
+
+def test_at_an_intersection_it_steers_away_from_a_side_that_comes_closer(rig):
+    rig.set(left_cm=30, right_cm=150)
+    rig.send(Action.FWD)
+    rig.run(600)
     rig.set(left_cm=24)
     rig.run(200)
-    assert rig.wheels[0] == 180 > rig.wheels[1]  # drifting toward the followed wall: steer away
+    assert rig.wheels[0] == 180 > rig.wheels[1]  # drifting toward the left wall: steer right
 
 
 def test_with_no_wall_in_sight_it_holds_its_heading(rig):

@@ -1,12 +1,14 @@
-"""Wall centering while going forward (SPEC §2): the firmware's rules, with a PD law on L-R between them.
+"""Wall centering while going forward (SPEC §2): the firmware's rules, with a PID law on L-R between them.
 
 The rules decide which law steers, from the two side distances:
 - a wall closer than `wall_close_cm`: steer away from it with full authority (checked first: safety
   before the intersection rule);
 - |L-R| > `intersection_cm`: an intersection or an opening (a missing echo reads as 200): go
-  straight, holding the heading the gyro had when the rule took over;
+  straight, holding the heading the gyro had when the rule took over, and steering away from a side
+  that comes closer than it was then (never toward the opening); both sides silent is the same;
 - |L-R| <= `centered_cm`: centred, go straight (only the damping term acts);
-- otherwise steer toward the larger side, proportionally to L-R and damped by its rate of change.
+- otherwise steer toward the larger side, proportionally to L-R, damped by its rate of change, with
+  an integral term for the steady pull of mismatched wheels.
 
 The law runs at the side sensors' rate (`centering_period_s`, 20 Hz) and its output, the steering
 differential in PWM, is held between updates. Authority is bounded by the firmware's inner-wheel
@@ -43,20 +45,20 @@ def centering_rule(left_cm: int, right_cm: int, config: BaseConfig) -> Centering
 
 
 class _Signal(enum.Enum):
-    GAP = "gap"  # L-R
-    LEFT_WALL = "left_wall"  # the left distance against the one it had when the rule took over
-    RIGHT_WALL = "right_wall"
-    HEADING = "heading"  # no wall in sight: the gyro's yaw against the one it had
+    GAP = "gap"  # both walls in sight: L-R
+    HOLD = "hold"  # an intersection or no wall: the gyro's heading, and no nearer to either wall
 
 
 class WallCentering:
     """The steering law, sans-I/O: `update` gives the steering differential, positive = turn left.
 
-    Errors are in L-R units (cm): a single wall followed counts twice its distance error, since
-    moving 1 cm sideways changes L-R by 2 cm; so one PD and one rate estimate serve every rule.
+    With both walls in sight it is a PID on L-R. At an intersection it holds the heading the gyro had
+    when the rule took over, and steers away from a side that comes closer than it was then (counted
+    twice, in L-R units: 1 cm sideways changes L-R by 2 cm), never toward an opening. The integral
+    term, which learns the steady pull of mismatched wheels, is shared by both.
     """
 
-    __slots__ = ("_cfg", "_next_t", "_last_t", "_signal", "_error", "_rate", "_reference", "_steer",
+    __slots__ = ("_cfg", "_next_t", "_last_t", "_signal", "_error", "_rate", "_heading", "_sides", "_steer",
                  "_integral", "rule")
 
     def __init__(self, config: BaseConfig) -> None:
@@ -70,7 +72,8 @@ class WallCentering:
         self._signal: _Signal | None = None
         self._error = 0.0  # at the previous update, L-R units
         self._rate = 0.0  # smoothed d(error)/dt, cm/s
-        self._reference = 0.0  # the distance (cm) or yaw (deg) held by the wall or heading signal
+        self._heading = 0.0  # yaw (deg) held at an intersection
+        self._sides = (0, 0)  # L and R (cm) when the intersection began
         self._steer = 0
         self._integral = 0.0  # PWM: learns the steady pull of mismatched wheels, kept across rules
 
@@ -101,27 +104,17 @@ class WallCentering:
         """The proportional and damping terms, PWM, of the signal the rule selects."""
         cfg = self._cfg
         blind = cfg.sensor_max_cm
-        if rule is CenteringRule.INTERSECTION or left_cm >= blind and right_cm >= blind:
-            signal = _Signal.LEFT_WALL if left_cm < right_cm else _Signal.RIGHT_WALL
-            if min(left_cm, right_cm) >= blind:
-                signal = _Signal.HEADING
-        else:
-            signal = _Signal.GAP
-        if signal is not self._signal:
-            self._reference = {_Signal.LEFT_WALL: left_cm, _Signal.RIGHT_WALL: right_cm,
-                               _Signal.HEADING: yaw_deg, _Signal.GAP: 0.0}[signal]
-        if signal is _Signal.HEADING:
-            self._signal = signal
-            return cfg.heading_kp * (yaw_deg - self._reference), 0.0  # turned clockwise: steer left
-        if signal is _Signal.GAP:
-            error = float(left_cm - right_cm)
-        elif signal is _Signal.LEFT_WALL:
-            error = 2.0 * (left_cm - self._reference)
-        else:
-            error = 2.0 * (self._reference - right_cm)
-        if signal is self._signal:
+        if rule is CenteringRule.INTERSECTION or (left_cm >= blind and right_cm >= blind):
+            if self._signal is not _Signal.HOLD:
+                self._signal, self._heading, self._sides = _Signal.HOLD, yaw_deg, (left_cm, right_cm)
+            left_0, right_0 = self._sides
+            closer = 2.0 * (min(0, left_cm - left_0) - min(0, right_cm - right_0))  # < 0: push right
+            # turned clockwise (yaw up): steer left
+            return cfg.heading_kp * (yaw_deg - self._heading) + cfg.centering_kp * closer, 0.0
+        error = float(left_cm - right_cm)
+        if self._signal is _Signal.GAP:
             raw = (error - self._error) / (now - self._last_t)
             self._rate += cfg.rate_smoothing * (raw - self._rate)
-        self._signal, self._error, self._last_t = signal, error, now
+        self._signal, self._error, self._last_t = _Signal.GAP, error, now
         proportional = 0.0 if rule is CenteringRule.CENTRED else cfg.centering_kp * error
         return proportional, cfg.centering_kd * self._rate
