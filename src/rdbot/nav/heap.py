@@ -5,6 +5,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+# numba caches its callers' machine code with these functions inlined and does not notice edits
+# here: after changing this file, delete src/rdbot/nav/__pycache__.
+
 # A key packs floor(f * 2**23) above a 20-bit tie-break; docs/planner.md shows why distinct
 # path costs f = a + b·√2 (a, b < 2**20) always get distinct keys in the right order.
 _SCALE = float(1 << 23)
