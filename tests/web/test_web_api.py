@@ -334,7 +334,9 @@ def test_pages_carry_security_headers(client):
 
 
 def test_the_page_holds_no_credentials(client):
-    sources = [client.get("/").text]
-    sources += [client.get(f"/static/{name}").text for name in ("app.js", "i18n.js", "map.js", "style.css")]
+    pages = [client.get(path) for path in ("/", "/static/app.js", "/static/i18n.js", "/static/map.js")]
+    pages.append(client.get("/static/style.css"))
+    assert all(page.status_code == 200 for page in pages)
+    sources = [page.text for page in pages]
     for secret in ("robot2024", "soins123", "0024"):
         assert all(secret not in source for source in sources)
