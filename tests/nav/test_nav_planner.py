@@ -69,7 +69,7 @@ def test_path_cost_equals_independent_dijkstra_and_path_is_legal(case):
     blocked, start, goal = case
     best = dijkstra_cost(blocked, start, goal)
     if math.isinf(best):
-        with pytest.raises(NoPath, match="separate areas"):
+        with pytest.raises(NoPath, match="walls separate them"):
             astar(blocked, start, goal)
         return
     path = astar(blocked, start, goal)
@@ -128,7 +128,7 @@ def test_start_equal_to_goal_is_a_one_cell_path():
 def test_disconnected_areas_raise_no_path_with_reason():
     blocked = np.zeros((10, 10), bool)
     blocked[:, 5] = True
-    with pytest.raises(NoPath, match=r"no path from start \(2, 1\) to goal \(7, 8\).*separate areas"):
+    with pytest.raises(NoPath, match=r"no path from start \(2, 1\) to goal \(7, 8\).*walls separate them"):
         astar(blocked, (2, 1), (7, 8))
 
 
@@ -136,7 +136,7 @@ def test_enclosed_goal_raises_no_path():
     blocked = np.zeros((9, 9), bool)
     blocked[3:6, 3:6] = True
     blocked[4, 4] = False
-    with pytest.raises(NoPath, match="separate areas"):
+    with pytest.raises(NoPath, match="walls separate them"):
         astar(blocked, (0, 0), (4, 4))
 
 

@@ -97,15 +97,14 @@ def astar(blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
     else:
         free, landmarks = known.free, known.landmarks
     width = grid.shape[1] + 2
-    path, closed = _search(
+    path = _search(
         free.ravel(), width, (start[0] + 1) * width + start[1] + 1, (goal[0] + 1) * width + goal[1] + 1,
         landmarks, work.state, work.steps_a, work.steps_b, work.parent, work.d_row, work.d_col, work.pos,
         work.keys, work.nodes,
     )
     if path.size == 0:
         raise NoPath(
-            f"no path from start {start} to goal {goal}: they are in separate areas "
-            f"(the search closed {closed} cells around the start without meeting the goal)"
+            f"no path from start {start} to goal {goal}: walls separate them on this grid"
         )
     rows, cols = np.divmod(path, width)
     return list(zip((rows - 1).tolist(), (cols - 1).tolist(), strict=True))
@@ -214,7 +213,7 @@ def _successors(free, u, d_row, d_col, width, rows, cols):
 @njit(cache=True, nogil=True)
 def _search(free, width, start, goal, landmarks, state, steps_a, steps_b, parent, d_row, d_col, pos, keys,
             nodes):
-    """JPS from start to goal on the padded flat grid: (path of padded indices or empty, cells closed)."""
+    """JPS from start to goal on the padded flat grid: the path as padded indices, empty if none."""
     sqrt2 = np.sqrt(2.0)
     state[:] = 0  # 0 unseen, 1 open, 2 closed
     goal_r, goal_c = goal // width, goal % width
@@ -226,15 +225,13 @@ def _search(free, width, start, goal, landmarks, state, steps_a, steps_b, parent
     d_col[start] = 0
     state[start] = 1
     size = heap.push(keys, nodes, pos, 0, 0, start)
-    closed = 0
     todo_r = np.empty(8, np.int64)
     todo_c = np.empty(8, np.int64)
     while size > 0:
         u, size = heap.pop(keys, nodes, pos, size)
         state[u] = 2
-        closed += 1
         if u == goal:
-            return _trace(parent, d_row, d_col, width, goal), closed
+            return _trace(parent, d_row, d_col, width, goal)
         u_r, u_c = u // width, u % width
         for i in range(_successors(free, u, d_row[u], d_col[u], width, todo_r, todo_c)):
             e_r, e_c = todo_r[i], todo_c[i]
@@ -267,7 +264,7 @@ def _search(free, width, start, goal, landmarks, state, steps_a, steps_b, parent
             else:
                 state[v] = 1
                 size = heap.push(keys, nodes, pos, size, key, v)
-    return np.empty(0, np.int64), closed
+    return np.empty(0, np.int64)
 
 
 @njit(cache=True, nogil=True)
