@@ -9,7 +9,8 @@ the walls (the nav A*, smoothed), walk it at their own pace, pause, and start ag
 with a route walks it and then stands. Everyone speeds up and slows down smoothly (bounded
 acceleration, never a jump), never walks through a wall or an obstacle, and never walks into the
 robot. When the robot comes at them, or stands in their way, a yielding person steps aside
-toward the freer side; a non-yielding one stands in its way for a while (`block_s`), then yields.
+toward the freer side; a non-yielding one stands square in its path for a while (`block_s`), then
+yields.
 People do not avoid one another.
 """
 
@@ -49,7 +50,7 @@ class CrowdParams:
     think_s: float = 0.1  # how often each person looks around and chooses a velocity
     notice_m: float = 3.0  # the robot is taken into account within this distance
     side_speed_mps: float = 0.7
-    passing_gap_m: float = 0.25  # room a person leaves beside the robot's body when stepping aside
+    passing_gap_m: float = 0.2  # room a person leaves beside the robot's body when stepping aside
     yield_chance: float = 0.85  # chance a person steps aside rather than blocking, per encounter
     block_s: tuple[float, float] = (2.0, 8.0)
     grid_m: float = 0.20
@@ -270,17 +271,19 @@ class Crowd:
         p = self.params
         rx, ry, rth = robot
         relx, rely = x - rx, y - ry
-        if math.hypot(relx, rely) > p.notice_m or person.activity is Activity.STANDING:
+        dist = math.hypot(relx, rely)
+        if dist > p.notice_m or person.activity is Activity.STANDING:
             person.encounter = None
             return walk
+        nx, ny = relx / dist, rely / dist  # from the robot to the person
         hx, hy = math.cos(rth), math.sin(rth)
         ahead = relx * hx + rely * hy
         lateral = hx * rely - hy * relx  # > 0: the person is on the robot's right
         lane = self._keep_off_m + p.passing_gap_m
-        speed = math.hypot(*walk)
-        toward_robot = speed > 0 and (walk[0] * -relx + walk[1] * -rely) > 0
         in_lane = ahead > 0 and abs(lateral) < lane
-        if not in_lane and not toward_robot:
+        beside = ahead > -self._keep_off_m and abs(lateral) < lane + 0.3
+        closing = walk[0] * nx + walk[1] * ny < 0  # walking toward the robot
+        if not (in_lane or closing):
             return walk
         if person.encounter is None:
             chance = p.yield_chance if person.plan.yields is None else float(person.plan.yields)
@@ -289,21 +292,31 @@ class Crowd:
             if in_lane and ahead < 1.5 and person.activity is not Activity.BLOCKING:
                 person.activity = Activity.BLOCKING
                 person.until = now + self._span(p.block_s)
-            return (0.0, 0.0) if person.activity is Activity.BLOCKING else walk
-        if not in_lane:
-            # the robot stands in this person's way: go round it on the freer side of their own path
-            sx, sy = -walk[1] / speed, walk[0] / speed
-            side = self._freer_side(x, y, sx, sy, relx * sx + rely * sy)
-            return walk[0] * 0.5 + side * sx * p.side_speed_mps, walk[1] * 0.5 + side * sy * p.side_speed_mps
+            if person.activity is Activity.BLOCKING:  # stand square in its path, where its front ranger looks
+                shift = -math.copysign(min(0.4, 2.0 * abs(lateral)), lateral)
+                return -hy * shift, hx * shift
+            return walk
+        wx, wy = walk
         sx, sy = -hy, hx  # the robot's right
-        side = self._freer_side(x, y, sx, sy, lateral)
-        return walk[0] * 0.3 + side * sx * p.side_speed_mps, walk[1] * 0.3 + side * sy * p.side_speed_mps
+        side = self._freer_side(x, y, sx, sy, lateral) if beside else 0.0
+        if side:
+            drift = (wx * sx + wy * sy) * side
+            if drift < 0:  # no drifting back into the robot's path while it is level or ahead
+                wx, wy = wx - drift * side * sx, wy - drift * side * sy
+            if in_lane:  # out of its way, toward the freer side, slowing down meanwhile
+                wx, wy = 0.3 * wx + side * sx * p.side_speed_mps, 0.3 * wy + side * sy * p.side_speed_mps
+        radial = wx * nx + wy * ny
+        if radial < 0 and dist < self._keep_off_m + 1.0:  # close and coming closer: go round the robot
+            wx, wy = wx - radial * nx, wy - radial * ny
+            if math.hypot(wx, wy) < 0.2 * person.speed:
+                side = self._freer_side(x, y, -ny, nx, 0.0) * 0.5 * person.speed
+                wx, wy = -side * ny, side * nx
+        return wx, wy
 
     def _freer_side(self, x: float, y: float, sx: float, sy: float, offset: float) -> float:
-        """+1 to step along (sx, sy), -1 against it, 0 if neither has room; the side already taken first."""
+        """+1 to move along (sx, sy), -1 against it, 0 if neither has room; the side already taken first."""
         preferred = 1.0 if offset >= 0 else -1.0
-        reach = self.params.radius_m + 0.4
         for side in (preferred, -preferred):
-            if self.floor.clearance(x + side * sx * 0.4, y + side * sy * 0.4) >= reach - 0.4:
+            if self.floor.clearance(x + side * sx * 0.1, y + side * sy * 0.1) >= self.params.radius_m + 0.02:
                 return side
         return 0.0

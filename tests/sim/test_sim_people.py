@@ -1,0 +1,77 @@
+"""Pedestrians: they walk the floor without crossing walls or jumping, step aside, and sometimes block."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from conftest import centre_y
+
+from rdbot.base.controller import BaseController
+from rdbot.base.hal import WheelDrive
+from rdbot.geometry import Pose
+from rdbot.sim.drive import drive_base, parse_script
+from rdbot.sim.people import Activity, CrowdParams, Pedestrian
+from rdbot.sim.world import World, WorldParams
+
+STEP = 0.005
+
+
+def test_wanderers_keep_off_walls_move_smoothly_and_pause(hall, corridor):
+    for floor in (hall, corridor):
+        world = World(floor, Pose(1.0, 1.1, 0.0), seed=3, people=6)
+        world.drive(WheelDrive(0, brake=True), WheelDrive(0, brake=True))
+        before = world.people
+        activities = set()
+        travelled = np.zeros(6)
+        for _ in range(round(60 / STEP)):
+            world.step(STEP)
+            now = world.people
+            for k, (a, b) in enumerate(zip(before, now, strict=True)):
+                jump = math.hypot(b.x - a.x, b.y - a.y)
+                assert jump <= 1.5 * STEP + 1e-9  # never faster than a brisk walk, never a jump
+                assert floor.wall_distance(b.x, b.y) >= b.radius_m - 1e-9  # never inside a wall
+                travelled[k] += jump
+            activities |= {p.activity for p in now}
+            before = now
+        assert {Activity.WALKING, Activity.PAUSED} <= activities
+        assert np.all(travelled > 2.0)  # everyone got somewhere
+
+
+def test_people_never_walk_into_a_robot_standing_still(corridor):
+    y = centre_y(1.8)
+    walker = Pedestrian(8.0, y, route=((2.0, y),), speed_mps=1.3, yields=True)
+    world = World(corridor, Pose(5.0, y, 0.0), seed=1, pedestrians=[walker])
+    for _ in range(round(10 / STEP)):
+        world.step(STEP)
+    assert world.collisions == []
+    assert world.people[0].x < 5.0 - 1.0  # went round the robot, on to the end of the route
+
+
+def test_a_yielding_person_steps_aside_and_the_robot_drives_past(corridor):
+    y = centre_y(1.8)
+    walker = Pedestrian(12.0, y, route=((1.0, y),), speed_mps=1.1, yields=True)
+    world = World(corridor, Pose(1.0, y, 0.0), seed=2, pedestrians=[walker])
+    run = drive_base(world, BaseController(), parse_script("0:FWD 0"), duration_s=25)
+    assert run.collisions == ()
+    assert world.truth.x > 7.0  # never stopped for long
+    assert world.people[0].x < 2.0  # the person got to the end of their route too
+
+
+def test_a_blocker_stands_in_the_way_for_a_while_then_lets_the_robot_pass(corridor):
+    y = centre_y(1.8)
+    params = WorldParams(crowd=CrowdParams(block_s=(4.0, 4.0)))
+    blocker = Pedestrian(6.0, y, route=((2.0, y),), speed_mps=1.0, yields=False)
+    world = World(corridor, Pose(1.0, y, 0.0), seed=4, params=params, pedestrians=[blocker])
+    seen = []
+    script = parse_script("0:FWD 0, 12:FWD 0, 20:FWD 0")  # a brain would re-send FWD once the way clears
+
+    def watch(t: float, w: World) -> None:
+        seen.append((t, w.people[0].activity, w.truth.x))
+
+    run = drive_base(world, BaseController(), script, duration_s=30, on_step=watch)
+    assert any(activity is Activity.BLOCKING for _, activity, _ in seen)
+    stopped = [x for t, _, x in seen if 8.0 < t < 10.0]
+    assert max(stopped) - min(stopped) < 0.01  # the base's front stop held it while blocked
+    assert run.collisions == ()
+    assert world.truth.x > world.people[0].x + 1.0 or world.truth.x > 8.0  # then it got past
