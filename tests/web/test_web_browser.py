@@ -102,4 +102,5 @@ def test_alerts_catch_the_eye(page: Page, live_sim, artifacts):
     staff_orders(page, "F-024")
     page.get_by_role("button", name="Cancel").click()
     expect(page.get_by_role("alert")).to_contain_text("cancelled by admin")
+    page.wait_for_load_state("networkidle")  # the plan's image too
     page.screenshot(path=artifacts / "10-staff-alert.png")
