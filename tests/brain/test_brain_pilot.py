@@ -169,3 +169,14 @@ def test_unreachable_goal_alerts_once_and_retries():
     assert _events(steps).count(NavEvent.NO_PATH) == 1
     assert pilot.phase is PilotPhase.NO_PATH
     assert all(s.command.action in (Action.STOP, Action.HEARTBEAT) for _, s in steps)
+
+
+def test_long_segments_are_cut_so_the_robot_aims_close_ahead():
+    site = corridor_site()
+    pilot = Pilot(site.grid(), CONFIG)
+    pilot.go_to(24, site.markers[24].pose, 0.0)
+    pilot.step(Pose(1.0, 1.5, 0.0), Ranges(1, 1, 2, 2), 0.2)
+    path = ((1.0, 1.5), *pilot.path)
+    steps = [math.dist(a, b) for a, b in zip(path, path[1:], strict=False)]
+    assert len(pilot.path) >= 10 and max(steps) <= CONFIG.waypoint_spacing_m + 1e-9
+    assert pilot.path[-1] == (site.markers[24].pose.x, site.markers[24].pose.y)

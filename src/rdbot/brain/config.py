@@ -39,6 +39,7 @@ class BrainConfig:
     scan_deg: float = 15.0  # scanning turns this far each way
     eta_speed_mps: float = 0.3  # the average speed an ETA is computed with
     clearance_m: float = 0.25  # plan this far from walls beyond the robot's radius where the floor allows
+    waypoint_spacing_m: float = 1.0  # long path segments are cut into pieces of at most this length
     smooth_path: bool = True  # line-of-sight smoothing of the planned waypoints
 
     def __post_init__(self) -> None:

@@ -244,7 +244,7 @@ class Pilot:
         points = [self._grid.center_of(r, c) for r, c in corners[1:]]
         if not points or tuple(corners[-1]) == tuple(goal):
             points = points[:-1] + [(self._goal.x, self._goal.y)]  # end on the pose itself, not its cell
-        self._path = tuple(points)
+        self._path = _densified((pose.x, pose.y), points, self._config.waypoint_spacing_m)
         self._follower.set_path(self._path)
         length = path_length((pose.x, pose.y), self._path)
         detail = f"{len(self._path)} waypoints, {length:.1f} m to marker {self._marker}"
@@ -316,6 +316,22 @@ class Pilot:
 
 
 _SCAN = (-1.0, 2.0, -1.0)  # scan turns in units of scan_deg: left, right across, back to the middle
+
+
+def _densified(start: Point, points: Sequence[Point], spacing: float) -> tuple[Point, ...]:
+    """The path with segments longer than `spacing` cut evenly, so the follower aims close ahead.
+
+    The follower steers only by pivoting toward its current waypoint: aiming at a corner 20 m away,
+    a robot 1 m off the line sees a 3° error and never comes back to it (the base's wall centering
+    drifts it to a wall corner, seen in the simulator). Aiming `spacing` ahead, a lateral error of
+    spacing · sin(20°) already brings a pivot back toward the line.
+    """
+    dense: list[Point] = []
+    for a, b in zip((start, *points[:-1]), points, strict=True):
+        n = max(1, math.ceil(math.dist(a, b) / spacing))
+        dense += [(a[0] + (b[0] - a[0]) * k / n, a[1] + (b[1] - a[1]) * k / n) for k in range(1, n)]
+        dense.append(b)
+    return tuple(dense)
 
 
 def path_length(start: Point, path: Sequence[Point]) -> float:
