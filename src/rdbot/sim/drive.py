@@ -157,40 +157,49 @@ def drive_base(
     hardware = sim_hardware(world)
     decoder = Decoder(Telemetry)
     heartbeat = Command(Action.HEARTBEAT).to_bytes()
+    beat = math.inf if heartbeat_s is None else heartbeat_s
     last_sent = -math.inf
-    start_s = math.inf
-    reckoning = _DeadReckoning(world.truth)
-    samples: list[Sample] = []
-    sent: list[tuple[float, Command]] = []
-    index = 0
-    while world.now < start_s + duration_s:
-        if start_s == math.inf and controller.calibrated:
-            start_s = world.now
-            reckoning = _DeadReckoning(world.truth)
-            samples.clear()
-        elif start_s == math.inf and world.now > BOOT_LIMIT_S:
+    while not controller.calibrated:  # boot: the base refuses motion until its gyro is calibrated
+        if world.now > BOOT_LIMIT_S:
             raise RuntimeError(f"the base did not finish its gyro calibration within {BOOT_LIMIT_S} s")
-        script_time = world.now - start_s
-        while index < len(pending) and pending[index][0] <= script_time + 1e-9:
-            brain.write(pending[index][1].to_bytes())
-            sent.append((world.now, pending[index][1]))
-            last_sent = world.now
-            index += 1
-        if heartbeat_s is not None and world.now - last_sent >= heartbeat_s:
+        if world.now - last_sent >= beat:
             brain.write(heartbeat)
             last_sent = world.now
         run_once(controller, hardware, base, world.now)
         world.step(step_s)
-        for packet in decoder.feed(brain.read()):
-            samples.append(Sample(world.now, packet, world.truth, reckoning.update(packet)))
-        if on_step is not None and start_s != math.inf:
+        decoder.feed(brain.read())  # telemetry of the boot is not recorded
+    start_s = world.now
+    reckoning = _DeadReckoning(world.truth)
+    samples: list[Sample] = []
+    sent: list[tuple[float, Command]] = []
+    index = 0
+    next_at = start_s + pending[0][0] if pending else math.inf
+    while world.now < start_s + duration_s:
+        now = world.now
+        while now >= next_at - 1e-9:
+            command = pending[index][1]
+            brain.write(command.to_bytes())
+            sent.append((now, command))
+            last_sent = now
+            index += 1
+            next_at = start_s + pending[index][0] if index < len(pending) else math.inf
+        if now - last_sent >= beat:
+            brain.write(heartbeat)
+            last_sent = now
+        run_once(controller, hardware, base, now)
+        world.step(step_s)
+        arrived = brain.read()
+        if arrived:
+            for packet in decoder.feed(arrived):
+                samples.append(Sample(world.now, packet, world.truth, reckoning.update(packet)))
+        if on_step is not None:
             on_step(world.now - start_s, world)
     return BaseRun(
         start_s=start_s,
         end_s=world.now,
         commands=tuple(sent),
         samples=tuple(samples),
-        collisions=tuple(c for c in world.collisions),
+        collisions=tuple(world.collisions),
         min_clearance_m=world.min_clearance_m,
         distance_m=world.distance_m,
         odometry_distance_m=reckoning.distance_m,
