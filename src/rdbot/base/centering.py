@@ -4,8 +4,8 @@ The rules decide which law steers, from the two side distances:
 - a wall closer than `wall_close_cm`: steer away from it with full authority (checked first: safety
   before the intersection rule);
 - |L-R| > `intersection_cm`: an intersection or an opening (a missing echo reads as 200): go
-  straight, holding the heading the gyro had when the rule took over, and steering away from a side
-  that comes closer than it was then (never toward the opening); both sides silent is the same;
+  straight: the gyro's turn rate is damped out, and the robot steers away from a side that comes
+  closer than it was when the rule took over (never toward the opening); both sides silent is the same;
 - |L-R| <= `centered_cm`: centred, go straight (only the damping term acts);
 - otherwise steer toward the larger side, proportionally to L-R, damped by its rate of change, with
   an integral term for the steady pull of mismatched wheels.
@@ -46,19 +46,19 @@ def centering_rule(left_cm: int, right_cm: int, config: BaseConfig) -> Centering
 
 class _Signal(enum.Enum):
     GAP = "gap"  # both walls in sight: L-R
-    HOLD = "hold"  # an intersection or no wall: the gyro's heading, and no nearer to either wall
+    HOLD = "hold"  # an intersection or no wall: no turning (gyro), and no nearer to either wall
 
 
 class WallCentering:
     """The steering law, sans-I/O: `update` gives the steering differential, positive = turn left.
 
-    With both walls in sight it is a PID on L-R. At an intersection it holds the heading the gyro had
-    when the rule took over, and steers away from a side that comes closer than it was then (counted
-    twice, in L-R units: 1 cm sideways changes L-R by 2 cm), never toward an opening. The integral
-    term, which learns the steady pull of mismatched wheels, is shared by both.
+    With both walls in sight it is a PID on L-R. At an intersection it opposes any turn the gyro
+    measures, and steers away from a side that comes closer than it was when the rule took over
+    (counted twice, in L-R units: 1 cm sideways changes L-R by 2 cm), never toward an opening. The
+    integral term, which learns the steady pull of mismatched wheels, is shared by both.
     """
 
-    __slots__ = ("_cfg", "_next_t", "_last_t", "_signal", "_error", "_rate", "_heading", "_sides", "_steer",
+    __slots__ = ("_cfg", "_next_t", "_last_t", "_signal", "_error", "_rate", "_sides", "_steer",
                  "_integral", "rule")
 
     def __init__(self, config: BaseConfig) -> None:
@@ -72,14 +72,13 @@ class WallCentering:
         self._signal: _Signal | None = None
         self._error = 0.0  # at the previous update, L-R units
         self._rate = 0.0  # smoothed d(error)/dt, cm/s
-        self._heading = 0.0  # yaw (deg) held at an intersection
         self._sides = (0, 0)  # L and R (cm) when the intersection began
         self._steer = 0
         self._integral = 0.0  # PWM: learns the steady pull of mismatched wheels, kept across rules
 
-    def update(self, now: float, left_cm: int, right_cm: int, yaw_deg: float, speed_pwm: int) -> int:
+    def update(self, now: float, left_cm: int, right_cm: int, turn_dps: float, speed_pwm: int) -> int:
         """Steering differential in PWM for a forward speed `speed_pwm`: the inner wheel runs this much
-        slower (positive: the left wheel, turning left)."""
+        slower (positive: the left wheel, turning left). `turn_dps` is the gyro's rate, clockwise > 0."""
         cfg = self._cfg
         if now < self._next_t:
             return self._steer
@@ -91,7 +90,7 @@ class WallCentering:
         elif rule is CenteringRule.WALL_RIGHT:
             steer = authority
         else:
-            proportional, damping = self._pd(now, rule, left_cm, right_cm, yaw_deg)
+            proportional, damping = self._pd(now, rule, left_cm, right_cm, turn_dps)
             limit = cfg.integral_share * authority
             self._integral += proportional * cfg.centering_period_s / cfg.integral_time_s
             self._integral = max(-limit, min(limit, self._integral))
@@ -100,17 +99,17 @@ class WallCentering:
         return self._steer
 
     def _pd(self, now: float, rule: CenteringRule, left_cm: int, right_cm: int,
-            yaw_deg: float) -> tuple[float, float]:
+            turn_dps: float) -> tuple[float, float]:
         """The proportional and damping terms, PWM, of the signal the rule selects."""
         cfg = self._cfg
         blind = cfg.sensor_max_cm
         if rule is CenteringRule.INTERSECTION or (left_cm >= blind and right_cm >= blind):
             if self._signal is not _Signal.HOLD:
-                self._signal, self._heading, self._sides = _Signal.HOLD, yaw_deg, (left_cm, right_cm)
+                self._signal, self._sides = _Signal.HOLD, (left_cm, right_cm)
             left_0, right_0 = self._sides
             closer = 2.0 * (min(0, left_cm - left_0) - min(0, right_cm - right_0))  # < 0: push right
-            # turned clockwise (yaw up): steer left
-            return cfg.heading_kp * (yaw_deg - self._heading) + cfg.centering_kp * closer, 0.0
+            # turning clockwise: steer left; integrated, this term also holds the heading, slowly
+            return cfg.turn_damping * turn_dps + cfg.centering_kp * closer, 0.0
         error = float(left_cm - right_cm)
         if self._signal is _Signal.GAP:
             raw = (error - self._error) / (now - self._last_t)

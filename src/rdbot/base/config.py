@@ -41,7 +41,7 @@ class BaseConfig:
     centering_kp: float = 0.6  # PWM of steering per cm of L-R
     centering_kd: float = 1.5  # PWM of steering per cm/s of change of L-R
     rate_smoothing: float = 0.3  # weight of each new d(L-R)/dt sample in its running estimate
-    heading_kp: float = 4.0  # PWM of steering per degree off the held heading (intersections)
+    turn_damping: float = 6.0  # PWM of steering per °/s of turn measured at intersections
     integral_time_s: float = 4.0  # the integral term repeats the proportional one in this time
     integral_share: float = 0.6  # the integral term's bound, as a share of the steering authority
     gyro_lsb_per_dps: float = 131.0
@@ -67,7 +67,7 @@ class BaseConfig:
                      "full_speed_mps", "centering_period_s", "integral_time_s"):
             value = getattr(self, name)
             _check(value > 0, name, "a positive number", value)
-        for name in ("gyro_dead_band_dps", "centering_kp", "centering_kd", "heading_kp"):
+        for name in ("gyro_dead_band_dps", "centering_kp", "centering_kd", "turn_damping"):
             value = getattr(self, name)
             _check(value >= 0, name, "0 or more", value)
         _check(0 < self.rate_smoothing <= 1, "rate_smoothing", "in (0, 1]", self.rate_smoothing)

@@ -134,6 +134,7 @@ class BaseController:
         self._sample_sum = 0
         self._bias = 0.0
         self._yaw = 0.0
+        self._turn_dps = 0.0  # the gyro's rate past its dead band, clockwise > 0
         self._odometry_cm = 0.0  # estimated distance not yet reported
         self._events: deque[list] = deque()  # [event, packets left to carry it]
         self._counts = dict.fromkeys(("commands", "refused", "bad_arguments", "obstacle_stops",
@@ -334,8 +335,8 @@ class BaseController:
                 self._bias = self._sample_sum / self._samples
         else:
             rate = (gyro_raw - self._bias) / cfg.gyro_lsb_per_dps
-            if abs(rate) >= cfg.gyro_dead_band_dps:
-                self._yaw += rate * dt
+            self._turn_dps = rate if abs(rate) >= cfg.gyro_dead_band_dps else 0.0
+            self._yaw += self._turn_dps * dt
         if self._left or self._right:  # the robot moves at the mean of its wheels' speeds
             table = self._cm_per_s
             self._odometry_cm += (table[self._left + 255] + table[self._right + 255]) * dt
@@ -373,7 +374,7 @@ class BaseController:
         if motion is BaseMode.FORWARD:
             maximum = self._cfg.sensor_max_cm
             steer = self._centering.update(now, min(readings.left_cm, maximum),
-                                           min(readings.right_cm, maximum), self._yaw, speed)
+                                           min(readings.right_cm, maximum), self._turn_dps, speed)
             return (speed - steer, speed) if steer > 0 else (speed, speed + steer)
         if motion is BaseMode.BACKWARD:
             return -speed, -speed
