@@ -163,14 +163,25 @@ def main() -> None:
     for name, seconds in field_build().items():
         print(f"  {name:<48} {seconds:8.3f}")
     profile = cProfile.Profile()
+    world = _world(args.people, args.seed)  # built outside the profile
     profile.enable()
-    base_and_world(30.0, args.people, args.seed, 0.005)
+    drive_base(world, BaseController(), parse_script(SCRIPT), 30.0)
     profile.disable()
+    stats = pstats.Stats(profile)
+    areas: dict[str, float] = {}
+    for (path, _, _), (_, _, own, _, _) in stats.stats.items():  # type: ignore[attr-defined]
+        area = next((f"rdbot.{part}" for part in ("sim", "base", "protocol") if f"rdbot/{part}/" in path),
+                    "other (numpy, builtins)")
+        areas[area] = areas.get(area, 0.0) + own
+    total = sum(areas.values())
+    print("cProfile of base + world + link, 30 s simulated at 5 ms: own time by area")
+    for area, own in sorted(areas.items(), key=lambda item: -item[1]):
+        print(f"  {area:<28} {100 * own / total:5.1f} %")
     text = io.StringIO()
     pstats.Stats(profile, stream=text).sort_stats("tottime").print_stats(10)
-    print("cProfile of base + world + link, 30 s simulated at 5 ms, top 10 by own time:")
-    print("\n".join(line for line in text.getvalue().splitlines() if line.strip())[-1800:])
-
+    lines = [line for line in text.getvalue().splitlines() if line.strip()]
+    print("top 10 functions by own time:")
+    print("\n".join(lines[lines.index(next(x for x in lines if x.strip().startswith("ncalls"))):]))
 
 if __name__ == "__main__":
     main()
