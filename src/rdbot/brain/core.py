@@ -22,6 +22,8 @@ from rdbot.brain.pilot import Pilot
 from rdbot.brain.safety import HEARTBEAT, OPEN_RANGES, STOP, Ranges
 from rdbot.geometry import Detection, Pose
 from rdbot.locate import Localiser, Recalibration, RecalKind
+from rdbot.locate.localiser import imu_delta_deg
+from rdbot.locate.walls import WallMatcher
 from rdbot.mission import AuditEvent, MissionConfig, MissionMachine, MissionState, Outcome, SavedMission
 from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, Event, Telemetry
 from rdbot.sites.model import Site
@@ -84,6 +86,7 @@ class BrainCore:
         self._restored = restored
         self._markers = site.markers
         self._localiser = Localiser(start or self._markers[self._home].pose)
+        self._walls = WallMatcher(site.walls(), site.meters_per_pixel)
         self._grid = site.grid()
         self._pilot = Pilot(self._grid, self._config)
         self._decoder: Decoder[Telemetry] = Decoder(Telemetry)
@@ -165,6 +168,11 @@ class BrainCore:
         self._heard_at = now
         self._ranges = Ranges.from_telemetry(packet)
         pose = self._localiser.update(packet.imu_deg, packet.delta_cm, now)
+        going_straight = previous is not None and abs(imu_delta_deg(previous.imu_deg, packet.imu_deg)) <= 1
+        if going_straight and packet.delta_cm > 0:
+            shift = self._walls.correction(pose, packet.left, packet.right)
+            if shift is not None:
+                pose = self._localiser.shift(*shift)
         if self._lost:
             self._lost = False
             self._pilot.replan_soon(now)

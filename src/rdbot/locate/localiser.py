@@ -104,6 +104,11 @@ class Localiser:
         self._now = max(self._now, now)
         return self._pose
 
+    def shift(self, dx: float, dy: float) -> Pose:
+        """Move the position estimate by (dx, dy) metres (a wall-matching correction), heading kept."""
+        self._pose = Pose(self._pose.x + dx, self._pose.y + dy, self._pose.theta)
+        return self._pose
+
     def recalibrate(
         self, detection: Detection, registry: Mapping[int, MarkerLike], now: float | None = None
     ) -> Recalibration:

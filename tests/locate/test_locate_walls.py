@@ -1,0 +1,67 @@
+"""Wall matching: side readings against the plan pull a drifted estimate back across the corridor."""
+
+import math
+
+import numpy as np
+
+from rdbot.geometry import Pose
+from rdbot.locate.walls import WallMatchConfig, WallMatcher
+
+MPP = 0.01
+# A corridor running along x, its walls' faces at y = 1.0 and y = 2.8 (1.8 m wide).
+WALLS = np.zeros((400, 2000), dtype=bool)
+WALLS[:100, :] = True
+WALLS[280:, :] = True
+CONFIG = WallMatchConfig(sensor_offset_m=0.2, gain=1.0)
+MATCHER = WallMatcher(WALLS, MPP, CONFIG)
+
+
+def _readings(true_y: float) -> tuple[int, int]:
+    """What the rangers of a robot facing +x at `true_y` read: left is -y, right is +y."""
+    left = (true_y - 1.0) - 0.2
+    right = (2.8 - true_y) - 0.2
+    return round(left * 100), round(right * 100)
+
+
+def test_the_plan_distance_is_measured_to_the_first_wall_pixel():
+    assert math.isclose(MATCHER.distance(5.0, 1.9, -math.pi / 2), 0.90, abs_tol=0.011)
+    assert math.isclose(MATCHER.distance(5.0, 1.9, math.pi / 2), 0.90, abs_tol=0.011)
+    assert MATCHER.distance(5.0, 1.9, 0.0) is None  # nothing within reach down the corridor
+
+
+def test_an_estimate_too_far_left_is_pulled_right_by_the_whole_error_at_full_gain():
+    left, right = _readings(true_y=2.1)
+    dx, dy = MATCHER.correction(Pose(5.0, 1.7, 0.0), left, right)
+    assert abs(dx) < 1e-9
+    assert math.isclose(1.7 + dy, 2.1, abs_tol=0.02)
+
+
+def test_the_correction_is_across_the_robot_whichever_way_it_faces():
+    left, right = _readings(true_y=1.5)  # facing -x, the left ranger looks toward +y
+    dx, dy = MATCHER.correction(Pose(5.0, 1.9, math.pi), right, left)
+    assert abs(dx) < 1e-9
+    assert math.isclose(1.9 + dy, 1.5, abs_tol=0.02)
+
+
+def test_one_wall_alone_corrects_when_it_is_where_the_plan_puts_it():
+    left, _ = _readings(true_y=1.8)
+    dx, dy = MATCHER.correction(Pose(5.0, 1.9, 0.0), left, 200)
+    assert math.isclose(1.9 + dy, 1.8, abs_tol=0.02)
+
+
+def test_readings_that_match_no_corridor_of_the_plan_change_nothing():
+    # A person beside the robot makes the corridor look 40 cm narrower than planned.
+    left, right = _readings(true_y=1.9)
+    assert MATCHER.correction(Pose(5.0, 1.9, 0.0), left, right - 40) is None
+    assert MATCHER.correction(Pose(5.0, 1.9, 0.0), 200, 200) is None
+
+
+def test_the_default_gain_takes_off_a_fraction_per_packet_and_converges():
+    matcher = WallMatcher(WALLS, MPP, WallMatchConfig(sensor_offset_m=0.2))
+    pose = Pose(5.0, 1.6, 0.0)
+    left, right = _readings(true_y=1.9)
+    first = matcher.correction(pose, left, right)[1]
+    assert 0 < first < 0.3 * 0.5
+    for _ in range(40):
+        pose = Pose(pose.x, pose.y + matcher.correction(pose, left, right)[1], 0.0)
+    assert math.isclose(pose.y, 1.9, abs_tol=0.02)
