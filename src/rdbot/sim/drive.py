@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 from rdbot.base.controller import BaseController
 from rdbot.base.hal import run_once
-from rdbot.geometry import Pose
+from rdbot.geometry import Pose, wrap_angle
 from rdbot.protocol import Action, Command, Decoder, LinkFaults, Telemetry, memory_pair
 from rdbot.sim.hardware import sim_hardware
 from rdbot.sim.world import Collision, World
@@ -108,7 +108,7 @@ class BaseRun:
 
 
 def _pose_dict(pose: Pose) -> dict[str, float]:
-    return {"x": round(pose.x, 3), "y": round(pose.y, 3), "angle_deg": round(math.degrees(pose.theta), 2)}
+    return {"x": round(pose.x, 3), "y": round(pose.y, 3), "angle_deg": round(math.degrees(wrap_angle(pose.theta)), 2)}
 
 
 class _DeadReckoning:
@@ -174,7 +174,7 @@ def drive_base(
     sent: list[tuple[float, Command]] = []
     index = 0
     next_at = start_s + pending[0][0] if pending else math.inf
-    while world.now < start_s + duration_s:
+    while world.now < start_s + duration_s - 1e-9:
         now = world.now
         while now >= next_at - 1e-9:
             command = pending[index][1]
