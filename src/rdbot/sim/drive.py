@@ -108,7 +108,8 @@ class BaseRun:
 
 
 def _pose_dict(pose: Pose) -> dict[str, float]:
-    return {"x": round(pose.x, 3), "y": round(pose.y, 3), "angle_deg": round(math.degrees(wrap_angle(pose.theta)), 2)}
+    angle = math.degrees(wrap_angle(pose.theta))
+    return {"x": round(pose.x, 3), "y": round(pose.y, 3), "angle_deg": round(angle, 2)}
 
 
 class _DeadReckoning:
