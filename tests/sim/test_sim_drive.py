@@ -6,7 +6,7 @@ import json
 import math
 
 import pytest
-from conftest import MPP, centre_y, corridor_walls
+from sim_floors import MPP, centre_y, corridor_walls
 
 from rdbot.base.controller import BaseController
 from rdbot.cli import main

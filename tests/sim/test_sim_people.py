@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from conftest import centre_y
+from sim_floors import centre_y
 
 from rdbot.base.controller import BaseController
 from rdbot.base.hal import WheelDrive

@@ -7,7 +7,7 @@ from dataclasses import astuple, dataclass
 
 import numpy as np
 import pytest
-from conftest import MPP, centre_y, corridor_walls
+from sim_floors import MPP, centre_y, corridor_walls
 
 from rdbot.base.hal import WheelDrive
 from rdbot.geometry import Pose
