@@ -1,4 +1,4 @@
-"""`rdbot scenario run`, `rdbot brain` and `rdbot base`: the parts run together, simulated or real."""
+"""`rdbot scenario run`, `rdbot brain`, `rdbot base`, `rdbot null-modem`: the parts run together."""
 
 from __future__ import annotations
 
@@ -17,10 +17,11 @@ DEFAULT_ORDERS = "F-032,F-024,F-041"
 
 
 def register(subparsers: Any) -> None:
-    """Add `rdbot sim`, `rdbot scenario`, `rdbot brain` and `rdbot base`."""
+    """Add `rdbot sim`, `rdbot scenario`, `rdbot brain`, `rdbot base` and `rdbot null-modem`."""
     _register_sim(subparsers)
     _register_scenario(subparsers)
     _register_realtime(subparsers)
+    _register_null_modem(subparsers)
 
 
 def _register_sim(subparsers: Any) -> None:
@@ -222,4 +223,35 @@ def _base(args: argparse.Namespace) -> int:
                          speed=args.speed, duration_s=args.duration, on_ready=lambda s: print(s, flush=True))
     finally:
         link.close()
+    return 0
+
+
+def _register_null_modem(subparsers: Any) -> None:
+    modem = subparsers.add_parser(
+        "null-modem",
+        help="two linked pseudo-terminals, a serial cable for machines without one (like socat pty pty)",
+        description="Create two serial device paths linked like a crossed cable: what one end writes, "
+        "the other reads. Print both paths, then relay until Ctrl+C. Give one path to `rdbot brain "
+        "--serial`, the other to `rdbot base --serial`.",
+    )
+    modem.add_argument("--link", nargs=2, metavar=("PATH_A", "PATH_B"), type=Path, default=None,
+                       help="also make these symlinks to the two ends, e.g. /tmp/ttyV0 /tmp/ttyV1")
+    modem.set_defaults(run=_null_modem)
+
+
+def _null_modem(args: argparse.Namespace) -> int:
+    import signal
+
+    from rdbot.run.nullmodem import NullModem
+
+    try:
+        modem = NullModem(tuple(args.link) if args.link else None)
+    except OSError as exc:
+        raise CliError(f"cannot create the null-modem: {exc}") from None
+    signal.signal(signal.SIGTERM, lambda _signum, _frame: modem.close())  # `kill` removes the links too
+    with modem:
+        a, b = modem.paths
+        print(f"null-modem: {a} <-> {b}", flush=True)
+        print(f"  rdbot brain --serial {a}\n  rdbot base --serial {b}\n  stop with Ctrl+C", flush=True)
+        modem.wait()
     return 0
