@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from rdbot.base import BaseConfig, BaseMode, CenteringRule, WallCentering, centering_rule
 from rdbot.protocol import Action
 
@@ -153,17 +155,18 @@ def test_with_no_wall_in_sight_it_holds_its_heading(rig):
     assert rig.wheels[0] < 180 == rig.wheels[1]  # steer back left
 
 
-def test_centering_steers_away_from_a_close_wall_at_full_authority(rig):
-    rig.set(left_cm=12, right_cm=120)
+@pytest.mark.parametrize(("left_cm", "inner"), [(14, 121), (12, 104), (6, 52), (0, 0)])
+def test_a_close_wall_is_steered_away_from_ever_more_sharply(rig, left_cm, inner):
+    rig.set(left_cm=left_cm, right_cm=120)
     rig.send(Action.FWD)
     rig.run(600)
-    assert rig.wheels == (180, 130)  # steering right, away from the left wall
+    assert rig.wheels == (180, inner)  # steering right, away from the left wall: 130 at 15 cm, 0 at contact
 
 
 def test_inner_wheel_bound_scales_with_a_slower_target(rig):
-    rig.set(left_cm=90, right_cm=12)
+    rig.set(left_cm=90, right_cm=40)
     rig.send(Action.FWD, 90)
-    rig.run(600)
+    rig.run(3000)
     assert rig.wheels == (65, 90)  # 90 × 130/180
 
 

@@ -1,8 +1,8 @@
 """Wall centering while going forward (SPEC §2): the firmware's rules, with a PID law on L-R between them.
 
 The rules decide which law steers, from the two side distances:
-- a wall closer than `wall_close_cm`: steer away from it with full authority (checked first: safety
-  before the intersection rule);
+- a wall closer than `wall_close_cm`: steer away from it, the inner wheel at `inner_pwm` there and
+  slowing toward 0 as the wall comes closer (checked first: safety before the intersection rule);
 - |L-R| > `intersection_cm`: an intersection or an opening (a missing echo reads as 200): go
   straight: the gyro's turn rate is damped out, and the robot steers away from a side that comes
   closer than it was when the rule took over (never toward the opening); both sides silent is the same;
@@ -11,8 +11,8 @@ The rules decide which law steers, from the two side distances:
   an integral term for the steady pull of mismatched wheels.
 
 The law runs at the side sensors' rate (`centering_period_s`, 20 Hz) and its output, the steering
-differential in PWM, is held between updates. Authority is bounded by the firmware's inner-wheel
-figure: at cruise the inner wheel never drops below `inner_pwm`.
+differential in PWM, is held between updates. Except near a wall, authority is bounded by the
+firmware's inner-wheel figure: at cruise the inner wheel never drops below `inner_pwm`.
 """
 
 from __future__ import annotations
@@ -83,18 +83,22 @@ class WallCentering:
         if now < self._next_t:
             return self._steer
         self._next_t = now + cfg.centering_period_s - 1e-9
-        authority = speed_pwm - round(speed_pwm * cfg.inner_pwm / cfg.cruise_pwm)
+        inner = round(speed_pwm * cfg.inner_pwm / cfg.cruise_pwm)
+        authority = speed_pwm - inner
         rule = self.rule = centering_rule(left_cm, right_cm, cfg)
-        if rule is CenteringRule.WALL_LEFT:
-            steer: float = -authority
-        elif rule is CenteringRule.WALL_RIGHT:
-            steer = authority
-        else:
-            proportional, damping = self._pd(now, rule, left_cm, right_cm, turn_dps)
+        if rule is CenteringRule.WALL_LEFT or rule is CenteringRule.WALL_RIGHT:
+            # the inner wheel slows from `inner` at wall_close_cm to 0 at contact: a sharper turn the
+            # closer the wall, so a robot pointed at it turns away before it scrapes
+            gap = min(left_cm, right_cm) / cfg.wall_close_cm
+            away = speed_pwm - round(inner * gap)
+            self._steer = -away if rule is CenteringRule.WALL_LEFT else away
+            return self._steer
+        proportional, damping = self._pd(now, rule, left_cm, right_cm, turn_dps)
+        steer = proportional + self._integral + damping
+        if abs(steer) < authority:  # integrate only while unsaturated: no wind-up after a pivot
             limit = cfg.integral_share * authority
             self._integral += proportional * cfg.centering_period_s / cfg.integral_time_s
             self._integral = max(-limit, min(limit, self._integral))
-            steer = proportional + self._integral + damping
         self._steer = max(-authority, min(authority, round(steer)))
         return self._steer
 
