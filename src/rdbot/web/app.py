@@ -25,6 +25,7 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import FileResponse, JSONResponse, Response
 from fastapi.security import APIKeyCookie, HTTPAuthorizationCredentials, HTTPBearer
 from fastapi.staticfiles import StaticFiles
+from fastapi_offline import FastAPIOffline
 from pydantic import BaseModel, Field
 from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -54,7 +55,8 @@ _SECURITY_HEADERS = [
     (b"x-frame-options", b"DENY"),
     (b"referrer-policy", b"no-referrer"),
 ]
-_DOCS_CSP = b"default-src 'self' https://cdn.jsdelivr.net 'unsafe-inline'; img-src 'self' data: https:"
+# /docs and /redoc run an inline start-up script; their assets are served here (fastapi-offline), no CDN
+_DOCS_CSP = b"default-src 'self' 'unsafe-inline'; img-src 'self' data:; worker-src 'self' blob:"
 
 log = logging.getLogger("rdbot.web")
 
@@ -139,12 +141,13 @@ def create_app(
             ticker.cancel()
             unsubscribe()
 
-    app = FastAPI(
+    app = FastAPIOffline(
         title="R.D robot",
         version="1",
         description="Hospital delivery robot: status, orders, log-in, camera detections, floor plan. "
         "Authenticate with POST /auth, then the cookie or `Authorization: Bearer <token>`.",
         lifespan=lifespan,
+        swagger_ui_parameters={"validatorUrl": None},  # the public validator is not reachable offline
     )
     _add_error_handlers(app)
     _add_auth_routes(app, ctx)
