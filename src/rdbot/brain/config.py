@@ -38,7 +38,7 @@ class BrainConfig:
     marker_wait_s: float = 4.0  # at the goal without the marker: scan this long, then tell staff
     scan_deg: float = 15.0  # scanning turns this far each way
     eta_speed_mps: float = 0.3  # the average speed an ETA is computed with
-    clearance_m: float = 0.25  # plan this far from walls beyond the robot's radius where the floor allows
+    clearance_m: float = 0.4  # plan this far from walls beyond the robot's radius (else half, else none)
     waypoint_spacing_m: float = 1.0  # long path segments are cut into pieces of at most this length
     smooth_path: bool = True  # line-of-sight smoothing of the planned waypoints
 

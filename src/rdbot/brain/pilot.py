@@ -93,8 +93,9 @@ class Pilot:
     ) -> None:
         self._grid = grid
         self._config = c = config or BrainConfig()
-        wide = (grid.robot_radius_m + c.clearance_m) / grid.cell_size_m
-        self._grids = (inflate(grid.walls, wide), grid.blocked)
+        margins = (c.clearance_m, c.clearance_m / 2)  # widest first: the path keeps to corridor middles
+        wide = [inflate(grid.walls, (grid.robot_radius_m + m) / grid.cell_size_m) for m in margins]
+        self._grids = (*wide, grid.blocked)
         self._follower = follower or PathFollower(FollowerConfig(step_s=c.nav_step_s, reach_m=c.goal_reach_m))
         self._guard = ObstacleGuard(self._config)
         self._phase = PilotPhase.IDLE
@@ -241,9 +242,11 @@ class Pilot:
             self._no_path_told = True
             return NavNotice(NavEvent.NO_PATH, f"no way to marker {self._marker}: {exc}; retrying")
         self._no_path_told = False
-        points = [self._grid.center_of(r, c) for r, c in corners[1:]]
-        if not points or tuple(corners[-1]) == tuple(goal):
-            points = points[:-1] + [(self._goal.x, self._goal.y)]  # end on the pose itself, not its cell
+        points = [self._grid.center_of(r, c) for r, c in corners]
+        if tuple(corners[-1]) == tuple(goal):
+            points[-1] = (self._goal.x, self._goal.y)  # end on the pose itself, not its cell
+        if len(points) > 1 and math.dist(points[0], (pose.x, pose.y)) <= self._config.goal_reach_m:
+            points = points[1:]  # already in the start cell; one snapped clear of the walls is driven to
         self._path = _densified((pose.x, pose.y), points, self._config.waypoint_spacing_m)
         self._follower.set_path(self._path)
         length = path_length((pose.x, pose.y), self._path)
@@ -251,12 +254,14 @@ class Pilot:
         return NavNotice(NavEvent.PLANNED, detail)
 
     def _route(self, start: Cell, goal: Cell) -> list[Cell]:
-        """Waypoint cells, `clearance_m` from walls where the floor allows it, else just clear of them."""
-        wide, plain = self._grids
-        try:
-            return self._corners(wide, start, goal)
-        except NoPath:
-            return self._corners(plain, start, goal)
+        """Waypoint cells on the widest-cleared grid that has a way (`clearance_m`, half, none)."""
+        *wide, plain = self._grids
+        for blocked in wide:
+            try:
+                return self._corners(blocked, start, goal)
+            except NoPath:
+                continue
+        return self._corners(plain, start, goal)
 
     def _corners(self, blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
         return waypoints(astar(blocked, start, goal), blocked, smooth=self._config.smooth_path)
