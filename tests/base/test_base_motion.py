@@ -131,6 +131,7 @@ def test_at_an_intersection_it_goes_straight_and_never_toward_the_opening(rig):
     rig.send(Action.FWD)
     rig.run(600)
     assert rig.wheels == (180, 180)
+    assert rig.controller.centering_rule is CenteringRule.INTERSECTION
     rig.set(left_cm=60, right_cm=200)  # both sides recede: still straight
     rig.run(300)
     assert rig.wheels == (180, 180)

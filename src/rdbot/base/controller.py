@@ -26,7 +26,7 @@ import math
 from collections import deque
 from dataclasses import dataclass
 
-from rdbot.base.centering import WallCentering
+from rdbot.base.centering import CenteringRule, WallCentering
 from rdbot.base.config import BaseConfig
 from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
 from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, DecoderStats, Event, Telemetry
@@ -177,6 +177,11 @@ class BaseController:
     def yaw_deg(self) -> float:
         """Integrated yaw since start, degrees, positive clockwise seen from above (not wrapped)."""
         return self._yaw
+
+    @property
+    def centering_rule(self) -> CenteringRule:
+        """The wall-centering rule of the last update (meaningful while going forward)."""
+        return self._centering.rule
 
     @property
     def wheels_pwm(self) -> tuple[int, int]:
