@@ -152,8 +152,8 @@ def test_the_brain_killed_mid_mission_resumes_from_the_store(tmp_path):
     assert result["delivered"] == 2, result["deliveries"]
     assert result["collisions"] == 0, result["collision_log"]
     _assert_store_complete(sim, delivered=2)
-    resumed = [row for row in sim.store.audit(limit=1000) if row.event == "resumed"]
-    assert len(resumed) == 1
+    resumed = [row.detail for row in sim.store.audit(limit=1000) if row.event == "resumed"]
+    assert "restarted in GOING_TO_ROOM" in resumed
 
 
 def test_parked_trolleys_are_seeded_and_clear_of_home():
