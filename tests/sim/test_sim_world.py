@@ -139,9 +139,12 @@ def test_camera_needs_a_clear_line_of_sight_and_a_marker_facing_it(hall):
     marker = _Marker(1, 6.2, 3.2, math.pi)
     blocked = Floor(hall.walls, MPP, [Box(5.2, 3.2, 0.4, 0.6)])  # a trolley between
     assert _seen(World(blocked, Pose(4.2, 3.2, 0.0), markers=[marker], params=quiet())) == set()
-    person = Pedestrian(5.2, 3.2, route=((5.2, 3.2),), yields=True)
-    behind_person = World(hall, Pose(4.2, 3.2, 0.0), markers=[marker], pedestrians=[person], params=quiet())
+    behind_person = World(hall, Pose(4.2, 3.2, 0.0), markers=[marker], params=quiet())
+    assert _seen(behind_person, 0.3) == {1}
+    behind_person.add_pedestrian(Pedestrian(5.2, 3.2, route=((5.2, 3.2),), yields=True))  # steps in between
     assert _seen(behind_person, 0.3) == set()
+    with pytest.raises(ValueError, match="overlap a wall"):
+        behind_person.add_pedestrian(Pedestrian(6.3, 3.2))
     oblique = _Marker(1, 6.2, 3.2, math.pi + math.radians(75))  # turned 75° away from the camera
     assert _seen(World(hall, Pose(4.2, 3.2, 0.0), markers=[oblique], params=quiet())) == set()
 

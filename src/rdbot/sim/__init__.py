@@ -1,13 +1,6 @@
 """The simulated hospital: floor, robot body, sensors, people, the World, and driving the base in it."""
 
-from rdbot.sim.drive import BaseRun, Sample, drive_base, parse_script
-from rdbot.sim.floor import Box, Disc, Floor
-from rdbot.sim.hardware import SimHardware, sim_hardware
-from rdbot.sim.people import Activity, CrowdParams, Pedestrian, PersonView
-from rdbot.sim.robot import BatteryParams, BodyParams
-from rdbot.sim.sensors import CameraParams, GyroParams, SonarParams
-from rdbot.sim.site import SimSettings, world_from_site
-from rdbot.sim.world import Collision, Contact, World, WorldParams
+from rdbot._lazy import lazy_exports
 
 __all__ = [
     "Activity",
@@ -35,3 +28,15 @@ __all__ = [
     "sim_hardware",
     "world_from_site",
 ]
+
+# Loaded on first use: the world's ray casts compile with numba, which `rdbot --help` should not wait for.
+lazy_exports(__name__, {
+    "drive": ("BaseRun", "Sample", "drive_base", "parse_script"),
+    "floor": ("Box", "Disc", "Floor"),
+    "hardware": ("SimHardware", "sim_hardware"),
+    "people": ("Activity", "CrowdParams", "Pedestrian", "PersonView"),
+    "robot": ("BatteryParams", "BodyParams"),
+    "sensors": ("CameraParams", "GyroParams", "SonarParams"),
+    "site": ("SimSettings", "world_from_site"),
+    "world": ("Collision", "Contact", "World", "WorldParams"),
+})

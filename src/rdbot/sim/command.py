@@ -12,14 +12,8 @@ import math
 import sys
 from pathlib import Path
 
-from rdbot.base.config import BaseConfig
-from rdbot.base.controller import BaseController
 from rdbot.cli import CliError
 from rdbot.geometry import Pose
-from rdbot.protocol import parse_faults
-from rdbot.sim.drive import drive_base, parse_script
-from rdbot.sim.site import world_from_site
-from rdbot.sites import SiteError, resolve_site
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -57,6 +51,13 @@ def _start(text: str | None) -> Pose | None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    from rdbot.base.config import BaseConfig
+    from rdbot.base.controller import BaseController
+    from rdbot.protocol import parse_faults
+    from rdbot.sim.drive import drive_base, parse_script
+    from rdbot.sim.site import world_from_site
+    from rdbot.sites import SiteError, resolve_site
+
     try:
         script = parse_script(args.script)
         faults = parse_faults(args.faults)

@@ -41,11 +41,6 @@ class NoiseStream:
         self._u += 1
         return value
 
-    @property
-    def generator(self) -> np.random.Generator:
-        """The generator behind the stream, for draws of other shapes (choices, integers)."""
-        return self._rng
-
 
 def streams(seed: int, names: tuple[str, ...]) -> dict[str, NoiseStream]:
     """One independent stream per name, all derived from `seed`."""

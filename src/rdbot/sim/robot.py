@@ -72,11 +72,6 @@ class Wheels:
         self._right_mps = self._target(right) * self.right_gain
         self.load = (left.pwm + right.pwm) / 510.0
 
-    @property
-    def commanded(self) -> tuple[WheelDrive, WheelDrive]:
-        """The drive of the left and right wheels as last set."""
-        return self._left, self._right
-
     def _target(self, wheel: WheelDrive) -> float:
         duty = wheel.pwm
         if wheel.brake or duty <= self.params.dead_pwm:
