@@ -124,3 +124,11 @@ def test_a_start_inside_a_wall_is_refused():
     floor = Floor(corridor_walls(1.8, 4.0), MPP)
     with pytest.raises(ValueError, match="pick a free start pose"):
         World(floor, Pose(0.1, 1.1, 0.0))
+
+
+def test_the_base_calibrates_away_the_simulated_gyro_bias(hall):
+    world = World(hall, Pose(3.2, 3.2, 0.0), seed=9)
+    controller = BaseController()
+    drive_base(world, controller, [], duration_s=1.0)
+    assert controller.gyro_bias_raw == pytest.approx(world.gyro_bias_dps * 131, abs=3)
+    assert abs(world.gyro_bias_dps) > 0.1  # there was something to calibrate away

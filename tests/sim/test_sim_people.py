@@ -5,12 +5,14 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from sim_floors import centre_y
+import pytest
+from sim_floors import MPP, centre_y, corridor_walls
 
 from rdbot.base.controller import BaseController
 from rdbot.base.hal import WheelDrive
 from rdbot.geometry import Pose
 from rdbot.sim.drive import drive_base, parse_script
+from rdbot.sim.floor import Floor
 from rdbot.sim.people import Activity, CrowdParams, Pedestrian
 from rdbot.sim.world import World, WorldParams
 
@@ -75,3 +77,11 @@ def test_a_blocker_stands_in_the_way_for_a_while_then_lets_the_robot_pass(corrid
     assert max(stopped) - min(stopped) < 0.01  # the base's front stop held it while blocked
     assert run.collisions == ()
     assert world.truth.x > world.people[0].x + 1.0 or world.truth.x > 8.0  # then it got past
+
+
+def test_a_floor_too_small_for_the_crowd_asked_for_is_refused():
+    box_room = Floor(corridor_walls(2.0, 2.0), MPP)  # every free place within 1.5 m of its centre
+    with pytest.raises(ValueError, match="room for only 0 of 2 pedestrians"):
+        World(box_room, Pose(1.2, 1.2), people=2)
+    with pytest.raises(ValueError, match="finite metres"):
+        Pedestrian(1.0, math.nan)

@@ -85,8 +85,13 @@ class Pedestrian:
     start_s: float = 0.0
 
     def __post_init__(self) -> None:
+        points = [(self.x, self.y), *self.route]
+        if not all(len(p) == 2 and all(math.isfinite(v) for v in p) for p in points):
+            raise ValueError(f"Pedestrian: x, y and every route point must be finite metres, got {points}")
         if not self.speed_mps > 0:
             raise ValueError(f"Pedestrian.speed_mps must be positive, got {self.speed_mps!r}")
+        if not self.start_s >= 0:
+            raise ValueError(f"Pedestrian.start_s must be 0 or more seconds, got {self.start_s!r}")
 
 
 @dataclass(frozen=True, slots=True)
@@ -174,14 +179,18 @@ class Crowd:
         added = 0
         for _ in range(100 * count):
             if added == count:
-                break
+                return
             x, y = self._random_place()
             if math.hypot(x - avoid[0], y - avoid[1]) < keep_away_m:
                 continue
             speed = low + (high - low) * self._noise.uniform()
             self.add(Pedestrian(x, y, speed_mps=speed))
             added += 1
-
+        if added < count:
+            raise ValueError(
+                f"room for only {added} of {count} pedestrians more than {keep_away_m} m from the robot: "
+                "ask for fewer, or use a larger floor"
+            )
     def _random_place(self) -> tuple[float, float]:
         row, col = self._free[int(self._noise.uniform() * len(self._free))]
         g = self.params.grid_m
