@@ -6,10 +6,9 @@ import argparse
 import json
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
-
-import numpy as np
 
 from rdbot.cli import CliError
 
@@ -97,6 +96,8 @@ def _register_scenario(subparsers: Any) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from rdbot.protocol import parse_faults
     from rdbot.run import scenario
     from rdbot.run.lockstep import SimOptions, parked_trolleys
@@ -153,6 +154,8 @@ def _register_realtime(subparsers: Any) -> None:
     brain.add_argument("--data", type=Path, default=None, help="store and accounts folder")
     brain.add_argument("--watchdog-s", type=float, default=30.0, help="panic reset after a hang this long")
     brain.add_argument("--no-supervisor", action="store_true", help="run the brain loop in this process")
+    brain.add_argument("--virtual-base", action="store_true",
+                       help="the base on SERIAL is `rdbot base` (simulated): offer the dashboard's keypad")
     brain.set_defaults(run=_brain)
     base = subparsers.add_parser(
         "base",
@@ -189,38 +192,106 @@ def _open_serial(port: str) -> Any:
         raise CliError(str(exc)) from None
 
 
-def _brain(args: argparse.Namespace) -> int:
-    import asyncio
+STARTUP_LIMIT_S = 120.0  # a worker still not serving after this long is a hung start: beats stop
 
-    from rdbot.run.realtime import serve_brain
-    from rdbot.run.supervisor import Heartbeat, supervise
+
+def _brain(args: argparse.Namespace) -> int:
+    from rdbot.run.supervisor import supervise
+
+    if args.watchdog_s <= 0:
+        raise CliError(f"--watchdog-s must be positive, got {args.watchdog_s}")
+    site = _site(args.site)  # every user mistake is refused here, once, not in a restart loop
+    _check_serial(args.serial)
+    _check_bindable(args.host, args.port)
+    data = args.data or _default_data()
+    if args.no_supervisor:
+        return _brain_worker(args, site, data)
+    return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
+
+
+def _default_data() -> Path:
     from rdbot.web.accounts import default_data_dir
 
-    if not args.no_supervisor:
-        argv = [sys.executable, "-m", "rdbot", *sys.argv[1:], "--no-supervisor"]
-        return supervise(argv, watchdog_s=args.watchdog_s)
-    site = _site(args.site)
+    return default_data_dir()
+
+
+def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
+    argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
+            "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor"]
+    return argv + (["--virtual-base"] if args.virtual_base else [])
+
+
+def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
+    """The supervised process: the brain's loop, beating the heartbeat from its first moment."""
+    import asyncio
+    import threading
+
+    from rdbot.run.supervisor import Heartbeat
+
+    beat = Heartbeat.from_env()
+    serving = threading.Event()
+    threading.Thread(target=_beat_while_starting, args=(beat, serving), daemon=True).start()
+    from rdbot.run.realtime import serve_brain
+
     link = _open_serial(args.serial)
-    data = args.data or default_data_dir()
+
+    def ready(text: str) -> None:
+        serving.set()
+        print(text, flush=True)
+
     try:
-        asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port,
-                                heartbeat=Heartbeat.from_env(), on_ready=lambda s: print(s, flush=True)))
+        asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port, heartbeat=beat,
+                                simulation=args.virtual_base, on_ready=ready))
+    except OSError as exc:
+        raise CliError(str(exc)) from None
     finally:
         link.close()
     return 0
 
 
+def _beat_while_starting(beat: Any, serving: Any) -> None:
+    """Start-up (imports, accounts, the web server) is not a hang: beat for it, up to STARTUP_LIMIT_S."""
+    deadline = time.monotonic() + STARTUP_LIMIT_S
+    while not serving.wait(0.25) and time.monotonic() < deadline:
+        beat.beat()
+
+
+def _check_serial(port: str) -> None:
+    _open_serial(port).close()
+
+
+def _check_bindable(host: str, port: int) -> None:
+    import socket
+
+    if not 0 < port < 65536:
+        raise CliError(f"--port must be 1-65535, got {port}")
+    try:
+        with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as probe:
+            probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            probe.bind((host, port))
+    except OSError as exc:
+        raise CliError(f"cannot serve the dashboard on {host}:{port}: {exc.strerror or exc}"
+                       " (another program has the port? choose one with --port)") from None
+
+
 def _base(args: argparse.Namespace) -> int:
+    from rdbot.protocol import LinkError
     from rdbot.run.realtime import run_virtual_base
 
     if args.speed <= 0:
         raise CliError(f"--speed must be positive, got {args.speed}")
+    if args.people < 0:
+        raise CliError(f"--people must be 0 or more, got {args.people}")
+    if not args.brain_url.startswith(("http://", "https://")):
+        raise CliError(f"--brain-url must be an http:// or https:// address, got {args.brain_url!r}")
     site = _site(args.site)
     link = _open_serial(args.serial)
     try:
         run_virtual_base(site, link, camera_url=args.brain_url.rstrip("/") + "/aruco",
                          camera_token=args.camera_token, seed=args.seed, people=args.people,
                          speed=args.speed, duration_s=args.duration, on_ready=lambda s: print(s, flush=True))
+    except LinkError as exc:
+        raise CliError(f"the serial line failed: {exc}") from None
     finally:
         link.close()
     return 0

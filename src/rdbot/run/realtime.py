@@ -16,7 +16,9 @@ from __future__ import annotations
 import asyncio
 import json
 import math
+import os
 import queue
+import sys
 import threading
 import time
 import urllib.parse
@@ -28,7 +30,7 @@ from rdbot.base.controller import BaseConfig, BaseController
 from rdbot.base.hal import run_once
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Detection
-from rdbot.protocol import SerialLink
+from rdbot.protocol import LinkError, SerialLink
 from rdbot.run.actors import WardHands
 from rdbot.run.service import BrainService
 from rdbot.run.supervisor import Heartbeat
@@ -37,6 +39,93 @@ from rdbot.sim.hardware import sim_hardware
 from rdbot.sim.world import World
 from rdbot.sites import Site
 from rdbot.store import Store
+
+
+class _Line:
+    """The brain's serial line: telemetry handed to `on_bytes` as it arrives, commands written out.
+
+    A port that fails (unplugged, the other end gone) is closed and reopened every `retry_s`
+    until it comes back; meanwhile commands are dropped and counted (the base stops on its own
+    3 s watchdog, the brain alerts when telemetry stops) and nothing else stops.
+    """
+
+    def __init__(
+        self,
+        link: SerialLink,
+        loop: asyncio.AbstractEventLoop,
+        on_bytes: Callable[[bytes], None],
+        log: Callable[[str], None],
+        retry_s: float = 1.0,
+    ) -> None:
+        self._link: SerialLink | None = link
+        self._path = link.name
+        self._loop = loop
+        self._on_bytes = on_bytes
+        self._log = log
+        self._retry_s = retry_s
+        self._reopening: asyncio.Task[None] | None = None
+        self.dropped_bytes = 0
+        loop.add_reader(link.fileno(), self._readable)
+
+    @property
+    def name(self) -> str:
+        """The port's device path."""
+        return self._path
+
+    def write(self, data: bytes) -> None:
+        """Send `data`, or count it as dropped while the port is down."""
+        if self._link is None:
+            self.dropped_bytes += len(data)
+            return
+        try:
+            self._link.write(data)
+        except LinkError as exc:
+            self.dropped_bytes += len(data)
+            self._down(exc)
+
+    def read(self) -> bytes:
+        """Nothing: telemetry is pushed to `on_bytes` the moment it is readable."""
+        return b""
+
+    def _readable(self) -> None:
+        assert self._link is not None
+        try:
+            data = self._link.read()
+        except LinkError as exc:
+            self._down(exc)
+            return
+        if data:
+            self._on_bytes(data)
+
+    def _down(self, exc: LinkError) -> None:
+        if self._link is None:
+            return
+        self._loop.remove_reader(self._link.fileno())
+        self._link.close()
+        self._link = None
+        self._log(f"{exc}; reopening {self._path} every {self._retry_s:g} s")
+        self._reopening = self._loop.create_task(self._reopen())
+
+    async def _reopen(self) -> None:
+        while True:
+            await asyncio.sleep(self._retry_s)
+            try:
+                link = SerialLink.open(self._path)
+            except LinkError:
+                continue
+            self._link = link
+            self._loop.add_reader(link.fileno(), self._readable)
+            self._log(f"serial port {self._path} is back")
+            return
+
+    def close(self) -> None:
+        """Stop reading and release the port."""
+        if self._reopening is not None:
+            self._reopening.cancel()
+        if self._link is not None:
+            self._loop.remove_reader(self._link.fileno())
+            self._link.close()
+            self._link = None
 
 
 async def serve_brain(
@@ -48,9 +137,17 @@ async def serve_brain(
     port: int = 8080,
     tick_s: float = 0.02,
     heartbeat: Heartbeat | None = None,
+    simulation: bool = False,
     on_ready: Callable[[str], None] = print,
+    log: Callable[[str], None] = lambda text: print(f"rdbot brain: {text}", file=sys.stderr, flush=True),
 ) -> None:
-    """Run the brain on `link` with its store in `data_dir` and its dashboard on host:port, forever."""
+    """Run the brain on `link` with its store in `data_dir` and its dashboard on host:port.
+
+    Returns when the web server is stopped (SIGINT/SIGTERM); raises `OSError` if it cannot
+    serve on host:port, and whatever breaks a tick (the supervisor then restarts the process).
+    `simulation` says the base on the line is a simulated one (`rdbot base`): the dashboard
+    shows it and offers its virtual keypad.
+    """
     import uvicorn
 
     from rdbot.web.accounts import open_accounts
@@ -59,16 +156,20 @@ async def serve_brain(
     beat = heartbeat or Heartbeat(None)
     data_dir.mkdir(parents=True, exist_ok=True)
     store = Store(data_dir / "rdbot.sqlite")
-    core = BrainCore(site, restored=store.restore())
-    service = BrainService(site, core, store, link, time.monotonic, simulation=False)
-    accounts = open_accounts(data_dir, site.rooms)
     loop = asyncio.get_running_loop()
+    failed: asyncio.Future[None] = loop.create_future()
 
-    def on_bytes() -> None:
-        data = link.read()
-        if data:
+    def on_bytes(data: bytes) -> None:
+        try:
             service.tick(data)
-            beat.beat()
+        except Exception as exc:  # a tick that breaks is a panic reset: leave, the supervisor restarts us
+            if not failed.done():
+                failed.set_exception(exc)
+
+    line = _Line(link, loop, on_bytes, log)
+    core = BrainCore(site, restored=store.restore())
+    service = BrainService(site, core, store, line, time.monotonic, simulation=simulation)
+    accounts = open_accounts(data_dir, site.rooms)
 
     async def ticker() -> None:
         while True:
@@ -76,20 +177,25 @@ async def serve_brain(
             beat.beat()
             await asyncio.sleep(tick_s)
 
-    loop.add_reader(link.fileno(), on_bytes)
     server = uvicorn.Server(uvicorn.Config(create_app(service, accounts), host=host, port=port,
                                            log_level="warning", lifespan="on"))
-    ticking = asyncio.create_task(ticker())
-    serving = asyncio.create_task(server.serve())
-    while not server.started and not serving.done():
-        await asyncio.sleep(0.05)
-    if server.started:
-        on_ready(f"brain ready: dashboard on http://{host}:{port}/, base on {link.name}")
+    tasks = {asyncio.create_task(ticker()), asyncio.create_task(server.serve()), failed}
     try:
-        await serving
+        while not server.started and not any(t.done() for t in tasks):
+            await asyncio.sleep(0.05)
+        if server.started:
+            bound = server.servers[0].sockets[0].getsockname()[1] if server.servers else port
+            on_ready(f"brain ready (pid {os.getpid()}): dashboard on http://{host}:{bound}/, "
+                     f"base on {line.name}")
+        done, _ = await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
+        for task in done:
+            task.result()  # a broken tick or server raises here
+        if not server.started:
+            raise OSError(f"cannot serve the dashboard on {host}:{port} (in use, or not an address here)")
     finally:
-        ticking.cancel()
-        loop.remove_reader(link.fileno())
+        for task in tasks:
+            task.cancel()
+        line.close()
         store.close()
 
 
