@@ -110,9 +110,9 @@ class _Person:
     __slots__ = ("plan", "speed", "route", "leg", "activity", "until", "encounter", "stuck_since", "last_x",
                  "last_y")
 
-    def __init__(self, plan: Pedestrian, speed: float) -> None:
+    def __init__(self, plan: Pedestrian) -> None:
         self.plan = plan
-        self.speed = speed
+        self.speed = plan.speed_mps
         self.route: list[tuple[float, float]] = list(plan.route)
         self.leg = 0
         self.activity = Activity.WAITING
@@ -152,9 +152,6 @@ class Crowd:
         blocked = room < self.params.radius_m + g * 0.75
         return blocked, np.argwhere(~blocked)
 
-    def __len__(self) -> int:
-        return len(self._people)
-
     def add(self, plan: Pedestrian) -> None:
         """Place one person; raises ValueError if they would stand inside a wall or an obstacle."""
         room = self.floor.clearance(plan.x, plan.y)
@@ -163,7 +160,7 @@ class Crowd:
                 f"a pedestrian at ({plan.x:.2f}, {plan.y:.2f}) m would overlap a wall or obstacle "
                 f"(clearance {room:.2f} m < body radius {self.params.radius_m} m): pick a free place"
             )
-        self._people.append(_Person(plan, plan.speed_mps))
+        self._people.append(_Person(plan))
         self.discs = np.vstack([self.discs, [plan.x, plan.y, self.params.radius_m]])
         self._vel = np.vstack([self._vel, [0.0, 0.0]])
         self._wanted = np.vstack([self._wanted, [0.0, 0.0]])
@@ -191,6 +188,7 @@ class Crowd:
                 f"room for only {added} of {count} pedestrians more than {keep_away_m} m from the robot: "
                 "ask for fewer, or use a larger floor"
             )
+
     def _random_place(self) -> tuple[float, float]:
         row, col = self._free[int(self._noise.uniform() * len(self._free))]
         g = self.params.grid_m
