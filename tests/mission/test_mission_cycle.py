@@ -46,8 +46,8 @@ def test_the_full_delivery_cycle(robot):
     assert m.current_order.opened_by == "patient 24"
     assert audit_events(typed) == ["code_attempt"]
 
-    m.tray(False, robot.now)
-    delivered, *repeats = [m.hatch_opened(robot.later(0.05).now) for _ in range(3)]  # event 2 comes 3 times
+    delivered = m.tray(False, robot.now)  # the tray leaving after the right code is the delivery
+    repeats = [m.hatch_opened(robot.later(0.05).now) for _ in range(3)]  # then event 2 comes 3 times
     assert not any(repeats)
     assert m.state is S.RETURNING_HOME and m.destination == 29
     assert commands(delivered) == [(Action.CLOSE_SERVO, 0)]

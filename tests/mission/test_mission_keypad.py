@@ -60,10 +60,11 @@ def test_the_right_code_is_refused_while_locked(waiting):
 
 def test_the_lock_ends_after_its_time_with_fresh_attempts(waiting):
     waiting.keys("111111*" * 5)
-    assert not waiting.m.tick(waiting.now + 299.9)
+    still_locked = waiting.m.tick(waiting.now + 299.9)
+    assert not still_locked.records and not still_locked.messages  # only the door's UNLOCK, repeated
     unlocked = waiting.m.tick(waiting.now + 300)
     assert audit_events(unlocked) == ["keypad_unlocked"]
-    assert commands(unlocked) == [lcd(3)]
+    assert commands(unlocked)[0] == lcd(3)
     waiting.later(300)
     assert commands(waiting.keys("111111*"))[-2:] == [lcd(2), lcd(3)]  # 1 of 5 again, not locked
     assert commands(waiting.keys("123456*"))[-1] == (Action.OPEN_SERVO, 0)

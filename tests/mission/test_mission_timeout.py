@@ -43,7 +43,8 @@ def test_the_way_home_alerts_every_ten_minutes_but_keeps_going(robot):
 @pytest.mark.parametrize("state", [S.WAITING_LOADING, S.WAITING_DELIVERY, S.MISSION_IDLE, S.NEEDS_CHARGE])
 def test_waiting_states_do_not_time_out(robot, state):
     robot.to_state(state)
-    assert not robot.m.tick(robot.now + 3600)
+    later = robot.m.tick(robot.now + 3600)
+    assert not later.records and not later.messages
     assert robot.m.state is state
 
 

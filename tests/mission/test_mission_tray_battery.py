@@ -6,6 +6,7 @@ import pytest
 from mission_support import Robot, S, actions, audit_events, commands, lcd
 
 from rdbot.mission import MissionConfig
+from rdbot.protocol import Action
 
 
 def test_loaded_is_refused_while_the_button_reads_zero(robot):
@@ -34,10 +35,21 @@ def test_a_tray_vanishing_in_transit_alerts_staff_once(robot, state):
     assert robot.m.state is state  # staff decide: cancel, or carry on
 
 
-def test_taking_the_tray_after_the_right_code_is_no_alarm(robot):
+def test_taking_the_tray_after_the_right_code_is_the_delivery_not_an_alarm(robot):
     robot.to_state(S.WAITING_DELIVERY)
     robot.keys("123456*")
-    assert not robot.m.tray(False, robot.now)
+    taken = robot.m.tray(False, robot.now)  # event 2 may be lost on the wire: the button says it all
+    assert not [m for m in taken.messages if m.action == "alert"]
+    assert [m.action for m in taken.messages if m.action == "delivery_confirmed"] == ["delivery_confirmed"]
+    assert robot.m.state is S.RETURNING_HOME
+
+
+def test_at_the_door_the_hatch_command_is_sent_again_until_it_takes(robot):
+    robot.to_state(S.WAITING_DELIVERY)
+    assert commands(robot.m.tick(robot.later(2.0).now)) == [(Action.UNLOCK, 123456)]
+    assert not robot.m.tick(robot.later(1.0).now)
+    robot.keys("123456*")
+    assert commands(robot.m.tick(robot.later(2.0).now)) == [(Action.OPEN_SERVO, 0)]
 
 
 def test_a_returning_tray_that_vanishes_alerts(robot):

@@ -16,6 +16,7 @@ class MissionConfig:
     keypad_attempts: int = 5  # wrong codes in a row that lock the keypad
     keypad_lockout_s: float = 300.0  # how long the keypad stays locked (staff may unlock sooner)
     leg_timeout_s: float = 600.0  # a moving leg not finished by then fails (SPEC: 10 minutes)
+    reassert_s: float = 2.0  # at the door, UNLOCK / OPEN_SERVO is sent again this often
     battery_low_pct: int = 20  # at home below this: NEEDS_CHARGE
     battery_charged_pct: int = 80  # NEEDS_CHARGE ends at or above this
     battery_critical_pct: int = 10  # en route below this: abort and go home
@@ -28,6 +29,7 @@ class MissionConfig:
         _check_int("keypad_attempts", self.keypad_attempts, 1, 100)
         _check_seconds("keypad_lockout_s", self.keypad_lockout_s)
         _check_seconds("leg_timeout_s", self.leg_timeout_s)
+        _check_seconds("reassert_s", self.reassert_s)
         for name in ("battery_low_pct", "battery_charged_pct", "battery_critical_pct"):
             _check_int(name, getattr(self, name), 0, 100)
         if not self.battery_critical_pct <= self.battery_low_pct <= self.battery_charged_pct:

@@ -85,6 +85,7 @@ class MissionMachine:
         self._tray: bool | None = None
         self._battery: int | None = None
         self._leg_since: float | None = None
+        self._reassert_at = 0.0  # when the door's hatch command is next sent again
         self._run = secrets.token_hex(4)
         self._seq = 0
         self._fx = _Effects(0.0)
@@ -174,6 +175,7 @@ class MissionMachine:
             self._set_state(_S.WAITING_DELIVERY)
             self._keypad = self._new_keypad(current)
             self._command(Action.UNLOCK, int(current.code or 0))
+            self._reassert_at = self._fx.now + self._config.reassert_s
             self._command(Action.LCD_MSG, LCD_ENTER_CODE)
         elif state is _S.RETURNING_HOME and marker_id in self._config.home_markers:
             self._fx = _Effects(now)
@@ -219,8 +221,16 @@ class MissionMachine:
         return self._finish()
 
     def tray(self, present: bool, now: float) -> Outcome:
-        """The payload button's reading; a tray that vanishes while it should be aboard alerts staff."""
+        """The payload button's reading; a tray that vanishes while it should be aboard alerts staff.
+
+        At the door after the right code, the tray leaving is the delivery itself: it counts as
+        event 2 (the base's event may have been lost on the wire; the two are handled alike).
+        """
         before, self._tray = self._tray, present
+        current = self._current
+        opened = self._state is _S.WAITING_DELIVERY and current is not None and current.opened_by is not None
+        if not present and before is True and opened:
+            return self.hatch_opened(now)
         if present or before is False or not self._tray_expected():
             return NOTHING
         self._fx = _Effects(now)
@@ -255,21 +265,40 @@ class MissionMachine:
         return self._finish()
 
     def tick(self, now: float) -> Outcome:
-        """Time passes: keypad lockouts end, legs that take too long fail."""
+        """Time passes: keypad lockouts end, legs that take too long fail, the door's hatch command repeats.
+
+        The command packet has no checksum, so a lost or garbled UNLOCK or OPEN_SERVO must not strand
+        a delivery: at the door, the command that puts the base where it should be is sent again every
+        `reassert_s` (the base takes a repeat as a no-op).
+        """
         keypad_due = self._keypad is not None and self._keypad.expired(now)
         leg_due = (
             self._state in MOVING_STATES
             and self._leg_since is not None
             and now - self._leg_since >= self._config.leg_timeout_s
         )
-        if not (keypad_due or leg_due):
+        door_due = self._state is _S.WAITING_DELIVERY and now >= self._reassert_at
+        if not (keypad_due or leg_due or door_due):
             return NOTHING
         self._fx = _Effects(now)
         if keypad_due:
             self._unlock_keypad(SYSTEM, "the lockout time is over")
         if leg_due:
             self._leg_timed_out()
+        if door_due:
+            self._reassert_at = now + self._config.reassert_s
+            self._door_command()
         return self._finish()
+
+    def _door_command(self) -> None:
+        """At the door: UNLOCK(code) until the right code, then OPEN_SERVO until the tray is taken."""
+        current = self._current
+        if current is None:
+            return
+        if current.opened_by is None:
+            self._command(Action.UNLOCK, int(current.code or 0))
+        else:
+            self._command(Action.OPEN_SERVO)
 
     def restore(self, saved: SavedMission, now: float) -> Outcome:
         """Resume after a restart (docs/missions.md, "Restart"); only on a machine that has done nothing."""
