@@ -55,9 +55,29 @@ def test_servo_angles_default_and_given(rig):
     assert rig.outputs.servo_deg == 0  # locked at start
     for action, arg, expected in [(Action.OPEN_SERVO, 0, 90), (Action.CLOSE_SERVO, 0, 0),
                                   (Action.OPEN_SERVO, 120, 120), (Action.CLOSE_SERVO, 10, 10)]:
+        if action is Action.OPEN_SERVO:
+            rig.send(Action.UNLOCK, 123456)  # CLOSE_SERVO ends delivery mode; opening needs it
         rig.send(action, arg)
         rig.tick()
         assert rig.outputs.servo_deg == expected
+
+
+def test_the_hatch_opens_only_in_delivery_mode(rig):
+    rig.send(Action.OPEN_SERVO)  # e.g. a garbled STOP (5 -> 7): the packet has no checksum
+    rig.tick()
+    assert rig.outputs.servo_deg == 0
+    assert rig.controller.stats.refused == 1
+
+
+def test_a_repeated_unlock_keeps_the_stars_on_the_lcd(rig):
+    rig.send(Action.UNLOCK, 123456)
+    rig.send(Action.LCD_MSG, 103)
+    rig.tick()
+    stars = rig.outputs.lcd
+    rig.send(Action.UNLOCK, 123456)
+    rig.tick()
+    assert rig.outputs.lcd == stars
+    assert rig.controller.mode is BaseMode.DELIVERY
 
 
 def test_servo_angle_out_of_range_is_ignored(rig):
@@ -121,7 +141,7 @@ def test_a_tray_taken_outside_delivery_mode_raises_no_event(rig):
     rig.send(Action.OPEN_SERVO)
     rig.set(button=False)
     rig.run(500)
-    assert rig.outputs.servo_deg == 90
+    assert rig.outputs.servo_deg == 0  # refused: not in delivery mode
     assert all(p.event is Event.NONE for _, p in rig.packets)
 
 

@@ -55,18 +55,22 @@ def test_run_once_carries_commands_in_and_telemetry_out():
     controller = BaseController(BaseConfig(calibration_samples=10))
     received: list[Telemetry] = []
     decoder = Decoder(Telemetry)
+    drives = None
     for ms in range(1000):
         clock[0] = ms / 1000
         if ms == 20:
-            brain.write(Command(Action.FWD, 0).to_bytes() + Command(Action.OPEN_SERVO, 0).to_bytes())
+            brain.write(Command(Action.FWD, 0).to_bytes())
+        if ms == 900:
+            drives = bench.drives
+            brain.write(Command(Action.UNLOCK, 42).to_bytes() + Command(Action.OPEN_SERVO, 0).to_bytes())
         run_once(controller, hardware(bench), base, clock[0])
         received += decoder.feed(brain.read())
     assert len(received) >= 19
     assert (received[-1].left, received[-1].right, received[-1].battery) == (80, 90, 64)
-    left, right = bench.drives
+    left, right = drives
     assert left == WheelDrive(180) and 130 <= right.pwm < 180  # centring toward the right (larger) side
     assert bench.servo_deg == 90
-    assert bench.lines == ("Robot pret      ", "En attente...   ")
+    assert bench.lines[0].startswith("Entrez le code")
 
 
 @settings(max_examples=60, deadline=None)

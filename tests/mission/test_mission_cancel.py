@@ -61,7 +61,7 @@ def test_a_returned_tray_is_opened_at_home_for_staff_to_take_out(robot):
     robot.to_state(S.GOING_TO_ROOM)
     robot.do("order_cancelled", id="A1")
     home = robot.m.arrived(29, robot.later(60).now)
-    assert commands(home) == [(Action.OPEN_SERVO, 0), lcd(4)]
+    assert commands(home) == [(Action.UNLOCK, 0), (Action.OPEN_SERVO, 0), lcd(4)]
     assert audit_events(home) == ["arrived", "tray_returned", "alert"]
     assert robot.m.state is S.MISSION_IDLE and robot.m.saved().returning_tray is None
 

@@ -66,14 +66,14 @@ def test_an_accepted_code_reopens_the_hatch():
     r = Robot().to_state(S.WAITING_DELIVERY)
     r.keys("123456*")
     _, outcome = _restarted(r)
-    assert commands(outcome) == [(Action.OPEN_SERVO, 0)]
+    assert commands(outcome) == [(Action.UNLOCK, 123456), (Action.OPEN_SERVO, 0)]
 
 
 def test_a_returning_tray_is_still_expected_home():
     r = Robot().to_state(S.GOING_TO_ROOM)
     r.do("order_cancelled", id="A1")
     fresh, _ = _restarted(r)
-    assert commands(fresh.m.arrived(29, fresh.now))[0] == (Action.OPEN_SERVO, 0)
+    assert commands(fresh.m.arrived(29, fresh.now))[:2] == [(Action.UNLOCK, 0), (Action.OPEN_SERVO, 0)]
 
 
 def test_a_loaded_mission_without_its_tray_after_restart_alerts_at_the_first_reading():

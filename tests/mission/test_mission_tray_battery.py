@@ -49,7 +49,7 @@ def test_at_the_door_the_hatch_command_is_sent_again_until_it_takes(robot):
     assert commands(robot.m.tick(robot.later(2.0).now)) == [(Action.UNLOCK, 123456)]
     assert not robot.m.tick(robot.later(1.0).now)
     robot.keys("123456*")
-    assert commands(robot.m.tick(robot.later(2.0).now)) == [(Action.OPEN_SERVO, 0)]
+    assert commands(robot.m.tick(robot.later(2.0).now)) == [(Action.UNLOCK, 123456), (Action.OPEN_SERVO, 0)]
 
 
 def test_a_returning_tray_that_vanishes_alerts(robot):

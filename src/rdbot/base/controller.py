@@ -14,7 +14,9 @@ Decisions where SPEC §2 leaves room:
   away from a close wall, going straight (along the remaining wall, or on the gyro's heading), and a
   PID on L-R toward the larger side, the inner wheel never below 130 at cruise.
 - Delivery mode (UNLOCK) ends when the tray is taken (event 2) or on CLOSE_SERVO (a cancelled
-  delivery); motion commands are refused while it lasts.
+  delivery); motion commands are refused while it lasts. OPEN_SERVO is refused outside it: the
+  command packet has no checksum, and a garbled STOP (5 -> 7) must never open the hatch in transit.
+  A repeated UNLOCK (the brain re-sends it at the door) changes nothing.
 - The watchdog trips once per silence; any valid packet (HEARTBEAT included) re-arms it.
 - Calibration takes one gyro sample per tick; motion commands are refused until it is done.
 """
@@ -288,13 +290,17 @@ class BaseController:
             return
         self._accept()
         self._halt()
-        self._delivery = True
-        self._show(*LCD_MESSAGES[3])
+        if not self._delivery:  # a repeat (the brain re-sends it) leaves the LCD's stars alone
+            self._delivery = True
+            self._show(*LCD_MESSAGES[3])
 
     def _on_servo(self, command: Command) -> None:
         opening = command.action is Action.OPEN_SERVO
         if not 0 <= command.arg <= 180:
             self._bad_argument()
+            return
+        if opening and not self._delivery:
+            self._refuse()  # the hatch opens only in delivery mode: a garbled packet must not open it
             return
         self._accept()
         if opening:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Protocol
 
 from rdbot.protocol import Link
@@ -41,6 +41,32 @@ class Readings:
             raise ValueError(f"button must be True (tray present) or False, got {self.button!r}")
         if self.battery_pct is not None:
             _check_int("battery_pct", self.battery_pct, 0, 100)
+
+
+class _TrustedReadings:
+    """Builds a `Readings` without its checks: the same slots, filled by plain stores, then re-classed."""
+
+    __slots__ = tuple(f.name for f in fields(Readings))
+
+    def __init__(self, left_cm: int, right_cm: int, front_cm: int, back_cm: int, gyro_z_raw: int,
+                 button: bool, battery_pct: int | None) -> None:
+        self.left_cm = left_cm
+        self.right_cm = right_cm
+        self.front_cm = front_cm
+        self.back_cm = back_cm
+        self.gyro_z_raw = gyro_z_raw
+        self.button = button
+        self.battery_pct = battery_pct
+        self.__class__ = Readings
+
+
+def trusted_readings(left_cm: int, right_cm: int, front_cm: int, back_cm: int, gyro_z_raw: int,
+                     button: bool, battery_pct: int | None) -> Readings:
+    """A `Readings` from values our own code guarantees in range (the simulator's), skipping the checks.
+
+    Drivers of real hardware build `Readings(...)`, which validates every field.
+    """
+    return _TrustedReadings(left_cm, right_cm, front_cm, back_cm, gyro_z_raw, button, battery_pct)  # type: ignore[return-value]
 
 
 @dataclass(frozen=True, slots=True)

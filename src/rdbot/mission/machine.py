@@ -291,13 +291,12 @@ class MissionMachine:
         return self._finish()
 
     def _door_command(self) -> None:
-        """At the door: UNLOCK(code) until the right code, then OPEN_SERVO until the tray is taken."""
+        """At the door: UNLOCK(code), and once the right code is in, OPEN_SERVO, until the tray is taken."""
         current = self._current
         if current is None:
             return
-        if current.opened_by is None:
-            self._command(Action.UNLOCK, int(current.code or 0))
-        else:
+        self._command(Action.UNLOCK, int(current.code or 0))
+        if current.opened_by is not None:
             self._command(Action.OPEN_SERVO)
 
     def restore(self, saved: SavedMission, now: float) -> Outcome:
@@ -473,6 +472,7 @@ class MissionMachine:
 
     def _arrive_home(self) -> None:
         if self._returning_tray is not None:
+            self._command(Action.UNLOCK, 0)  # the base opens its hatch only in delivery mode
             self._command(Action.OPEN_SERVO)
             self._audit(AuditEvent.TRAY_RETURNED, None, detail=f"order {self._returning_tray}")
             self._alert(
@@ -537,10 +537,10 @@ class MissionMachine:
             self._keypad = self._new_keypad(current, saved.keypad_failures)
             if saved.keypad_locked:
                 self._keypad.lock(now)
+            self._command(Action.UNLOCK, int(current.code or 0))
             if current.opened_by is not None:
                 self._command(Action.OPEN_SERVO)
             else:
-                self._command(Action.UNLOCK, int(current.code or 0))
                 self._command(Action.LCD_MSG, LCD_ENTER_CODE)
         elif saved.state is _S.NEEDS_CHARGE:
             self._command(Action.LCD_MSG, LCD_BATTERY_LOW)
