@@ -1,10 +1,6 @@
 """Navigation on the floor plan: map.bin, the coarse grid, the A* planner and the path follower."""
 
-from rdbot.nav.follower import FollowerConfig, PathFollower
-from rdbot.nav.grid import MAX_GRID_CELLS, CoarseGrid
-from rdbot.nav.mapbin import MapFormatError, read_map, write_map
-from rdbot.nav.planner import NoPath, astar
-from rdbot.nav.waypoints import MAX_PATH, PathTooLong, waypoints
+from rdbot._lazy import lazy_exports
 
 __all__ = [
     "MAX_GRID_CELLS",
@@ -20,3 +16,12 @@ __all__ = [
     "astar",
     "waypoints",
 ]
+
+# Loaded on first use: the planner compiles with numba, which `rdbot --help` should not wait for.
+lazy_exports(__name__, {
+    "follower": ("FollowerConfig", "PathFollower"),
+    "grid": ("MAX_GRID_CELLS", "CoarseGrid"),
+    "mapbin": ("MapFormatError", "read_map", "write_map"),
+    "planner": ("NoPath", "astar"),
+    "waypoints": ("MAX_PATH", "PathTooLong", "waypoints"),
+})

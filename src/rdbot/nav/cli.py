@@ -5,15 +5,17 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-
-from PIL import Image, UnidentifiedImageError
+from typing import TYPE_CHECKING
 
 from rdbot.cli import CliError
-from rdbot.nav.grid import CELL_SIZE_M, CoarseGrid
-from rdbot.nav.mapbin import write_map
-from rdbot.sites import Site, SiteError, UnknownPlace, resolve_site
-from rdbot.sites.render import PIXELS_PER_METER, render_site
-from rdbot.sites.scan import THRESHOLD, walls_from_image
+
+if TYPE_CHECKING:
+    from rdbot.sites import Site
+
+# The scanner's and the renderer's defaults (checked by tests/web/test_web_startup.py), written
+# here so that `rdbot --help` does not import numpy and Pillow for two numbers.
+_THRESHOLD = 128
+_PIXELS_PER_METER = 30.0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -36,8 +38,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     imp.add_argument("-o", "--output", type=Path, required=True, metavar="MAP_BIN", help="map.bin to write")
     imp.add_argument(
-        "--threshold", type=int, default=THRESHOLD, metavar="T",
-        help=f"grey level (1-255) below which a pixel is a wall (default {THRESHOLD})",
+        "--threshold", type=int, default=_THRESHOLD, metavar="T",
+        help=f"grey level (1-255) below which a pixel is a wall (default {_THRESHOLD})",
     )
     imp.set_defaults(run=_run_import)
 
@@ -53,13 +55,19 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="plan and draw a path between two places: room names, 'kitchen' or marker ids (F-024:kitchen)",
     )
     render.add_argument(
-        "--scale", type=float, default=PIXELS_PER_METER, metavar="S",
-        help=f"picture pixels per metre (default {PIXELS_PER_METER:g})",
+        "--scale", type=float, default=_PIXELS_PER_METER, metavar="S",
+        help=f"picture pixels per metre (default {_PIXELS_PER_METER:g})",
     )
     render.set_defaults(run=_run_render)
 
 
 def _run_import(args: argparse.Namespace) -> int:
+    from PIL import Image, UnidentifiedImageError
+
+    from rdbot.nav.grid import CELL_SIZE_M, CoarseGrid
+    from rdbot.nav.mapbin import write_map
+    from rdbot.sites.scan import walls_from_image
+
     scale = args.meters_per_pixel
     if not (math.isfinite(scale) and scale > 0):
         raise CliError(f"--meters-per-pixel must be a positive number of metres, got {scale}")
@@ -96,6 +104,9 @@ def _run_import(args: argparse.Namespace) -> int:
 
 
 def _run_render(args: argparse.Namespace) -> int:
+    from rdbot.sites import SiteError, resolve_site
+    from rdbot.sites.render import render_site
+
     if not (math.isfinite(args.scale) and args.scale > 0):
         raise CliError(f"--scale must be a positive number of picture pixels per metre, got {args.scale}")
     try:
@@ -120,6 +131,7 @@ def _run_render(args: argparse.Namespace) -> int:
 def _planned_path(site: Site, spec: str) -> list[tuple[float, float]]:
     """The smoothed planned path between the calibrated poses of two places, as (x, y) metres."""
     from rdbot.nav import NoPath, astar, waypoints  # the planner (and numba) only when a path is asked for
+    from rdbot.sites import UnknownPlace
 
     origin, _, destination = spec.partition(":")
     if not origin or not destination:

@@ -1,8 +1,7 @@
 """The brain-base wire, sans-I/O: packets, the stream decoder, and the links that carry bytes."""
 
+from rdbot._lazy import lazy_exports
 from rdbot.protocol.decoder import Decoder, DecoderStats
-from rdbot.protocol.links import DEFAULT_BAUD, Link, LinkError, PtyLink, SerialLink, pty_pair
-from rdbot.protocol.memory_link import LineStats, LinkFaults, MemoryLink, memory_pair, parse_faults
 from rdbot.protocol.packets import (
     BATTERY_UNKNOWN,
     COMMAND_SIZE,
@@ -51,3 +50,9 @@ __all__ = [
     "parse_faults",
     "pty_pair",
 ]
+
+# Loaded on first use: the links need pyserial and numpy, which `rdbot --help` should not wait for.
+lazy_exports(__name__, {
+    "links": ("DEFAULT_BAUD", "Link", "LinkError", "PtyLink", "SerialLink", "pty_pair"),
+    "memory_link": ("LineStats", "LinkFaults", "MemoryLink", "memory_pair", "parse_faults"),
+})

@@ -6,9 +6,12 @@ import argparse
 import dataclasses
 import json
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from rdbot.cli import CliError
-from rdbot.store.sqlite import Store, StoreError
+
+if TYPE_CHECKING:
+    from rdbot.store.sqlite import Store
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -33,6 +36,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _open(file: str) -> Store:
+    from rdbot.store.sqlite import Store, StoreError
+
     path = Path(file)
     if not path.is_file():
         raise CliError(f"no store file at {path}: give the path of an existing store")
