@@ -69,8 +69,9 @@ def test_a_whole_delivery_cycle_with_plain_values():
     assert loop.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: loop.state == "GOING_TO_ROOM")
     assert loop.run(90.0, until=lambda: loop.state == "WAITING_DELIVERY")
     assert loop.base.pose.distance_to(loop.site.markers[24].pose) <= 0.3
+    loop.run(0.5)
     unlock = [c for _, c in loop.commands() if c.action is Action.UNLOCK]
-    assert len(unlock) == 1
+    assert len(unlock) == 3 and len(set(unlock)) == 1  # repeated: a lost packet loses nothing
     code = f"{unlock[0].arg:06d}"
     keys = [Request("keypad", PATIENT, {"key": k}) for k in (*code, "*")]
     loop.run(0.5, keys)
@@ -101,7 +102,8 @@ def test_a_command_leaves_at_least_every_half_second_while_waiting(dt):
     loop.run(10.0, dt=dt)  # waiting for loading
     assert loop.state == "WAITING_LOADING"
     waiting = loop.commands(since)
-    assert {c.action for _, c in waiting} == {Action.HEARTBEAT}
+    assert {c.action for _, c in waiting} <= {Action.HEARTBEAT, Action.LCD_MSG}  # no motion at all
+    assert sum(c.action is Action.HEARTBEAT for _, c in waiting) >= len(waiting) - 2  # the LCD's repeats
     assert _max_gap([since] + [t for t, _ in waiting]) <= 0.5 + 1e-9
     assert _max_gap([t for t, _ in loop.commands()]) <= 0.5 + 1e-9
 

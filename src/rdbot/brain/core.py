@@ -19,6 +19,7 @@ from rdbot.brain.api import SYSTEM, Actor, Message, Record, Request, Role
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.pilot import Pilot
+from rdbot.brain.repeats import Repeater
 from rdbot.brain.safety import HEARTBEAT, OPEN_RANGES, STOP, Ranges
 from rdbot.geometry import Detection, Pose
 from rdbot.locate import Localiser, Recalibration, RecalKind
@@ -101,6 +102,7 @@ class BrainCore:
         self._leg: tuple[MissionState, int | None] = (self._mission.state, None)
         self._hatch_open = False
         self._alerts: deque[dict[str, Any]] = deque(maxlen=_RECENT_ALERTS)
+        self._repeats = Repeater(self._config.command_repeats)
         self._fx = _Collect()
         self._run = secrets.token_hex(4)  # audit ids stay unique across restarts
         self._audit_seq = 0
@@ -145,6 +147,8 @@ class BrainCore:
     def _apply(self, outcome: Outcome) -> None:
         """Collect a mission outcome and point the pilot at the mission's destination."""
         self._fx.add(outcome)
+        for command in outcome.base_commands:
+            self._repeats.sent(command)
         leg = (self._mission.state, self._mission.destination)
         if leg == self._leg:
             return
@@ -182,6 +186,7 @@ class BrainCore:
             self._on_notices(self._pilot.obstacle(self._ranges, now), now)
         if new_event and packet.event is Event.HATCH_OPENED:
             self._hatch_open = False
+            self._repeats.cancel(Action.UNLOCK, Action.OPEN_SERVO)  # done: the base has relocked
             self._apply(self._mission.hatch_opened(now))
         if previous is None or packet.button != previous.button:
             self._apply(self._mission.tray(bool(packet.button), now))
@@ -235,6 +240,7 @@ class BrainCore:
             return
         step = self._pilot.step(self._localiser.pose, self._ranges, now)
         self._fx.commands.append(step.command)
+        self._fx.commands += self._repeats.due()
         self._on_notices(step.notices, now)
 
     def _on_notices(self, notices: Sequence[NavNotice], now: float) -> None:
