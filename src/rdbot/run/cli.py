@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from rdbot.cli import CliError
+from rdbot.web.accounts import default_data_dir
 
 DEFAULT_ORDERS = "F-032,F-024,F-041"
 
@@ -34,7 +35,9 @@ def _register_sim(subparsers: Any) -> None:
     sim.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1)")
     sim.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080; 0 = any free)")
     sim.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
-    sim.add_argument("--data", type=Path, default=None, help="store and accounts folder (default: per user)")
+    sim.add_argument("--data", type=Path, default=None, metavar="DIR",
+                     help=f"accounts and store folder (default {default_data_dir()}, the same as"
+                     " `rdbot users` and `rdbot brain`; the simulation's store is sim.sqlite there)")
     sim.add_argument("--seed", type=int, default=0, help="seed of the simulated world")
     sim.add_argument("--people", type=int, default=4, help="pedestrians in the corridors (default 4)")
     sim.add_argument("--demo", metavar="ROOMS", default=None,
@@ -46,7 +49,6 @@ def _sim(args: argparse.Namespace) -> int:
     import asyncio
 
     from rdbot.run.simserve import serve_sim
-    from rdbot.web.accounts import default_data_dir
 
     if args.speed <= 0:
         raise CliError(f"--speed must be positive, got {args.speed}")
@@ -54,7 +56,7 @@ def _sim(args: argparse.Namespace) -> int:
         raise CliError(f"--people must be 0 or more, got {args.people}")
     site = _site(args.site)
     demo = _rooms(site, args.demo, "--demo") if args.demo else ()
-    data = args.data or default_data_dir() / "sim"
+    data = args.data or default_data_dir()
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
                               people=args.people, demo_orders=demo, on_ready=lambda s: print(s, flush=True)))
@@ -210,7 +212,6 @@ def _brain(args: argparse.Namespace) -> int:
 
 
 def _default_data() -> Path:
-    from rdbot.web.accounts import default_data_dir
 
     return default_data_dir()
 

@@ -9,8 +9,13 @@ from pathlib import Path
 from rdbot.run.actors import Delays
 from rdbot.run.lockstep import SimOptions, Simulation
 from rdbot.sites import Site
+from rdbot.web.accounts import DEMO_STAFF, Accounts, default_pin, open_accounts
+
+SIM_STORE = "sim.sqlite"
+"""The simulation's store file in the data folder, apart from the robot's `rdbot.sqlite`."""
 
 _MAX_BLOCK_S = 0.02  # the longest the simulation may hold the event loop in one go (wall seconds)
+_ANY_ADDRESS = ("", "0.0.0.0", "::")
 
 
 async def pace(sim: Simulation, speed: float, *, frame_s: float = 0.01) -> None:
@@ -45,19 +50,19 @@ async def serve_sim(
 ) -> None:
     """Serve the dashboard of a simulated robot until cancelled.
 
-    With `demo_orders`, a scripted nurse and patients play the ward (a newcomer just watches);
-    otherwise people order, load and type codes from the dashboard, and only the trays are
-    handled by the simulation's hands.
+    `data_dir` holds the accounts (the same `accounts.json` as `rdbot users` and `rdbot brain`)
+    and the simulation's store, `SIM_STORE`. With `demo_orders`, a scripted nurse and patients
+    play the ward (a newcomer just watches); otherwise people order, load and type codes from the
+    dashboard, and only the trays are handled by the simulation's hands.
     """
     import uvicorn
 
-    from rdbot.web.accounts import open_accounts
     from rdbot.web.app import create_app
 
     data_dir.mkdir(parents=True, exist_ok=True)
     options = SimOptions(seed=seed, people=people, orders=demo_orders, scripted=bool(demo_orders),
                          delays=Delays())
-    sim = Simulation(site, data_dir / "rdbot.sqlite", options)
+    sim = Simulation(site, data_dir / SIM_STORE, options)
     accounts = open_accounts(data_dir, site.rooms)
     app = create_app(sim.service, accounts)
     server = uvicorn.Server(uvicorn.Config(app, host=host, port=port, log_level="warning"))
@@ -69,7 +74,7 @@ async def serve_sim(
     stepping = asyncio.create_task(pace(sim, speed))
     if server.started:
         bound = server.servers[0].sockets[0].getsockname()[1] if server.servers else port
-        on_ready(_banner(host, bound, accounts.defaults_in_force(), speed))
+        on_ready(banner(site.name, host, bound, accounts, speed))
     try:
         await serving
     finally:
@@ -77,14 +82,21 @@ async def serve_sim(
         sim.close()
 
 
-def _banner(host: str, port: int, defaults: list[str], speed: float) -> str:
-    lines = [f"R.D simulation running at {speed:g}x real time", f"  dashboard: http://{host}:{port}/"]
-    if defaults:
-        lines += [
-            "  staff:     admin / robot2024   or   infirmier / soins123",
-            "  patient:   room F-024 with PIN 0024 (the last 4 digits of the room)",
-            f"  warning: demonstration credentials in force ({', '.join(defaults)}):"
-            " change them with `rdbot users` before real use",
-        ]
-    lines.append("  stop with Ctrl+C")
+def banner(site_name: str, host: str, port: int, accounts: Accounts, speed: float) -> str:
+    """What `rdbot sim` prints once serving: the URL to open, how to log in, where the accounts are."""
+    shown = "127.0.0.1" if host in _ANY_ADDRESS else f"[{host}]" if ":" in host else host
+    url = f"http://{shown}:{port}/"
+    lines = [f"R.D simulation of {site_name} running at {speed:g}x real time",
+             f"  dashboard: {url}   (API: {url}docs)"]
+    if host in _ANY_ADDRESS:
+        lines.append(f"             also on this machine's network addresses, port {port}")
+    defaults = accounts.defaults_in_force()
+    staff = [f"{name} / {password}" for name, password in DEMO_STAFF.items() if f"staff {name}" in defaults]
+    if staff:
+        lines.append("  staff:     " + "   or   ".join(staff))
+    if accounts.rooms and any(d.startswith("PIN") for d in defaults):
+        room = min(accounts.rooms)
+        lines.append(f"  patient:   room {room} with PIN {default_pin(room)} (the last 4 digits of the room)")
+    note = "demonstration defaults: change them with `rdbot users`" if defaults else "set with `rdbot users`"
+    lines += [f"  accounts:  {accounts.path} ({note})", "  stop with Ctrl+C"]
     return "\n".join(lines)

@@ -21,8 +21,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         f"Passwords and PINs are asked for without echo. Note: {_RESTART}.",
     )
     users.add_argument("--data", type=Path, default=None, metavar="DIR",
-                       help=f"the data folder (default: {default_data_dir()}, the robot's;"
-                       f" `rdbot sim` keeps its own in {default_data_dir() / 'sim'})")
+                       help=f"the data folder (default: {default_data_dir()}, the one `rdbot sim` and"
+                       " `rdbot brain` use too)")
     actions = users.add_subparsers(title="actions", metavar="ACTION", required=True)
     listing = actions.add_parser("list", help="staff users, rooms, and which demonstration defaults remain")
     listing.set_defaults(run=_list)
