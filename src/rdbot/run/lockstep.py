@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 
 from rdbot.base.controller import BaseConfig, BaseController
-from rdbot.base.hal import run_once
 from rdbot.brain.api import Actor, Message, Request, Role
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Pose
@@ -30,7 +29,7 @@ from rdbot.protocol import LinkFaults, memory_pair
 from rdbot.run.actors import Delays, People, WardHands
 from rdbot.run.service import BrainService
 from rdbot.sim.floor import Box, Floor
-from rdbot.sim.hardware import sim_hardware
+from rdbot.sim.hardware import step_base
 from rdbot.sim.world import World, WorldParams
 from rdbot.sites import Site
 from rdbot.store import Store
@@ -71,7 +70,6 @@ class Simulation:
             floor, home, markers=site.markers.values(), params=params, seed=opts.seed, people=opts.people
         )
         self.base = BaseController(BaseConfig.from_settings(site.base_settings))
-        self._hardware = sim_hardware(self.world)
         self.brain_link, self.base_link = memory_pair(lambda: self.now, faults=opts.faults, seed=opts.seed)
         self._store_path = store_path
         self.store = Store(store_path)
@@ -121,8 +119,7 @@ class Simulation:
     def step(self) -> None:
         """Advance everything by one step."""
         dt = self.options.step_s
-        run_once(self.base, self._hardware, self.base_link, self.now)
-        self.world.step(dt)
+        step_base(self.base, self.world, self.base_link, dt)
         self.now = self.world.now
         self._hands(self.now)
         telemetry = self.brain_link.read()

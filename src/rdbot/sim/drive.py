@@ -18,10 +18,9 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 from rdbot.base.controller import BaseController
-from rdbot.base.hal import run_once
 from rdbot.geometry import Pose, wrap_angle
 from rdbot.protocol import Action, Command, Decoder, LinkFaults, Telemetry, memory_pair
-from rdbot.sim.hardware import sim_hardware
+from rdbot.sim.hardware import step_base
 from rdbot.sim.world import Collision, World
 
 _SCRIPT_HELP = 'expected "TIME:ACTION [ARG], ..." such as "0:FWD 0, 10:RIGHT 90, 12:STOP"'
@@ -155,7 +154,6 @@ def drive_base(
         raise ValueError(f"heartbeat_s must be positive or None, got {heartbeat_s!r}")
     pending = sorted(commands, key=lambda pair: pair[0])
     brain, base = memory_pair(lambda: world.now, faults=faults, seed=link_seed)
-    hardware = sim_hardware(world)
     decoder = Decoder(Telemetry)
     heartbeat = Command(Action.HEARTBEAT).to_bytes()
     beat = math.inf if heartbeat_s is None else heartbeat_s
@@ -166,8 +164,7 @@ def drive_base(
         if world.now - last_sent >= beat:
             brain.write(heartbeat)
             last_sent = world.now
-        run_once(controller, hardware, base, world.now)
-        world.step(step_s)
+        step_base(controller, world, base, step_s)
         decoder.feed(brain.read())  # telemetry of the boot is not recorded
     start_s = world.now
     reckoning = _DeadReckoning(world.truth)
@@ -187,8 +184,7 @@ def drive_base(
         if now - last_sent >= beat:
             brain.write(heartbeat)
             last_sent = now
-        run_once(controller, hardware, base, now)
-        world.step(step_s)
+        step_base(controller, world, base, step_s)
         arrived = brain.read()
         if arrived:
             for packet in decoder.feed(arrived):

@@ -1,13 +1,16 @@
-"""The base's peripherals over a simulated World: one object implementing every HAL Protocol.
+"""The base's peripherals over a simulated World: one object implementing every HAL Protocol, and a fast loop.
 
     hardware = sim_hardware(world)
     run_once(controller, hardware, link, world.now)   # reads the world's sensors, drives its actuators
     world.step(0.005)
+
+    step_base(controller, world, link, 0.005)         # the same in one call, without the HAL's checks
 """
 
 from __future__ import annotations
 
-from rdbot.base.hal import Hardware, WheelDrive
+from rdbot.base.hal import Controller, Hardware, Outputs, WheelDrive
+from rdbot.protocol import Link
 from rdbot.sim.world import World
 
 
@@ -52,3 +55,17 @@ def sim_hardware(world: World) -> Hardware:
     """The `Hardware` bundle for `run_once`, every peripheral backed by `world`."""
     sim = SimHardware(world)
     return Hardware(sim, sim, sim, sim, sim, sim, sim)
+
+
+def step_base(controller: Controller, world: World, link: Link, dt: float) -> Outputs:
+    """One loop of the base on the simulated robot, then `dt` seconds of the world.
+
+    What `run_once` over `sim_hardware(world)` followed by `world.step(dt)` does, the fast way: the
+    world's readings are in range by construction, so they skip the driver checks, and the actuators
+    are applied by the world's step only when the controller's outputs changed.
+    """
+    outputs = controller.tick(world.now, link.read(), world.readings())
+    if outputs.tx:
+        link.write(outputs.tx)
+    world.step(dt, outputs)
+    return outputs

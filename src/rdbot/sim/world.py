@@ -25,7 +25,7 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
-from rdbot.base.hal import Outputs, Readings, WheelDrive
+from rdbot.base.hal import Outputs, Readings, WheelDrive, trusted_readings
 from rdbot.geometry import Detection, Pose
 from rdbot.sim import raycast
 from rdbot.sim.floor import Floor
@@ -222,7 +222,7 @@ class World:
     def readings(self) -> Readings:
         """What the base's sensors read now."""
         left, right, front, back = self._ranges
-        return Readings(left, right, front, back, self._gyro_raw, self.button, self.battery_pct)
+        return trusted_readings(left, right, front, back, self._gyro_raw, self.button, self.battery_pct)
 
     @property
     def ranges_cm(self) -> tuple[int, int, int, int]:
