@@ -16,9 +16,11 @@ Run: `python bench/scenario.py [--seed 1] [--samples 200] [--skip-realtime]`.
     ("Batterie faible"), one at or above 80 % ends it with LCD_MSG 4; each is persisted to the
     store before it is sent, as every state change is. Latency = from the moment the packet's last
     byte is written into the pty until the command's last byte is read back (p50, p99; target
-    p99 <= 5 ms). The obstacle event (1) causes no command of its own: the base has already
-    stopped, and the brain's next command comes at its next navigation step (every 200 ms); that
-    delay is measured too, while the brain drives.
+    p99 <= 5 ms). Peers: the same tick timed in-process (what the brain itself costs), and a
+    Python process that only echoes bytes on a pty (what the pty and two processes cost).
+    The obstacle event (1) causes no command of its own: the base has already stopped, and the
+    brain's next command comes at its next navigation step (every 200 ms); that delay is
+    measured too, while the brain drives.
 (c) The brain's CPU use (utime + stime of its process, /proc/PID/stat) idle (MISSION_IDLE,
     telemetry at 20 Hz, no dashboard) and while driving (a delivery with `rdbot base` on a
     null-modem, the robot on its way to the room).
@@ -349,6 +351,59 @@ def obstacle_latency(brain: _Brain, base: _FakeBase, samples: int) -> tuple[list
     return latencies, kinds
 
 
+_ECHO = """
+import select, sys
+from rdbot.protocol import SerialLink
+link = SerialLink.open(sys.argv[1])
+print("ready", flush=True)
+while True:
+    select.select([link.fileno()], [], [])
+    link.write(link.read())
+"""
+
+
+def echo_latency(samples: int) -> list[float]:
+    """Peer: ms for a 12-byte packet to come back from a Python process echoing on the same kind of pty."""
+    link, path = pty_pair()
+    echo = subprocess.Popen([sys.executable, "-c", _ECHO, path], stdout=subprocess.PIPE, text=True)
+    try:
+        assert echo.stdout is not None and echo.stdout.readline().strip() == "ready"
+        packet = Telemetry(200, 200, 200, 200, 0, 0, 0, 0, 100).to_bytes()
+        latencies = []
+        for _ in range(samples):
+            got = b""
+            link.write(packet)
+            sent = time.perf_counter()
+            while len(got) < len(packet):
+                select.select([link.fileno()], [], [], 1.0)
+                got += link.read()
+            latencies.append(1000 * (time.perf_counter() - sent))
+            time.sleep(0.01)
+    finally:
+        echo.kill()
+        echo.wait()
+        link.close()
+    return latencies
+
+
+def tick_latency(samples: int, folder: Path) -> list[float]:
+    """Peer: ms of BrainService.tick itself (core + store commit) for the same battery packets, in-process."""
+    site = demo_site()
+    store = Store(folder / "tick.sqlite")
+    service = BrainService(site, BrainCore(site), store, _Sink(), time.monotonic, simulation=False)
+    packet = Telemetry(200, 200, 200, 200, 0, 0, 0, 0, 100)
+    service.tick(packet.to_bytes())
+    latencies = []
+    for n in range(samples):
+        packet = replace(packet, battery=15 if n % 2 == 0 else 90)
+        began = time.perf_counter()
+        service.tick(packet.to_bytes())
+        latencies.append(1000 * (time.perf_counter() - began))
+        time.sleep(0.01)
+    store.close()
+    return latencies
+
+
 def idle_and_latency(samples: int, folder: Path) -> tuple[float, list[str]]:
     base = _FakeBase()
     brain = _Brain(base.path, folder / "fake-base")
@@ -363,6 +418,8 @@ def idle_and_latency(samples: int, folder: Path) -> tuple[float, list[str]]:
         brain.close()
         base.link.close()
     rows = [_row("battery packet -> LCD_MSG (same tick)", battery, "target p99 <= 5 ms"),
+            _row("peer: the same tick in-process (core+store)", tick_latency(samples, folder), ""),
+            _row("peer: 12 bytes echoed by a Python process", echo_latency(samples), ""),
             _row("obstacle packet -> next command (nav step)", obstacle, "bounded by nav_step_s (200 ms)")]
     kinds_text = ", ".join(f"{k} {n}" for k, n in sorted(kinds.items()))
     rows.append(f"      next command after an obstacle: {kinds_text}")
