@@ -25,6 +25,7 @@ from typing import Any
 import pytest
 from websockets.sync.client import connect
 
+from rdbot.protocol import Command, Decoder, Telemetry, pty_pair
 from rdbot.run.nullmodem import NullModem
 
 STAFF = {"user": "infirmier", "pass": "soins123"}
@@ -291,3 +292,51 @@ def test_a_killed_brain_is_restarted_and_nothing_is_lost(idle):
         assert idle.staff("DELETE", f"/orders/{order_id}")["ok"]
     idle.wait_state("MISSION_IDLE")
     assert {idle.stored(o)["status"] for o in ("rt-3", "rt-4")} == {"cancelled"}
+
+
+def _heartbeats_arrive(link: Any, seconds: float = 20.0) -> bool:
+    """Play the base on `link` (telemetry at 20 Hz) until the brain's commands come back."""
+    decoder: Decoder[Command] = Decoder(Command)
+    packet = Telemetry(200, 200, 200, 200, 0, 0, 0, 0, 100).to_bytes()
+    deadline = time.monotonic() + seconds
+    while time.monotonic() < deadline:
+        link.write(packet)
+        time.sleep(0.05)
+        if decoder.feed(link.read()):
+            return True
+    return False
+
+
+def test_a_serial_line_that_fails_is_reopened_and_the_brain_never_stops(tmp_path):
+    port = _free_port()
+    first, first_path = pty_pair()
+    cable = tmp_path / "ttyBASE"  # the name the brain knows; the device behind it changes
+    cable.symlink_to(first_path)
+    err = tmp_path / "brain.err"
+    brain = subprocess.Popen(
+        [sys.executable, "-m", "rdbot", "brain", "--serial", str(cable), "--port", str(port),
+         "--data", str(tmp_path / "data"), "--no-supervisor"],
+        stdout=subprocess.DEVNULL, stderr=err.open("w"),
+    )
+    second = None
+    try:
+        assert _heartbeats_arrive(first), err.read_text()
+        first.close()  # the cable is pulled: the device vanishes
+        deadline = time.monotonic() + WAIT_S
+        while "reopening" not in err.read_text():
+            assert time.monotonic() < deadline and brain.poll() is None, err.read_text()
+            time.sleep(0.1)
+        with urllib.request.urlopen(f"http://127.0.0.1:{port}/health", timeout=10) as answer:
+            assert json.loads(answer.read())["ok"]  # the dashboard is still served
+        second, second_path = pty_pair()  # plugged in again
+        cable.unlink()
+        cable.symlink_to(second_path)
+        assert _heartbeats_arrive(second), err.read_text()
+        assert f"serial port {cable} is back" in err.read_text()
+        assert brain.poll() is None
+    finally:
+        brain.send_signal(signal.SIGINT)
+        brain.wait(timeout=15)
+        for link in (first, second):
+            if link is not None:
+                link.close()
