@@ -104,9 +104,12 @@ class _Line:
         self._free_at = start + count * self._byte_time
         self._sent += count
         sent_at = start + self._byte_time * np.arange(count)
+        faults = self._faults
+        if not (faults.drop_rate or faults.flip_rate or faults.cuts):  # a perfect line: every byte arrives
+            self._queue.append((sent_at + self._byte_time, data))
+            return
         payload = np.frombuffer(data, dtype=np.uint8).copy()
         keep = np.ones(count, dtype=bool)
-        faults = self._faults
         if faults.drop_rate:
             keep &= self._rng.random(count) >= faults.drop_rate
         for cut_start, cut_length in faults.cuts:
@@ -120,11 +123,13 @@ class _Line:
             self._queue.append(((sent_at + self._byte_time)[keep], payload[keep].tobytes()))
 
     def receive(self) -> bytes:
+        if not self._queue:
+            return b""
         now = self._clock()
         out = []
         while self._queue:
             arrivals, data = self._queue[0]
-            arrived = int(np.searchsorted(arrivals, now, side="right"))
+            arrived = len(data) if arrivals[-1] <= now else int(np.searchsorted(arrivals, now, side="right"))
             if arrived == len(data):
                 out.append(data)
                 self._queue.popleft()
