@@ -31,22 +31,22 @@ def test_the_plan_distance_is_measured_to_the_first_wall_pixel():
 
 def test_an_estimate_too_far_left_is_pulled_right_by_the_whole_error_at_full_gain():
     left, right = _readings(true_y=2.1)
-    dx, dy = MATCHER.correction(Pose(5.0, 1.7, 0.0), left, right)
-    assert abs(dx) < 1e-9
-    assert math.isclose(1.7 + dy, 2.1, abs_tol=0.02)
+    fix = MATCHER.correction(Pose(5.0, 1.7, 0.0), left, right)
+    assert abs(fix.dx) < 1e-9
+    assert math.isclose(1.7 + fix.dy, 2.1, abs_tol=0.02)
 
 
 def test_the_correction_is_across_the_robot_whichever_way_it_faces():
     left, right = _readings(true_y=1.5)  # facing -x, the left ranger looks toward +y
-    dx, dy = MATCHER.correction(Pose(5.0, 1.9, math.pi), right, left)
-    assert abs(dx) < 1e-9
-    assert math.isclose(1.9 + dy, 1.5, abs_tol=0.02)
+    fix = MATCHER.correction(Pose(5.0, 1.9, math.pi), right, left)
+    assert abs(fix.dx) < 1e-9
+    assert math.isclose(1.9 + fix.dy, 1.5, abs_tol=0.02)
 
 
 def test_one_wall_alone_corrects_when_it_is_where_the_plan_puts_it():
     left, _ = _readings(true_y=1.8)
-    dx, dy = MATCHER.correction(Pose(5.0, 1.9, 0.0), left, 200)
-    assert math.isclose(1.9 + dy, 1.8, abs_tol=0.02)
+    fix = MATCHER.correction(Pose(5.0, 1.9, 0.0), left, 200)
+    assert math.isclose(1.9 + fix.dy, 1.8, abs_tol=0.02)
 
 
 def test_readings_that_match_no_corridor_of_the_plan_change_nothing():
@@ -60,8 +60,27 @@ def test_the_default_gain_takes_off_a_fraction_per_packet_and_converges():
     matcher = WallMatcher(WALLS, MPP, WallMatchConfig(sensor_offset_m=0.2))
     pose = Pose(5.0, 1.6, 0.0)
     left, right = _readings(true_y=1.9)
-    first = matcher.correction(pose, left, right)[1]
+    first = matcher.correction(pose, left, right).dy
     assert 0 < first < 0.3 * 0.5
     for _ in range(40):
-        pose = Pose(pose.x, pose.y + matcher.correction(pose, left, right)[1], 0.0)
+        pose = Pose(pose.x, pose.y + matcher.correction(pose, left, right).dy, 0.0)
     assert math.isclose(pose.y, 1.9, abs_tol=0.02)
+
+
+def test_a_sideways_error_that_grows_while_driving_turns_the_estimate_toward_the_truth():
+    left, right = _readings(true_y=2.0)  # the estimate is left of the truth: its heading is off to the left
+    fix = MATCHER.correction(Pose(5.0, 1.8, 0.0), left, right, driven_m=0.02)
+    assert fix.dtheta > 0  # clockwise, toward the truth
+    assert MATCHER.correction(Pose(5.0, 1.8, 0.0), left, right, driven_m=0.0).dtheta == 0.0
+
+
+def test_a_wall_ahead_corrects_the_distance_driven_within_the_estimates_uncertainty():
+    walls = WALLS.copy()
+    walls[:, 1500:] = True  # the corridor ends at x = 15 m
+    matcher = WallMatcher(walls, MPP, WallMatchConfig(sensor_offset_m=0.2, along_gain=1.0))
+    left, right = _readings(true_y=1.9)
+    front = round((15.0 - 14.0 - 0.2) * 100)  # truly 1.0 m from the end wall, the estimate says 1.5 m
+    fix = matcher.correction(Pose(13.5, 1.9, 0.0), left, right, front, along_tolerance_m=0.6)
+    assert math.isclose(13.5 + fix.dx, 14.0, abs_tol=0.02)
+    assert matcher.correction(Pose(13.5, 1.9, 0.0), left, right, front, along_tolerance_m=0.3).dx == 0.0
+    assert matcher.correction(Pose(13.5, 1.9, 0.0), 200, 200, front, along_tolerance_m=0.6) is None

@@ -174,9 +174,13 @@ class BrainCore:
         pose = self._localiser.update(packet.imu_deg, packet.delta_cm, now)
         going_straight = previous is not None and abs(imu_delta_deg(previous.imu_deg, packet.imu_deg)) <= 1
         if going_straight and packet.delta_cm > 0:
-            shift = self._walls.correction(pose, packet.left, packet.right)
-            if shift is not None:
-                pose = self._localiser.shift(*shift)
+            spread = self._localiser.uncertainty.position_m
+            fix = self._walls.correction(
+                pose, packet.left, packet.right, packet.front,
+                driven_m=packet.delta_cm / 100.0, along_tolerance_m=max(0.3, 2.0 * spread),
+            )
+            if fix is not None:
+                pose = self._localiser.shift(fix.dx, fix.dy, fix.dtheta)
         if self._lost:
             self._lost = False
             self._pilot.replan_soon(now)

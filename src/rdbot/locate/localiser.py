@@ -33,6 +33,10 @@ class LocaliserConfig:
     id_only_heading: float = math.radians(5.0)
     measured_position_m: float = 0.05  # range and bearing measured by the camera
     measured_heading: float = math.radians(3.0)  # heading from the measured yaw
+    # Odometry scale learning: the base has no encoders and each robot's wheels differ by a few %.
+    scale_learn_rate: float = 0.6  # share of the along-track error (per metre) taken into the scale
+    scale_min_travel_m: float = 4.0  # a fix teaches the scale only after this much driving
+    scale_bounds: tuple[float, float] = (0.85, 1.15)
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,6 +74,8 @@ class Localiser:
         self._turned_since_fix = 0.0
         self._fix_time = now
         self._now = now
+        self._scale = 1.0
+        self._driven = (0.0, 0.0)  # the odometry's displacement since the last fix, metres
 
     @property
     def pose(self) -> Pose:
@@ -88,11 +94,16 @@ class Localiser:
         position = self._sigma_fix_m + c.position_per_m * self._since_fix_m
         return Uncertainty(position, heading, self._since_fix_m)
 
+    @property
+    def odometry_scale(self) -> float:
+        """True metres per metre the base reports, learnt from marker fixes (1.0 until then)."""
+        return self._scale
+
     def update(self, imu_deg: int, delta_cm: int, now: float) -> Pose:
         """Apply one telemetry packet's IMU angle (int16 degrees) and odometry delta (cm)."""
         turn = 0.0 if self._imu is None else math.radians(imu_delta_deg(self._imu, imu_deg))
         self._imu = imu_deg
-        distance = delta_cm / 100.0
+        distance = delta_cm / 100.0 * self._scale
         mid = self._pose.theta + turn / 2.0
         self._pose = Pose(
             self._pose.x + distance * math.cos(mid),
@@ -100,13 +111,15 @@ class Localiser:
             wrap_angle(self._pose.theta + turn),
         )
         self._since_fix_m += abs(distance)
+        ex, ey = self._driven
+        self._driven = (ex + distance * math.cos(mid), ey + distance * math.sin(mid))
         self._turned_since_fix += abs(turn)
         self._now = max(self._now, now)
         return self._pose
 
-    def shift(self, dx: float, dy: float) -> Pose:
-        """Move the position estimate by (dx, dy) metres (a wall-matching correction), heading kept."""
-        self._pose = Pose(self._pose.x + dx, self._pose.y + dy, self._pose.theta)
+    def shift(self, dx: float, dy: float, dtheta: float = 0.0) -> Pose:
+        """Move the estimate by (dx, dy) metres and turn it by `dtheta` (a wall-matching correction)."""
+        self._pose = Pose(self._pose.x + dx, self._pose.y + dy, wrap_angle(self._pose.theta + dtheta))
         return self._pose
 
     def recalibrate(
@@ -141,10 +154,29 @@ class Localiser:
         x, y = sighted_position(detection, marker, theta)
         gain = _gain(prior.position_m, c.measured_position_m + detection.range_m * sigma_heading)
         self._pose = Pose(before.x + gain * (x - before.x), before.y + gain * (y - before.y), theta)
+        self._learn_scale(x - before.x, y - before.y)
         self._fix(prior.position_m * math.sqrt(1.0 - gain), sigma_heading, when)
         return Recalibration(detection.marker_id, RecalKind.RANGE_BEARING, before, self._pose)
 
+    def _learn_scale(self, dx: float, dy: float) -> None:
+        """A measured fix's along-track error, per metre driven since the last fix, corrects the scale.
+
+        Only after a mostly straight drive (the displacement at least 80 % of the distance driven):
+        a fix ahead of the estimate along that drive means the base under-reports its distance.
+        """
+        c = self._config
+        travelled = self._since_fix_m
+        ex, ey = self._driven
+        straight = math.hypot(ex, ey)
+        if travelled < c.scale_min_travel_m or straight < 0.8 * travelled:
+            return
+        along = (dx * ex + dy * ey) / straight
+        error = max(-0.1, min(0.1, along / straight))
+        low, high = c.scale_bounds
+        self._scale = max(low, min(high, self._scale * (1.0 + c.scale_learn_rate * error)))
+
     def _fix(self, position_m: float, heading: float, now: float) -> None:
+        self._driven = (0.0, 0.0)
         self._sigma_fix_m = position_m
         self._sigma_fix_heading = heading
         self._since_fix_m = 0.0

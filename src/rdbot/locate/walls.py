@@ -1,11 +1,20 @@
-"""Wall matching: the side rangers, read against the floor plan, correct the sideways drift.
+"""Wall matching: the rangers, read against the floor plan, correct the drift between markers.
 
 Between markers the estimate drifts: a degree of heading error is 50 cm sideways after 30 m of
-corridor. The base centres itself between the walls, so the left and right readings say where
-the robot truly is across the corridor; the plan says where the estimate thinks it is. When both
-agree on the corridor (the widths match), the difference is the sideways error, and a fraction of
-it is taken off at each packet. Where only one wall answers (a door, a crossing), that wall alone
-is used if it is close to where the plan puts it; readings that match nothing are ignored.
+corridor, and the base's distance estimate (no encoders) is off by a few percent. The rangers say
+where the robot truly is; the plan says where the estimate thinks it is:
+
+- sideways: when the left and right readings agree with the plan on the corridor (the widths
+  match), their difference is the sideways error; where only one wall answers (a door, a
+  crossing), that wall alone is used if it is close to where the plan puts it;
+- heading: a sideways error that keeps growing while the robot drives means the heading is off;
+  a little of it, in proportion to the distance driven, turns the estimate;
+- along the way: a wall ahead (the end of a corridor, a junction's far wall) that the plan also
+  has ahead, within the estimate's own uncertainty, corrects the distance driven - only while the
+  side walls match too (a robot turning at a crossing sees walls the plan ray does not).
+
+Each packet takes off only a fraction of each error; readings that match nothing are ignored
+(a person beside or ahead of the robot changes nothing).
 """
 
 from __future__ import annotations
@@ -27,6 +36,21 @@ class WallMatchConfig:
     width_tolerance_m: float = 0.25  # measured and planned corridor widths must agree this well
     side_tolerance_m: float = 0.30  # a lone wall must be this close to where the plan puts it
     gain: float = 0.15  # share of the sideways error taken off per packet (20 Hz: ~0.3 s to half)
+    heading_gain: float = 2.0  # radians turned per metre of sideways error per metre driven
+    front_max_m: float = 1.8  # a wall ahead is used up to this reading
+    along_gain: float = 0.1  # share of the along-the-way error taken off per packet
+    along_tolerance_max_m: float = 0.8  # the widest disagreement ever taken for the same wall ahead
+    cone_half_angle: float = math.radians(7.5)  # the front ranger's beam: the wall must face it squarely
+    square_tolerance_m: float = 0.08  # across the beam, the planned wall may vary this much
+
+
+@dataclass(frozen=True, slots=True)
+class WallFix:
+    """A correction to add to the estimate: metres in the map frame, radians clockwise."""
+
+    dx: float
+    dy: float
+    dtheta: float = 0.0
 
 
 class WallMatcher:
@@ -38,7 +62,7 @@ class WallMatcher:
         self._walls = walls
         self._mpp = meters_per_pixel
         self._config = c = config or WallMatchConfig()
-        reach = c.sensor_offset_m + c.max_range_m + c.side_tolerance_m
+        reach = c.sensor_offset_m + max(c.max_range_m, c.front_max_m) + c.along_tolerance_max_m
         self._steps = np.arange(0.0, reach, max(meters_per_pixel, 0.01))
 
     def distance(self, x: float, y: float, angle: float) -> float | None:
@@ -54,31 +78,70 @@ class WallMatcher:
         first = int(np.argmax(hit))
         return float(self._steps[first]) if hit[first] else None
 
-    def correction(self, pose: Pose, left_cm: int, right_cm: int) -> tuple[float, float] | None:
-        """The (dx, dy) to add to `pose`, or None when the readings cannot be matched to the plan."""
+    def correction(
+        self,
+        pose: Pose,
+        left_cm: int,
+        right_cm: int,
+        front_cm: int = 255,
+        *,
+        driven_m: float = 0.0,
+        along_tolerance_m: float = 0.3,
+    ) -> WallFix | None:
+        """What to add to `pose` after driving `driven_m` straight, or None when nothing matches the plan.
+
+        `along_tolerance_m` is how far a wall ahead may be from where the plan puts it and still be
+        taken for the same wall: the estimate's own position uncertainty is a good figure.
+        """
         c = self._config
-        left = self._reading(left_cm)
-        right = self._reading(right_cm)
+        sideways = self._sideways(pose, self._reading(left_cm), self._reading(right_cm))
+        if sideways is None:
+            return None  # not in a stretch of wall the plan agrees on: a wall ahead could be any wall
+        along = self._along(pose, self._reading(front_cm, c.front_max_m), along_tolerance_m)
+        right, ahead = pose.theta + math.pi / 2, pose.theta
+        step_side = c.gain * (sideways or 0.0)
+        step_ahead = c.along_gain * (along or 0.0)
+        return WallFix(
+            step_side * math.cos(right) + step_ahead * math.cos(ahead),
+            step_side * math.sin(right) + step_ahead * math.sin(ahead),
+            c.heading_gain * (sideways or 0.0) * max(0.0, driven_m),
+        )
+
+    def _sideways(self, pose: Pose, left: float | None, right: float | None) -> float | None:
+        """Metres the robot truly is to the right of the estimate, or None."""
         if left is None and right is None:
             return None
-        to_left, to_right = pose.theta - math.pi / 2, pose.theta + math.pi / 2
-        plan_left = self.distance(pose.x, pose.y, to_left)
-        plan_right = self.distance(pose.x, pose.y, to_right)
-        shift: float | None = None  # metres toward the robot's right
+        c = self._config
+        plan_left = self.distance(pose.x, pose.y, pose.theta - math.pi / 2)
+        plan_right = self.distance(pose.x, pose.y, pose.theta + math.pi / 2)
         if left is not None and right is not None and plan_left is not None and plan_right is not None:
             if abs((left + right) - (plan_left + plan_right)) <= c.width_tolerance_m:
-                shift = ((left - right) - (plan_left - plan_right)) / 2.0
-        elif left is not None and plan_left is not None and abs(left - plan_left) <= c.side_tolerance_m:
-            shift = left - plan_left
-        elif right is not None and plan_right is not None and abs(right - plan_right) <= c.side_tolerance_m:
-            shift = plan_right - right
-        if shift is None:
+                return ((left - right) - (plan_left - plan_right)) / 2.0
             return None
-        step = c.gain * shift
-        return step * math.cos(to_right), step * math.sin(to_right)
+        if left is not None and plan_left is not None and abs(left - plan_left) <= c.side_tolerance_m:
+            return left - plan_left
+        if right is not None and plan_right is not None and abs(right - plan_right) <= c.side_tolerance_m:
+            return plan_right - right
+        return None
 
-    def _reading(self, cm: int) -> float | None:
+    def _along(self, pose: Pose, front: float | None, tolerance: float) -> float | None:
+        """Metres the robot truly is ahead of the estimate, from a wall ahead, or None."""
+        if front is None:
+            return None
+        c = self._config
+        plans = [self.distance(pose.x, pose.y, pose.theta + k * c.cone_half_angle) for k in (-1, 0, 1)]
+        if None in plans:
+            return None
+        plan = plans[1]
+        if max(plans) - min(plans) > c.square_tolerance_m:  # not square on: the beam sees another wall
+            return None
+        if abs(plan - front) > min(tolerance, c.along_tolerance_max_m):
+            return None
+        return plan - front
+
+    def _reading(self, cm: int, max_m: float | None = None) -> float | None:
+        """A ranger's reading as metres from the robot's centre, or None when it places no wall."""
         metres = cm / 100.0
-        if not 0.02 <= metres <= self._config.max_range_m:
+        if not 0.02 <= metres <= (self._config.max_range_m if max_m is None else max_m):
             return None
         return metres + self._config.sensor_offset_m
