@@ -200,3 +200,30 @@ def test_uncertainty_grows_with_distance_and_resets_on_a_fix():
     assert fixed.since_fix_m == 0.0
     assert fixed.position_m < grown.position_m / 5
     assert fixed.heading < math.radians(3.0)
+
+
+def test_the_odometry_scale_is_learnt_from_fixes_after_straight_drives():
+    # The base over-reports by 5 %: it says 6 m for each drive that truly covers 6 / 1.05 m, up
+    # toward the marker of REGISTRY and back again; a sighting at each end tells the truth.
+    exact = LocaliserConfig(measured_position_m=1e-9, measured_heading=1e-9)
+    loc = Localiser(Pose(5.0, 20.0, -math.pi / 2), exact)
+    loc.update(0, 0, 0.0)
+    far = Detection(7, 1.0 + 6.0 / 1.05, 0.0, 0.0)
+    near = Detection(7, 1.0, 0.0, 0.0)
+    loc.recalibrate(far, REGISTRY, 0.0)
+    for leg in range(10):
+        for delta in (10, -10):
+            for _ in range(60):
+                loc.update(0, delta, leg)
+            loc.recalibrate(near if delta > 0 else far, REGISTRY, leg)
+    assert math.isclose(loc.odometry_scale, 1 / 1.05, rel_tol=0.01)
+
+
+def test_turning_drives_teach_the_scale_nothing():
+    exact = LocaliserConfig(measured_position_m=1e-9, measured_heading=1e-9)
+    loc = Localiser(Pose(5.0, 3.0, -math.pi / 2), exact)
+    loc.update(0, 0, 0.0)
+    for packet in range(80):  # a full circle and more: no straight line in it
+        loc.update(packet * 6, 10, packet * 0.05)
+    loc.recalibrate(Detection(7, 1.0, 0.0, 0.0), REGISTRY, 5.0)
+    assert loc.odometry_scale == 1.0
