@@ -17,6 +17,8 @@ from rdbot.protocol import LinkFaults
 from rdbot.run import scenario
 from rdbot.run.lockstep import NURSE, SimOptions, Simulation
 from rdbot.sim.floor import Box
+from rdbot.sim.robot import BatteryParams
+from rdbot.sim.world import WorldParams
 from rdbot.sites import demo_site
 
 SITE = demo_site()
@@ -112,10 +114,26 @@ def test_a_trolley_blocking_a_corridor_is_evaded_and_the_robot_finds_another_way
 
 
 def test_low_battery_at_home_holds_the_robot_until_it_is_charged(tmp_path):
-    sim, result = _run(tmp_path, seed=1, orders=("F-032", "F-030"), battery_pct=19.5, max_sim_s=900)
-    assert result["final_state"] == "NEEDS_CHARGE" or result["delivered"] < 2
-    states = [m.data.get("state") for _, m in sim.messages if m.action == "robot_status"]
-    assert "GOING_TO_KITCHEN" not in states
+    fast_charger = WorldParams(battery=BatteryParams(charge_w=2000.0))  # 19 % to 80 % in under a minute
+    sim = _simulate(tmp_path, seed=1, orders=("F-032",), battery_pct=19.5, world=fast_charger)
+    seen: list[tuple[float, str, int, bool]] = []  # what the nurse's dashboard says, and the robot's truth
+    sim.service.subscribe(lambda m: m.action == "robot_status" and seen.append(
+        (sim.now, m.data["state"], sim.world.battery_pct, sim.world.plugged_in)))
+    result = scenario.run(sim, max_sim_s=900)
+    assert result["delivered"] == 1, result["deliveries"]
+    assert result["collisions"] == 0, result["collision_log"]
+    assert result["final_state"] == "MISSION_IDLE"
+    states = [state for _, state, _, _ in seen]
+    waited = states.index("NEEDS_CHARGE")  # at once: the gauge reads 19 %, and the order placed at 1 s waits
+    left = states.index("GOING_TO_KITCHEN")  # charged: back to MISSION_IDLE, which starts the order at once
+    assert waited < left and all(state == "NEEDS_CHARGE" for state in states[waited:left])
+    assert seen[waited][0] < 1.0 and seen[left][2] >= 80, "held until the charged level"
+    assert all(pct >= 80 for _, state, pct, _ in seen if state == "GOING_TO_KITCHEN")
+    log = dict((what, t) for t, what in sim.people.log)
+    assert seen[waited][0] < log["charger plugged in"] < log["charger unplugged"] == seen[left][0]
+    assert log["charger unplugged"] < log["tray loaded"], "unplugged before it set off"
+    assert not sim.world.plugged_in
+    _assert_store_complete(sim, delivered=1)
 
 
 def test_a_leg_not_finished_in_ten_minutes_is_cancelled_and_the_robot_returns_home(tmp_path):

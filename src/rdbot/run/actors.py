@@ -1,9 +1,10 @@
-"""Scripted people for the simulation: staff who order and load trays, patients who type codes.
+"""Scripted ward people for the simulation: staff order, load trays and charge the robot; patients type codes.
 
 They act through the same doors as real people: requests to the brain (as a dashboard would
-send them) and hands on the simulated robot (putting a tray on, taking it out). They see only
-what their dashboard shows them: the messages visible to their role and room. Every delay is
-drawn from the scenario's seeded generator, so a run is reproducible.
+send them) and hands on the simulated robot (putting a tray on, taking it out, plugging the
+charger in at the dock). They see only what their dashboard shows them: the messages visible to
+their role and room. Every delay is drawn from the scenario's seeded generator, so a run is
+reproducible.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ class Delays:
     between_keys: tuple[float, float] = (0.3, 0.9)
     take_tray: tuple[float, float] = (2.0, 6.0)
     between_orders: tuple[float, float] = (0.5, 3.0)
+    plug_in: tuple[float, float] = (10.0, 40.0)  # from "needs charging" to the charger plugged in
 
 
 class Agenda:
@@ -80,6 +82,7 @@ class People:
         self._loading = False
         self._typing: str | None = None  # the order whose code is being typed
         self._taking = False
+        self._plugging = False
         self.log: list[tuple[float, str]] = []
         when = start_s
         for number, room in enumerate(orders, start=1):
@@ -111,7 +114,13 @@ class People:
             self._on_state(str(message.data.get("state")), message.data.get("order_id"), now)
 
     def _on_state(self, state: str, order_id: object, now: float) -> None:
-        if state == "WAITING_LOADING" and not self._loading:
+        if state != "NEEDS_CHARGE" and self._world.plugged_in:
+            self._world.unplug()  # charged: the nurse pulls the plug before the robot sets off
+            self.log.append((now, "charger unplugged"))
+        if state == "NEEDS_CHARGE" and not (self._plugging or self._world.plugged_in):
+            self._plugging = True
+            self.agenda.at(now + self._draw(self._delays.plug_in), self._plug_in)
+        elif state == "WAITING_LOADING" and not self._loading:
             self._loading = True
             self.agenda.at(now + self._draw(self._delays.load_tray), self._load)
         elif state == "WAITING_DELIVERY" and isinstance(order_id, str) and self._typing != order_id:
@@ -132,6 +141,12 @@ class People:
             self._world.load_tray()
         self.log.append((self._world.now, "tray loaded"))
         self.agenda.at(self._world.now + self._draw(self._delays.confirm_loaded), self._confirm)
+
+    def _plug_in(self) -> None:
+        self._plugging = False  # if the robot is not at its dock, the next status tries again
+        if self._world.at_dock and not self._world.plugged_in:
+            self._world.plug_in()
+            self.log.append((self._world.now, "charger plugged in"))
 
     def _confirm(self) -> None:
         self._loading = False
@@ -158,18 +173,24 @@ class People:
 
 
 class WardHands:
-    """The people around a virtual base: trays go on at the kitchen and come out at the room.
+    """The people around a virtual base: trays go on at the kitchen and come out at the room; the charger.
 
     A tray is put on when the robot has stood still near the kitchen's pose for `load_after_s`
-    with none aboard; it is taken `take_after_s` after the hatch opens.
+    with none aboard; it is taken `take_after_s` after the hatch opens. The virtual base cannot
+    see the brain's state, so the charger is plugged in when the robot has stood still at its dock
+    for `plug_after_s` with the battery below `plug_below_pct`, and pulled out when it moves.
     """
 
-    def __init__(self, world: World, kitchen: Pose, *, load_after_s: float = 3.0, take_after_s: float = 2.0):
+    def __init__(self, world: World, kitchen: Pose, *, load_after_s: float = 3.0, take_after_s: float = 2.0,
+                 plug_after_s: float = 10.0, plug_below_pct: int = 25):
         self._world = world
         self._kitchen = kitchen
         self._load_after_s = load_after_s
         self._take_after_s = take_after_s
+        self._plug_after_s = plug_after_s
+        self._plug_below_pct = plug_below_pct
         self._still_since: float | None = None
+        self._docked_since: float | None = None
         self._open_since: float | None = None
 
     def step(self) -> None:
@@ -184,9 +205,24 @@ class WardHands:
                 world.load_tray()
         else:
             self._still_since = None
+        self._charger(now, still)
         if world.hatch_open and world.button:
             self._open_since = now if self._open_since is None else self._open_since
             if now - self._open_since >= self._take_after_s:
                 world.take_tray()
         else:
             self._open_since = None
+
+    def _charger(self, now: float, still: bool) -> None:
+        world = self._world
+        if not still:
+            self._docked_since = None
+            if world.plugged_in:
+                world.unplug()
+            return
+        if world.plugged_in or not world.at_dock or world.battery_pct >= self._plug_below_pct:
+            self._docked_since = None
+            return
+        self._docked_since = now if self._docked_since is None else self._docked_since
+        if now - self._docked_since >= self._plug_after_s:
+            world.plug_in()

@@ -109,12 +109,17 @@ class Wheels:
 
 @dataclass(frozen=True, slots=True)
 class BatteryParams:
-    """The battery: capacity, charge at the start, and the power drawn idle and by the motors."""
+    """The battery: capacity, charge at the start, the power drawn idle and by the motors, and the charger's.
+
+    The default charger (40 W) fills the 40 Wh battery in about an hour, some 1.6 % a minute while
+    the robot stands idle; a scenario that must not wait that long sets a stronger one.
+    """
 
     capacity_wh: float = 40.0
     start_pct: float = 100.0
     idle_w: float = 3.0
     motors_full_w: float = 24.0  # both motors at PWM 255
+    charge_w: float = 40.0  # what the dock's charger feeds in while plugged in
 
     def __post_init__(self) -> None:
         if not self.capacity_wh > 0:
@@ -123,10 +128,12 @@ class BatteryParams:
             raise ValueError(f"BatteryParams.start_pct must be in 0..100, got {self.start_pct!r}")
         if not (self.idle_w >= 0 and self.motors_full_w >= 0):
             raise ValueError("BatteryParams.idle_w and motors_full_w must be 0 or more watts")
+        if not self.charge_w > 0:
+            raise ValueError(f"BatteryParams.charge_w must be positive watts, got {self.charge_w!r}")
 
 
 class Battery:
-    """Charge that drains with time and motor use; the gauge reads whole percent."""
+    """Charge that drains with time and motor use and fills on the charger; the gauge reads whole percent."""
 
     __slots__ = ("params", "energy_wh")
 
@@ -134,10 +141,13 @@ class Battery:
         self.params = params
         self.energy_wh = params.capacity_wh * params.start_pct / 100.0
 
-    def drain(self, dt: float, load: float) -> None:
-        """Spend `dt` seconds at motor load 0..1."""
-        watts = self.params.idle_w + self.params.motors_full_w * load
-        self.energy_wh = max(0.0, self.energy_wh - watts * dt / 3600.0)
+    def run(self, dt: float, load: float, plugged_in: bool) -> None:
+        """Spend `dt` seconds at motor load 0..1, fed by the charger if plugged in (never beyond full)."""
+        p = self.params
+        watts = p.idle_w + p.motors_full_w * load
+        if plugged_in:
+            watts -= p.charge_w
+        self.energy_wh = min(p.capacity_wh, max(0.0, self.energy_wh - watts * dt / 3600.0))
 
     @property
     def percent(self) -> float:

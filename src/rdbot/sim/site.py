@@ -1,4 +1,6 @@
-"""A simulated World built from a Site: its fine walls, markers, and its [sim] settings table.
+"""A simulated World built from a Site: its fine walls, markers, charger dock, and its [sim] settings table.
+
+The charger's dock is home: where the robot stands to read the kitchen marker.
 
     world = world_from_site(demo_site(), seed=3, people=6)
 
@@ -86,4 +88,5 @@ def world_from_site(
         params=params,
         seed=settings.seed if seed is None else seed,
         people=settings.people if people is None else people,
+        dock=site.markers[site.kitchen_marker].pose,
     )

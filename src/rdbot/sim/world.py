@@ -16,6 +16,9 @@
   move into what it touches. `min_clearance_m`: the smallest gap seen (0 after a contact).
 - Tray and hatch: `load_tray()` (staff), `take_tray()` (a patient; only when the hatch is open,
   i.e. the servo at `hatch_open_deg` or more), `button`; `lcd`: the two lines shown.
+- Charger: `plug_in()` (only within `dock_reach_m` of the `dock`, the home pose), `unplug()`,
+  `plugged_in`; while plugged in the battery charges at `BatteryParams.charge_w`. Driving out of
+  the cable's reach pulls the plug.
 """
 
 from __future__ import annotations
@@ -52,12 +55,15 @@ class WorldParams:
     servo_dps: float = 600.0  # MG90S: about 0.1 s per 60°
     max_step_s: float = 0.010
     contact_release_m: float = 0.01
+    dock_reach_m: float = 0.5  # how far from the dock's pose the charger's cable reaches the robot
 
     def __post_init__(self) -> None:
         if not 0 < self.max_step_s <= 0.010:
             raise ValueError(f"WorldParams.max_step_s must be in (0, 0.010] s, got {self.max_step_s!r}")
         if not (self.servo_dps > 0 and self.contact_release_m >= 0):
             raise ValueError("WorldParams.servo_dps must be positive and contact_release_m 0 or more")
+        if not self.dock_reach_m > 0:
+            raise ValueError(f"WorldParams.dock_reach_m must be positive metres, got {self.dock_reach_m!r}")
 
 
 class Contact(enum.Enum):
@@ -94,6 +100,7 @@ class World:
         seed: int = 0,
         people: int = 0,
         pedestrians: Iterable[Pedestrian] = (),
+        dock: Pose | None = None,
     ) -> None:
         self.floor = floor
         self.params = params = WorldParams() if params is None else params
@@ -121,6 +128,8 @@ class World:
         self.min_clearance_m = math.inf
         self._touching = False
         self.button = False
+        self.dock = start if dock is None else dock
+        self.plugged_in = False
         self._servo_target = 0.0
         self.servo_deg = 0.0
         self.lcd = _BLANK_LCD
@@ -168,7 +177,9 @@ class World:
         self._move(dt, speed, turn)
         self._crowd.step(self.now, dt, (self._x, self._y, self._theta))
         self._gyro_raw = self._gyro.sample(turn, dt)
-        self._battery.drain(dt, self._wheels.load)
+        if self.plugged_in and not self.at_dock:
+            self.plugged_in = False  # driven out of the cable's reach: the plug comes out
+        self._battery.run(dt, self._wheels.load, self.plugged_in)
         self._move_servo(dt)
         self.now += dt
         if self.now >= self._next_sonar:
@@ -280,6 +291,27 @@ class World:
     def add_pedestrian(self, plan: Pedestrian) -> None:
         """Place one more person (raises ValueError if the place is not free)."""
         self._crowd.add(plan)
+
+    # -- the charger at the dock ---------------------------------------------------------------
+
+    @property
+    def at_dock(self) -> bool:
+        """True while the robot stands within the charger cable's reach of the dock (`dock_reach_m`)."""
+        return math.hypot(self._x - self.dock.x, self._y - self.dock.y) <= self.params.dock_reach_m
+
+    def plug_in(self) -> None:
+        """Someone plugs the charger in; the battery charges until `unplug()` or the robot drives off."""
+        if not self.at_dock:
+            away = math.hypot(self._x - self.dock.x, self._y - self.dock.y)
+            raise ValueError(
+                f"the charger's cable reaches {self.params.dock_reach_m} m from the dock at "
+                f"({self.dock.x:.2f}, {self.dock.y:.2f}) m and the robot is {away:.2f} m away: bring it home"
+            )
+        self.plugged_in = True
+
+    def unplug(self) -> None:
+        """Someone pulls the charger's plug (nothing happens if it is not plugged in)."""
+        self.plugged_in = False
 
     # -- tray and hatch ------------------------------------------------------------------------
 
