@@ -14,6 +14,7 @@ putting trays on at the kitchen and taking them out at the room.
 from __future__ import annotations
 
 import asyncio
+import gc
 import json
 import math
 import os
@@ -179,6 +180,8 @@ async def serve_brain(
 
     server = uvicorn.Server(uvicorn.Config(create_app(service, accounts), host=host, port=port,
                                            log_level="warning", lifespan="on"))
+    gc.collect()
+    gc.freeze()  # what start-up built (site, grid, app) lives forever: no full collection walks it again
     tasks = {asyncio.create_task(ticker()), asyncio.create_task(server.serve()), failed}
     try:
         while not server.started and not any(t.done() for t in tasks):
