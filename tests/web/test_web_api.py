@@ -126,8 +126,9 @@ def test_me_tells_who_is_logged_in_and_warns_staff_of_defaults(client):
     me = client.get("/me").json()
     assert me["role"] == "staff" and me["name"] == "admin" and me["simulation"] is True
     assert any("staff admin" in w for w in me["warnings"])
+    assert me["defaults"] == {"staff": ["admin", "infirmier"], "pin_rooms": len(ROOMS)}
     login(client, "patient")
-    assert "warnings" not in client.get("/me").json()
+    assert not {"warnings", "defaults"} & set(client.get("/me").json())
 
 
 def test_staff_status_has_position_state_sensors_battery_and_order(client):

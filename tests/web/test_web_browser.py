@@ -59,6 +59,8 @@ def test_patient_sees_only_their_delivery_types_the_code_and_the_hatch_opens(pag
     form.get_by_role("button", name="Log in").click()
     my_code = live_sim.order_row("F-030")["code"]
     expect(page.locator("#my-code")).to_have_text(my_code)
+    expect(page.locator("#mine-status")).to_have_text("Your meal is being prepared in the kitchen.")
+    expect(page.locator("#code-hint")).to_be_visible()
     visible = page.locator("#robot-view").inner_text()
     assert "F-032" not in visible and other_code not in page.content()
     page.screenshot(path=artifacts / "04-patient-waiting.png", full_page=True)
@@ -94,6 +96,9 @@ def test_french_labels_and_a_phone_sized_screen(page: Page, live_sim, artifacts)
     staff_logs_in(page, live_sim.url)
     assert page.evaluate("document.documentElement.scrollWidth") <= PHONE["width"]
     page.screenshot(path=artifacts / "09-staff-phone.png", full_page=True)
+    page.get_by_label("Language").select_option("fr")
+    expect(page.locator("#warnings")).to_contain_text("Identifiants de démonstration actifs : personnel admin")
+    expect(page.locator("#loaded")).to_have_text("Chargé")
 
 
 def test_alerts_catch_the_eye(page: Page, live_sim, artifacts):
@@ -102,5 +107,6 @@ def test_alerts_catch_the_eye(page: Page, live_sim, artifacts):
     staff_orders(page, "F-024")
     page.get_by_role("button", name="Cancel").click()
     expect(page.get_by_role("alert")).to_contain_text("cancelled by admin")
+    expect(page.locator("#toasts")).to_contain_text("Delivery cancelled")
     page.wait_for_load_state("networkidle")  # the plan's image too
     page.screenshot(path=artifacts / "10-staff-alert.png")

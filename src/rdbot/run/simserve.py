@@ -90,13 +90,14 @@ def banner(site_name: str, host: str, port: int, accounts: Accounts, speed: floa
              f"  dashboard: {url}   (API: {url}docs)"]
     if host in _ANY_ADDRESS:
         lines.append(f"             also on this machine's network addresses, port {port}")
-    defaults = accounts.defaults_in_force()
-    staff = [f"{name} / {password}" for name, password in DEMO_STAFF.items() if f"staff {name}" in defaults]
+    staff = [f"{name} / {DEMO_STAFF[name]}" for name in accounts.default_staff() if name in DEMO_STAFF]
     if staff:
         lines.append("  staff:     " + "   or   ".join(staff))
-    if accounts.rooms and any(d.startswith("PIN") for d in defaults):
-        room = min(accounts.rooms)
+    rooms = accounts.default_pin_rooms()
+    if rooms:
+        room = min(rooms)
         lines.append(f"  patient:   room {room} with PIN {default_pin(room)} (the last 4 digits of the room)")
+    defaults = accounts.defaults_in_force()
     note = "demonstration defaults: change them with `rdbot users`" if defaults else "set with `rdbot users`"
     lines += [f"  accounts:  {accounts.path} ({note})", "  stop with Ctrl+C"]
     return "\n".join(lines)

@@ -105,10 +105,18 @@ class Accounts:
         """The staff user names, sorted."""
         return sorted(self._staff)
 
+    def default_staff(self) -> list[str]:
+        """The staff users whose password is still the demonstration default, sorted."""
+        return [name for name, record in sorted(self._staff.items()) if record.get("default")]
+
+    def default_pin_rooms(self) -> list[str]:
+        """The rooms whose PIN still follows the demonstration rule, in the site's order."""
+        return [room for room in self._rooms if self._pins[room].get("default")]
+
     def defaults_in_force(self) -> list[str]:
         """What still uses the demonstration defaults, e.g. ["staff admin", "PIN of 19 rooms"]."""
-        found = [f"staff {name}" for name, rec in sorted(self._staff.items()) if rec.get("default")]
-        rooms = [room for room in self._rooms if self._pins[room].get("default")]
+        found = [f"staff {name}" for name in self.default_staff()]
+        rooms = self.default_pin_rooms()
         if rooms:
             found.append(f"PIN of {len(rooms)} room{'s' if len(rooms) > 1 else ''}")
         return found

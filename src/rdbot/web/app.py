@@ -336,13 +336,19 @@ def _add_auth_routes(app: FastAPI, ctx: _Context) -> None:
 
     @app.get("/me", tags=["log-in"], responses=_PROBLEMS)
     async def me(actor: Annotated[Actor, Depends(current_actor)]) -> dict[str, Any]:
-        """Who is logged in, whether this is a simulation, and (staff) the account warnings."""
+        """Who is logged in, whether this is a simulation; staff: the demonstration defaults in force.
+
+        `warnings` says it in a sentence, `defaults` lists it for the page to say in its language:
+        `{"staff": [user names], "pin_rooms": number of rooms}`.
+        """
         body: dict[str, Any] = {"ok": True, "role": actor.role.value, "name": actor.name,
                                 "room": actor.room, "simulation": ctx.service.simulation}
         defaults = ctx.accounts.defaults_in_force()
         if is_staff(actor):
             body["warnings"] = [f"demonstration defaults in force ({', '.join(defaults)}):"
                                 " change them with `rdbot users`"] if defaults else []
+            body["defaults"] = {"staff": ctx.accounts.default_staff(),
+                                "pin_rooms": len(ctx.accounts.default_pin_rooms())}
         return body
 
 

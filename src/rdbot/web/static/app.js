@@ -14,6 +14,7 @@ const app = {
   typed: "",
   plan: null,
   retry: 500,
+  events: [], // newest first: {at, say}, `say()` words the event in the current language
 };
 
 // ---- talking to the server ------------------------------------------------------------------
@@ -88,24 +89,25 @@ const HANDLERS = {
   },
   status_update: (m) => {
     if (m.state) app.snapshot.state = m.state;
-    log(`${m.order.id} (${m.order.room}): ${statusWord(m.order.status)}`);
+    log(() => orderEvent(m.order, statusWord(m.order.status)));
     refreshStatus();
   },
   order_code: (m) => {
     app.codes.set(m.id, m.code);
     renderMine();
   },
-  order_queued: (m) => log(`${m.order.id} (${m.order.room}): ${t("queued_at", { n: m.position })}`),
+  order_queued: (m) => log(() => orderEvent(m.order, t("queued_at", { n: m.position }))),
   robot_busy: (m) => alertBox(m.msg),
   delivery_confirmed: (m) => {
-    log(`${m.order.id} (${m.order.room}): ${statusWord("delivered")}`);
+    log(() => orderEvent(m.order, statusWord("delivered")));
     if (app.me.role === "patient") $("mine-status").textContent = t("delivered");
     refreshStatus();
   },
   alert: (m) => alertBox(m.msg),
   error: (m) => toast(`${t("refused")}: ${m.msg}`),
   ack: (m) => {
-    if (m.request !== "keypad") toast(t("done"));
+    const said = { kitchen_loaded: "ack_loaded", order_cancelled: "ack_cancelled" }[m.request];
+    if (!["keypad", "hello", "ping"].includes(m.request)) toast(t(said ?? "done"));
   },
 };
 
@@ -171,9 +173,14 @@ function renderQueue() {
     const item = document.createElement("li");
     const label = document.createElement("span");
     label.id = `order-${order.id}`;
-    const where = index === 0 ? t("now_serving") : t("queued_at", { n: index });
     const code = order.code ?? app.codes.get(order.id);
-    label.textContent = `${order.room} · ${order.id} · ${statusWord(order.status)} · ${where}` + (code ? ` · ${code}` : "");
+    const parts = [order.room, statusWord(order.status)];
+    if (index > 0) parts.push(t("queued_at", { n: index }));
+    if (code) parts.push(t("code_label", { code }));
+    const id = document.createElement("small");
+    id.className = "order-id";
+    id.textContent = order.id;
+    label.append(parts.join(" · "), " ", id);
     const cancel = document.createElement("button");
     cancel.type = "button";
     cancel.textContent = t("cancel");
@@ -191,16 +198,25 @@ function renderMine() {
   const order = s.order;
   const code = order ? order.code ?? app.codes.get(order.id) : null;
   $("my-code").textContent = code ?? "-";
+  $("code-hint").hidden = !code || s.state === "WAITING_DELIVERY"; // then the status line says it
   const status = $("mine-status");
   if (!order) {
     if (status.textContent !== t("delivered")) status.textContent = t("none_for_you");
     return;
   }
-  let text = `${order.id}: ${statusWord(order.status)}`;
-  if (s.queue_position > 0) text += ` · ${t("queued_at", { n: s.queue_position })}`;
-  else if (s.state) text += ` · ${t(s.state)}`;
-  if (s.state === "WAITING_DELIVERY") text = s.hatch === "open" ? t("take_tray") : t("type_code");
-  status.textContent = text;
+  status.textContent = mySentence(s, order);
+}
+
+function mySentence(s, order) {
+  if (s.queue_position > 0) return t("mine_queued", { n: s.queue_position });
+  if (s.state === "GOING_TO_KITCHEN" || s.state === "WAITING_LOADING") return t("mine_kitchen");
+  if (s.state === "GOING_TO_ROOM") return t("mine_coming");
+  if (s.state === "WAITING_DELIVERY") return s.hatch === "open" ? t("take_tray") : t("type_code");
+  return statusWord(order.status);
+}
+
+function orderEvent(order, what) {
+  return `${order.room}: ${what} (${order.id})`;
 }
 
 function fillRooms(rooms) {
@@ -208,11 +224,28 @@ function fillRooms(rooms) {
   select.replaceChildren(...rooms.map((room) => new Option(room.name, room.name)));
 }
 
-function log(text) {
-  const item = document.createElement("li");
-  item.textContent = `${new Date().toLocaleTimeString(language())} ${text}`;
-  $("log").prepend(item);
-  while ($("log").children.length > 50) $("log").lastChild.remove();
+function log(say) {
+  const newest = app.events[0];
+  if (newest && newest.say() === say()) return; // the same news twice in a row is said once
+  app.events.unshift({ at: new Date(), say });
+  app.events.length = Math.min(app.events.length, 50);
+  renderLog();
+}
+
+function renderLog() {
+  $("log").replaceChildren(...app.events.map((event) => {
+    const item = document.createElement("li");
+    item.textContent = `${event.at.toLocaleTimeString(language())} ${event.say()}`;
+    return item;
+  }));
+}
+
+function renderWarnings() {
+  const defaults = app.me?.defaults ?? { staff: [], pin_rooms: 0 };
+  const what = defaults.staff.map((name) => t("default_staff", { name }));
+  if (defaults.pin_rooms) what.push(t("default_pins", { n: defaults.pin_rooms }));
+  $("warnings").hidden = what.length === 0;
+  $("warnings").textContent = what.length ? t("defaults_warning", { what: what.join(", ") }) : "";
 }
 
 function alertBox(text) {
@@ -223,11 +256,11 @@ function alertBox(text) {
   const close = document.createElement("button");
   close.type = "button";
   close.textContent = "×";
-  close.setAttribute("aria-label", "Dismiss");
+  close.setAttribute("aria-label", t("dismiss"));
   close.onclick = () => box.remove();
   box.append(words, close);
   $("alerts").prepend(box);
-  log(`${t("alert")}: ${text}`);
+  log(() => `${t("alert")}: ${text}`);
 }
 
 function toast(text) {
@@ -246,6 +279,7 @@ function showLogin() {
   $("login-view").hidden = false;
   $("robot-view").hidden = true;
   $("logout").hidden = true;
+  $("link").hidden = true; // no socket before logging in: "offline" would only alarm
   $("who").textContent = "";
   $("warnings").hidden = true;
 }
@@ -255,13 +289,13 @@ function showRobot() {
   $("login-view").hidden = true;
   $("robot-view").hidden = false;
   $("logout").hidden = false;
+  $("link").hidden = false;
   $("who").textContent = me.role === "patient" ? `${t("room")} ${me.room}` : me.name;
   document.body.classList.toggle("is-staff", me.role !== "patient");
   document.body.classList.toggle("is-patient", me.role === "patient");
   document.body.classList.toggle("is-sim", Boolean(me.simulation));
-  const warnings = me.warnings ?? [];
-  $("warnings").hidden = warnings.length === 0;
-  $("warnings").textContent = warnings.join(" · ");
+  app.plan.highlight = me.role === "patient" ? me.room : null;
+  renderWarnings();
   renderRobot();
 }
 
@@ -311,9 +345,11 @@ function wire() {
   setLanguage(language());
   $("lang").onchange = (event) => {
     setLanguage(event.target.value);
-    renderRobot();
+    if (app.me) showRobot();
     renderQueue();
     renderMine();
+    renderLog();
+    app.plan.draw();
   };
   $("staff-login").onsubmit = (event) => {
     event.preventDefault();

@@ -1,11 +1,16 @@
 // The floor plan on a canvas: walls (the server's PNG), markers, rooms, path, people and the robot.
 
+import { t } from "./i18n.js";
+
+const GAP = 7; // CSS pixels between a marker and its label
+
 export class FloorPlan {
   constructor(canvas) {
     this.canvas = canvas;
     this.info = null;
     this.image = null;
     this.state = {};
+    this.highlight = null; // a room drawn larger, e.g. the patient's own
     new ResizeObserver(() => this.draw()).observe(canvas.parentElement);
   }
 
@@ -28,7 +33,9 @@ export class FloorPlan {
     const { canvas, info } = this;
     if (!info) return;
     const box = canvas.parentElement.getBoundingClientRect();
-    const maxHeight = window.innerHeight * 0.8;
+    // At the top of the page the plan and its legend fit the window; further down, one scrolls anyway.
+    const top = Math.min(canvas.getBoundingClientRect().top + window.scrollY, window.innerHeight * 0.2);
+    const maxHeight = window.innerHeight - top - 48;
     const scale = Math.min((box.width - 24) / info.width_m, maxHeight / info.height_m);
     const ratio = window.devicePixelRatio || 1;
     canvas.style.width = `${Math.round(info.width_m * scale)}px`;
@@ -55,19 +62,40 @@ export class FloorPlan {
   }
 
   #markers(ctx, px) {
+    // Rooms and the kitchen are named; corridor waypoints are small grey squares (their ids mean
+    // nothing on a ward). A label goes right of its marker, else left, above or below: wherever
+    // it stays inside the plan and clear of the labels already drawn.
     const rooms = new Map(this.info.rooms.map((room) => [room.marker_id, room.name]));
-    ctx.font = `${11 * px}px sans-serif`;
+    const placed = [];
     ctx.textBaseline = "middle";
     for (const marker of this.info.markers) {
       const kitchen = marker.id === this.info.kitchen_marker;
-      ctx.fillStyle = kitchen ? "#b35c00" : rooms.has(marker.id) ? "#2e7d32" : "#777";
-      const side = (kitchen ? 9 : 6) * px;
+      const name = kitchen ? t("kitchen") : rooms.get(marker.id);
+      const mine = name !== undefined && name === this.highlight;
+      ctx.fillStyle = mine ? "#0b5cad" : kitchen ? "#b35c00" : name ? "#2e7d32" : "#999";
+      const side = (mine ? 12 : kitchen ? 9 : name ? 6 : 4) * px;
       ctx.fillRect(marker.x - side / 2, marker.y - side / 2, side, side);
-      const label = kitchen ? "Kitchen" : rooms.get(marker.id) ?? `#${marker.id}`;
-      const width = ctx.measureText(label).width;
-      const right = marker.x + 7 * px + width <= this.info.width_m; // else write it on the left
-      ctx.fillText(label, right ? marker.x + 7 * px : marker.x - 7 * px - width, marker.y);
+      if (!name) continue;
+      ctx.font = `${mine ? "bold " : ""}${(mine ? 14 : 11) * px}px sans-serif`;
+      const box = this.#labelBox(ctx, px, marker, name, placed);
+      placed.push(box);
+      ctx.fillText(name, box.x, box.y + box.h / 2);
     }
+  }
+
+  #labelBox(ctx, px, marker, text, placed) {
+    const w = ctx.measureText(text).width;
+    const h = 12 * px;
+    const gap = GAP * px;
+    const candidates = [
+      { x: marker.x + gap, y: marker.y - h / 2 },
+      { x: marker.x - gap - w, y: marker.y - h / 2 },
+      { x: marker.x - w / 2, y: marker.y - gap - h },
+      { x: marker.x - w / 2, y: marker.y + gap },
+    ].map((c) => ({ ...c, w, h }));
+    const inside = (b) => b.x >= 0 && b.y >= 0 && b.x + b.w <= this.info.width_m && b.y + b.h <= this.info.height_m;
+    const clear = (b) => placed.every((o) => b.x >= o.x + o.w || o.x >= b.x + b.w || b.y >= o.y + o.h || o.y >= b.y + b.h);
+    return candidates.find((b) => inside(b) && clear(b)) ?? candidates.find(inside) ?? candidates[0];
   }
 
   #path(ctx, px) {
