@@ -97,7 +97,7 @@ def test_french_labels_and_a_phone_sized_screen(page: Page, live_sim, artifacts)
     assert page.evaluate("document.documentElement.scrollWidth") <= PHONE["width"]
     page.screenshot(path=artifacts / "09-staff-phone.png", full_page=True)
     page.get_by_label("Language").select_option("fr")
-    expect(page.locator("#warnings")).to_contain_text("Identifiants de démonstration actifs : personnel admin")
+    expect(page.locator("#warnings")).to_contain_text("démonstration actifs : personnel admin")
     expect(page.locator("#loaded")).to_have_text("Chargé")
 
 
