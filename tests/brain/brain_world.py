@@ -28,16 +28,19 @@ def _marker(marker_id: int, x: float, y: float, facing: float, label: str) -> Ma
     return Marker(marker_id, x, y, facing, label, calibrated_pose(x, y, facing, 1.0))
 
 
-def corridor_site(*, wall: bool = False, brain: dict | None = None) -> Site:
+def corridor_site(*, wall: bool = False, island: bool = False, brain: dict | None = None) -> Site:
     """A 12 m x 3 m corridor: kitchen marker 29 on the left end, room F-024's marker 24 on the right.
 
     `wall`: a partition from the top wall down to y = 1.8 m at x = 6 m, so paths must go round it.
+    `island`: a block from x = 4 to 8 m, y = 1.2 to 1.8 m: two lanes, above and below it.
     """
     rows, cols = round(HEIGHT_M / MPP), round(WIDTH_M / MPP)
     walls = np.zeros((rows, cols), dtype=bool)
     walls[0, :] = walls[-1, :] = walls[:, 0] = walls[:, -1] = True
     if wall:
         walls[: round(1.8 / MPP), round(5.9 / MPP) : round(6.1 / MPP)] = True
+    if island:
+        walls[round(1.2 / MPP) : round(1.8 / MPP), round(4.0 / MPP) : round(8.0 / MPP)] = True
     markers = {
         29: _marker(29, MPP, 1.5, 0.0, "Kitchen"),
         24: _marker(24, WIDTH_M - MPP, 1.5, math.pi, "Room F-024"),

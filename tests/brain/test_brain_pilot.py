@@ -180,3 +180,26 @@ def test_long_segments_are_cut_so_the_robot_aims_close_ahead():
     steps = [math.dist(a, b) for a, b in zip(path, path[1:], strict=False)]
     assert len(pilot.path) >= 10 and max(steps) <= CONFIG.waypoint_spacing_m + 1e-9
     assert pilot.path[-1] == (site.markers[24].pose.x, site.markers[24].pose.y)
+
+
+def test_an_obstacle_that_made_the_robot_evade_is_planned_around_while_remembered():
+    site = corridor_site(island=True)
+    pilot = Pilot(site.grid(), CONFIG)
+    goal = site.markers[24].pose
+    pilot.go_to(24, goal, 0.0)
+    blocked = Ranges(left=0.5, right=0.3, front=0.15, back=2.0)
+    here = Pose(3.5, 0.6, 0.0)  # in the upper lane (y down: above the island), facing +x
+    pilot.step(here, Ranges(0.5, 0.3, 2.0, 2.0), 0.2)
+    lanes = {round(y) for _, y in pilot.path if 4.5 < _ < 7.5}
+    assert pilot.obstacle(blocked, 0.3)
+    t = 0.4
+    while t < 6.0:
+        pilot.step(here, blocked, t)
+        t = round(t + 0.2, 6)
+    turned = Pose(3.5, 0.6, -math.pi / 2)  # the pivot toward the freer (left) side, then no room ahead
+    step = pilot.step(turned, Ranges(0.3, 0.3, 0.25, 2.0), t)
+    assert NavEvent.PLANNED in [n.event for n in step.notices]
+    other = {round(y) for x, y in pilot.path if 4.5 < x < 7.5}
+    assert other and other.isdisjoint(lanes)  # the replan takes the other lane
+    pilot.step(here, Ranges(0.5, 0.3, 2.0, 2.0), t + CONFIG.obstacle_memory_s + 1.0)  # a replan is due
+    assert {round(y) for x, y in pilot.path if 4.5 < x < 7.5} == lanes  # forgotten: the short way again

@@ -31,6 +31,8 @@ class BrainConfig:
     evade_window_s: float = 60.0  # repeated evasions are counted over this window
     evade_limit: int = 3  # this many evasions in the window without progress: hold and alert
     progress_m: float = 1.0  # getting this much closer to the goal counts as progress
+    obstacle_mark_m: float = 0.5  # an obstacle that made the robot evade is remembered as this big...
+    obstacle_memory_s: float = 120.0  # ...for this long: replans look for another way round it
     hold_min_s: float = 10.0  # a hold lasts at least this long before the way is tried again
     goal_reach_m: float = 0.30  # the goal is reached by odometry within this distance
     near_goal_m: float = 1.0  # the destination marker counts when seen this close to the goal

@@ -96,6 +96,9 @@ class Pilot:
         margins = (c.clearance_m, c.clearance_m / 2)  # widest first: the path keeps to corridor middles
         wide = [inflate(grid.walls, (grid.robot_radius_m + m) / grid.cell_size_m) for m in margins]
         self._grids = (*wide, grid.blocked)
+        rows, cols = grid.blocked.shape
+        self._cell_y, self._cell_x = ((np.indices((rows, cols)) + 0.5) * grid.cell_size_m)
+        self._marks: list[tuple[float, np.ndarray]] = []  # (until, cells) of obstacles met on the way
         self._follower = follower or PathFollower(FollowerConfig(step_s=c.nav_step_s, reach_m=c.goal_reach_m))
         self._guard = ObstacleGuard(self._config)
         self._phase = PilotPhase.IDLE
@@ -211,6 +214,8 @@ class Pilot:
         notices: tuple[NavNotice, ...] = ()
         if self._guard.active:
             guarded = self._guard.step(ranges, pose.theta, self._to_goal(pose), now)
+            if any(n.event is NavEvent.EVADING for n in guarded.notices):
+                self._remember(pose, ranges.front, now)
             if guarded.command is not None:
                 return PilotStep(guarded.command, guarded.notices)
             notices = guarded.notices
@@ -233,7 +238,7 @@ class Pilot:
         try:
             start = self._grid.cell_of(pose.x, pose.y)
             goal = self._grid.cell_of(self._goal.x, self._goal.y)
-            corners = self._route(start, goal)
+            corners = self._route(start, goal, now)
         except ValueError as exc:  # NoPath, PathTooLong, a pose off the map
             self._phase = PilotPhase.NO_PATH
             self._path = ()
@@ -253,15 +258,31 @@ class Pilot:
         detail = f"{len(self._path)} waypoints, {length:.1f} m to marker {self._marker}"
         return NavNotice(NavEvent.PLANNED, detail)
 
-    def _route(self, start: Cell, goal: Cell) -> list[Cell]:
-        """Waypoint cells on the widest-cleared grid that has a way (`clearance_m`, half, none)."""
-        *wide, plain = self._grids
-        for blocked in wide:
+    def _route(self, start: Cell, goal: Cell, now: float) -> list[Cell]:
+        """Waypoint cells on the widest-cleared grid that has a way (`clearance_m`, half, none).
+
+        Obstacles met on the way are avoided while remembered, if another way exists at all.
+        """
+        self._marks = [(until, cells) for until, cells in self._marks if until > now]
+        grids = list(self._grids)
+        if self._marks:
+            met = np.logical_or.reduce([cells for _, cells in self._marks])
+            grids = [blocked | met for blocked in self._grids] + grids
+        *first, last = grids
+        for blocked in first:
             try:
                 return self._corners(blocked, start, goal)
             except NoPath:
                 continue
-        return self._corners(plain, start, goal)
+        return self._corners(last, start, goal)
+
+    def _remember(self, pose: Pose, front_m: float, now: float) -> None:
+        """Mark the obstacle that made the robot evade, so that the replan looks for another way."""
+        c = self._config
+        reach = front_m + c.obstacle_mark_m
+        x, y = pose.x + reach * math.cos(pose.theta), pose.y + reach * math.sin(pose.theta)
+        cells = np.hypot(self._cell_x - x, self._cell_y - y) <= c.obstacle_mark_m + self._grid.robot_radius_m
+        self._marks.append((now + c.obstacle_memory_s, cells))
 
     def _corners(self, blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
         return waypoints(astar(blocked, start, goal), blocked, smooth=self._config.smooth_path)
