@@ -84,22 +84,33 @@ def test_dropped_and_corrupted_bytes_do_not_stop_a_delivery(tmp_path):
     _assert_store_complete(sim, delivered=1)
 
 
+def _driving_moment(tmp_path, **options) -> float:
+    """A time when the robot drives straight at speed toward the room (found on a clean line).
+
+    A cut draws nothing from the link's random stream, so until it starts the faulty run is the
+    same as this one to the last bit.
+    """
+    probe = _simulate(tmp_path, **options)
+    assert probe.run_for(300.0, until=lambda: probe.state == "GOING_TO_ROOM")
+    assert probe.run_for(120.0, until=lambda: min(probe.world.wheel_speeds) > 0.25 and probe.now > 60.0)
+    return round(probe.now, 3)
+
+
 def test_a_five_second_cut_stops_the_base_alerts_staff_and_the_delivery_resumes(tmp_path):
-    sim = _simulate(tmp_path, seed=2, orders=("F-041",), faults=LinkFaults(cuts=((60.0, 5.0),)))
+    options = {"seed": 2, "orders": ("F-041",)}
+    cut_at = _driving_moment(tmp_path / "probe", **options)
+    sim = _simulate(tmp_path / "run", faults=LinkFaults(cuts=((cut_at, 5.0),)), **options)
     watch = scenario.Scenario(sim)
-    sim.run_for(55.0)
-    before = sim.world.distance_m
-    sim.run_for(4.0)
-    assert sim.state == "GOING_TO_ROOM"
-    assert sim.world.distance_m - before > 0.5, "driving when the line is cut"
-    sim.run_for(3.5)  # 2.5 s into the cut: the base's 3 s watchdog has not fired yet
+    sim.run_for(cut_at + 2.5)  # 2.5 s into the cut: the base's 3 s watchdog has not fired yet
+    assert max(abs(v) for v in sim.world.wheel_speeds) > 0.05, "still moving on its last command"
     sim.run_for(1.0)  # 3.5 s into the cut: it has
     assert max(abs(v) for v in sim.world.wheel_speeds) < 0.02, "the base stopped within 3 s"
-    alerts = [m for t, m in sim.messages if m.action == "alert" and 60.0 <= t <= 65.0]
+    alerts = [m for t, m in sim.messages if m.action == "alert" and cut_at <= t <= cut_at + 5.0]
     assert alerts, "staff were alerted of the lost link"
     result = watch.run()
     assert result["delivered"] == 1, result["deliveries"]
     assert result["collisions"] == 0
+    _assert_store_complete(sim, delivered=1)
 
 
 def test_a_trolley_blocking_a_corridor_is_evaded_and_the_robot_finds_another_way(tmp_path):

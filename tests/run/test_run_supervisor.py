@@ -13,13 +13,16 @@ WORKER = textwrap.dedent(
     n = int(runs.read_text()) + 1 if runs.exists() else 1
     runs.write_text(str(n))
     beat = Heartbeat.from_env()
+    mode = sys.argv[2]
+    if n < 3 and mode == "hang-starting":
+        time.sleep(3600)
+    beat.ready()
     for _ in range(3):
         beat.beat(); time.sleep(0.3)
-    mode = sys.argv[2]
     if n < 3 and mode == "hang":
         time.sleep(3600)
-    if n < 3 and mode == "crash":
-        sys.exit(3)
+    if n < 3 and mode in ("crash", "mistake"):
+        sys.exit(3 if mode == "crash" else 2)
     """
 )
 
@@ -30,7 +33,8 @@ def _run(tmp_path, mode):
     runs = tmp_path / "runs"
     logs = []
     status = supervise(
-        [sys.executable, str(script), str(runs), mode], watchdog_s=1.5, max_restarts=5, log=logs.append
+        [sys.executable, str(script), str(runs), mode], watchdog_s=1.5, startup_s=2.5, max_restarts=5,
+        log=logs.append,
     )
     return status, int(runs.read_text()), logs
 
@@ -51,3 +55,14 @@ def test_a_crashed_worker_is_restarted(tmp_path):
 def test_a_clean_exit_is_not_restarted(tmp_path):
     status, runs, _ = _run(tmp_path, "ok")
     assert (status, runs) == (0, 1)
+
+
+def test_a_start_up_that_never_gets_ready_is_killed_after_its_grace(tmp_path):
+    status, runs, logs = _run(tmp_path, "hang-starting")
+    assert (status, runs) == (0, 3)
+    assert sum("start-up silent" in line for line in logs) == 2
+
+
+def test_a_user_mistake_is_not_restarted(tmp_path):
+    status, runs, _ = _run(tmp_path, "mistake")
+    assert (status, runs) == (2, 1)

@@ -6,7 +6,6 @@ import argparse
 import json
 import sys
 import tempfile
-import time
 from pathlib import Path
 from typing import Any
 
@@ -194,9 +193,6 @@ def _open_serial(port: str) -> Any:
         raise CliError(str(exc)) from None
 
 
-STARTUP_LIMIT_S = 120.0  # a worker still not serving after this long is a hung start: beats stop
-
-
 def _brain(args: argparse.Namespace) -> int:
     from rdbot.run.supervisor import supervise
 
@@ -223,21 +219,17 @@ def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
 
 
 def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
-    """The supervised process: the brain's loop, beating the heartbeat from its first moment."""
+    """The supervised process: the brain's loop, saying ready to the supervisor once it serves."""
     import asyncio
-    import threading
 
+    from rdbot.run.realtime import serve_brain
     from rdbot.run.supervisor import Heartbeat
 
     beat = Heartbeat.from_env()
-    serving = threading.Event()
-    threading.Thread(target=_beat_while_starting, args=(beat, serving), daemon=True).start()
-    from rdbot.run.realtime import serve_brain
-
     link = _open_serial(args.serial)
 
     def ready(text: str) -> None:
-        serving.set()
+        beat.ready()
         print(text, flush=True)
 
     try:
@@ -248,13 +240,6 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
     finally:
         link.close()
     return 0
-
-
-def _beat_while_starting(beat: Any, serving: Any) -> None:
-    """Start-up (imports, accounts, the web server) is not a hang: beat for it, up to STARTUP_LIMIT_S."""
-    deadline = time.monotonic() + STARTUP_LIMIT_S
-    while not serving.wait(0.25) and time.monotonic() < deadline:
-        beat.beat()
 
 
 def _check_serial(port: str) -> None:

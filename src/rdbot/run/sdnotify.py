@@ -16,6 +16,7 @@ class Notifier:
         self._socket: socket.socket | None = None
         if self._address:
             self._socket = socket.socket(socket.AF_UNIX, socket.SOCK_DGRAM | socket.SOCK_CLOEXEC)
+            self._socket.setblocking(False)  # a systemd that stops reading must not stall the supervisor
 
     @property
     def enabled(self) -> bool:

@@ -1,4 +1,11 @@
-"""The brain's 30 s watchdog: a parent process restarts a worker whose loop stops beating."""
+"""The brain's 30 s watchdog: a parent process restarts a worker whose loop stops beating.
+
+The worker says "ready" once (`Heartbeat.ready()`, when it serves) and then beats at each healthy
+loop turn. Before ready, start-up may take up to `startup_s`; after, `watchdog_s` of silence is a
+hang: SIGKILL and restart. The supervisor tells systemd READY on the worker's ready and feeds
+systemd's watchdog with the worker's beats. A worker that exits with status 2 (a user mistake:
+a bad site, a missing port) is not restarted; the mistake would only repeat.
+"""
 
 from __future__ import annotations
 
@@ -14,6 +21,8 @@ from dataclasses import dataclass
 from rdbot.run.sdnotify import Notifier
 
 HEARTBEAT_ENV = "RDBOT_HEARTBEAT_FD"
+READY, BEAT = b"R", b"."
+USER_MISTAKE = 2  # the exit status of `rdbot` for a one-line user error (rdbot.cli.CliError)
 
 
 class Heartbeat:
@@ -30,16 +39,23 @@ class Heartbeat:
         value = os.environ.get(HEARTBEAT_ENV)
         return cls(int(value) if value and value.isdigit() else None)
 
+    def ready(self) -> None:
+        """Say "serving now" to the supervisor (once, when start-up is over)."""
+        self._send(READY)
+
     def beat(self) -> None:
         """Say "still alive" to the supervisor."""
-        if self._fd is None:
-            return
         now = self._clock()
         if now - self._last < 0.25:
             return
         self._last = now
+        self._send(BEAT)
+
+    def _send(self, signal_byte: bytes) -> None:
+        if self._fd is None:
+            return
         try:
-            os.write(self._fd, b".")
+            os.write(self._fd, signal_byte)
         except BlockingIOError:
             pass  # the pipe is full of beats the supervisor has not read yet: it knows we live
         except OSError:
@@ -54,8 +70,11 @@ class Exit:
     hung: bool
 
 
-def run_once(argv: Sequence[str], watchdog_s: float, notifier: Notifier, log: Callable[[str], None]) -> Exit:
-    """Start the worker, feed systemd while it beats, SIGKILL it if it is silent for `watchdog_s`."""
+def run_once(
+    argv: Sequence[str], watchdog_s: float, notifier: Notifier, log: Callable[[str], None],
+    startup_s: float = 120.0,
+) -> Exit:
+    """Start the worker, feed systemd while it beats, SIGKILL it if it is silent for too long."""
     read_fd, write_fd = os.pipe()
     os.set_blocking(write_fd, False)
     env = {**os.environ, HEARTBEAT_ENV: str(write_fd)}
@@ -68,15 +87,19 @@ def run_once(argv: Sequence[str], watchdog_s: float, notifier: Notifier, log: Ca
         while True:
             readable, _, _ = select.select([read_fd], [], [], 1.0)
             if readable:
-                if not os.read(read_fd, 4096):  # EOF: the worker exited
+                signals = os.read(read_fd, 4096)
+                if not signals:  # EOF: the worker exited
                     return Exit(child.wait(), hung=False)
                 last_beat = time.monotonic()
-                if not ready:
-                    notifier.ready("brain running")
+                if not ready and READY in signals:
+                    notifier.ready("brain serving")
                     ready = True
-                notifier.watchdog()
-            elif time.monotonic() - last_beat > watchdog_s:
-                log(f"brain loop silent for {watchdog_s:.0f} s: panic reset (SIGKILL pid {child.pid})")
+                if ready:
+                    notifier.watchdog()
+            elif time.monotonic() - last_beat > (watchdog_s if ready else startup_s):
+                what = "loop" if ready else "start-up"
+                limit = watchdog_s if ready else startup_s
+                log(f"brain {what} silent for {limit:.0f} s: panic reset (SIGKILL pid {child.pid})")
                 child.kill()
                 return Exit(child.wait(), hung=True)
             elif child.poll() is not None:
@@ -92,12 +115,15 @@ def supervise(
     argv: Sequence[str],
     *,
     watchdog_s: float = 30.0,
+    startup_s: float = 120.0,
     max_restarts: int | None = None,
     log: Callable[[str], None] = lambda text: print(f"rdbot supervisor: {text}", file=sys.stderr),
 ) -> int:
     """Run `argv` until it exits cleanly, restarting it after a crash or a hang.
 
     Returns the worker's last exit status. SIGTERM/SIGINT to the supervisor stop the worker too.
+    The pause before a restart grows with quick successive failures and resets after a worker
+    that ran for a minute.
     """
     notifier = Notifier()
     restarts = 0
@@ -111,19 +137,21 @@ def supervise(
     previous = {s: signal.signal(s, _stop) for s in (signal.SIGTERM, signal.SIGINT)}
     try:
         while True:
+            started = time.monotonic()
             try:
-                result = run_once(argv, watchdog_s, notifier, log)
+                result = run_once(argv, watchdog_s, notifier, log, startup_s)
             except KeyboardInterrupt:
                 return 0
-            if stopping or (result.returncode == 0 and not result.hung):
+            if stopping or (result.returncode in (0, USER_MISTAKE) and not result.hung):
                 return result.returncode
             restarts += 1
+            quick = 1 if time.monotonic() - started > 60.0 else restarts
             if max_restarts is not None and restarts > max_restarts:
                 log(f"giving up after {max_restarts} restarts")
                 return result.returncode or 1
             why = "hung" if result.hung else f"exited with status {result.returncode}"
             log(f"brain {why}; restart {restarts}, resuming from the store")
-            time.sleep(min(5.0, 0.5 * restarts))
+            time.sleep(min(5.0, 0.5 * quick))
     finally:
         for s, handler in previous.items():
             signal.signal(s, handler)
