@@ -187,7 +187,8 @@ class BrainCore:
             self._tell("telemetry_back", "telemetry is back: resuming", pose)
         new_event = previous is None or packet.event != previous.event
         if new_event and packet.event is Event.OBSTACLE:
-            self._on_notices(self._pilot.obstacle(self._ranges, now), now)
+            self._fx.commands.append(STOP)  # at once, not at the next nav step: the base has stopped,
+            self._on_notices(self._pilot.obstacle(self._ranges, now), now)  # make it stay so
         if new_event and packet.event is Event.HATCH_OPENED:
             self._hatch_open = False
             self._repeats.cancel(Action.UNLOCK, Action.OPEN_SERVO)  # done: the base has relocked
