@@ -73,6 +73,8 @@ def test_the_banner_names_a_url_to_open_and_only_the_defaults_still_in_force(tmp
     assert "dashboard: http://127.0.0.1:8080/" in fresh and "network addresses" in fresh
     assert "admin / robot2024" in fresh and "room F-024 with PIN 0024" in fresh
     assert "http://[::1]:9000/" in banner("ward", "::1", 9000, accounts, 1.0)
+    assert "demo:" not in fresh and "to F-032, F-024: log in as staff" in banner(
+        "ward", "127.0.0.1", 8080, accounts, 1.0, ("F-032", "F-024"))
 
     accounts.set_staff("admin", NEW_PASSWORD)
     accounts.set_staff("infirmier", NEW_PASSWORD)

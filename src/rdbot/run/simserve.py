@@ -74,7 +74,7 @@ async def serve_sim(
     stepping = asyncio.create_task(pace(sim, speed))
     if server.started:
         bound = server.servers[0].sockets[0].getsockname()[1] if server.servers else port
-        on_ready(banner(site.name, host, bound, accounts, speed))
+        on_ready(banner(site.name, host, bound, accounts, speed, demo_orders))
     try:
         await serving
     finally:
@@ -82,7 +82,9 @@ async def serve_sim(
         sim.close()
 
 
-def banner(site_name: str, host: str, port: int, accounts: Accounts, speed: float) -> str:
+def banner(
+    site_name: str, host: str, port: int, accounts: Accounts, speed: float, demo_orders: tuple[str, ...] = ()
+) -> str:
     """What `rdbot sim` prints once serving: the URL to open, how to log in, where the accounts are."""
     shown = "127.0.0.1" if host in _ANY_ADDRESS else f"[{host}]" if ":" in host else host
     url = f"http://{shown}:{port}/"
@@ -97,6 +99,9 @@ def banner(site_name: str, host: str, port: int, accounts: Accounts, speed: floa
     if rooms:
         room = min(rooms)
         lines.append(f"  patient:   room {room} with PIN {default_pin(room)} (the last 4 digits of the room)")
+    if demo_orders:
+        lines.append(f"  demo:      a scripted nurse sends the robot to {', '.join(demo_orders)}:"
+                     " log in as staff and watch")
     defaults = accounts.defaults_in_force()
     note = "demonstration defaults: change them with `rdbot users`" if defaults else "set with `rdbot users`"
     lines += [f"  accounts:  {accounts.path} ({note})", "  stop with Ctrl+C"]

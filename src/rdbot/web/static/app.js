@@ -4,6 +4,7 @@ import { language, setLanguage, statusWord, t } from "./i18n.js";
 import { FloorPlan } from "./map.js";
 
 const KEYS = ["1", "2", "3", "A", "4", "5", "6", "B", "7", "8", "9", "C", "*", "0", "#", "D"];
+const MAX_ALERTS = 3; // banners on screen at once; every alert is also in the event log
 const $ = (id) => document.getElementById(id);
 
 const app = {
@@ -252,7 +253,7 @@ function alertBox(text) {
   const box = document.createElement("div");
   box.className = "alert";
   const words = document.createElement("span");
-  words.textContent = `${t("alert")}: ${text}`;
+  words.textContent = `${new Date().toLocaleTimeString(language())} ${t("alert")}: ${text}`;
   const close = document.createElement("button");
   close.type = "button";
   close.textContent = "×";
@@ -260,6 +261,7 @@ function alertBox(text) {
   close.onclick = () => box.remove();
   box.append(words, close);
   $("alerts").prepend(box);
+  while ($("alerts").children.length > MAX_ALERTS) $("alerts").lastChild.remove(); // older ones: the log
   log(() => `${t("alert")}: ${text}`);
 }
 
