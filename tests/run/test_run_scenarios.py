@@ -148,9 +148,9 @@ def test_low_battery_at_home_holds_the_robot_until_it_is_charged(tmp_path):
 
 
 def test_a_leg_not_finished_in_ten_minutes_is_cancelled_and_the_robot_returns_home(tmp_path):
-    # Every way out of the kitchen's corridor is walled off by trolleys: F-041 cannot be reached.
-    walls = (Box(15.2, 45.0, 2.0, 0.6, 0.0), Box(8.0, 55.5, 0.6, 2.0, 0.0))
-    sim, result = _run(tmp_path, seed=6, orders=("F-041",), obstacles=walls, max_sim_s=1500)
+    # The only way into F-041's lobby (x 7.0-8.8 m, y 2.5-4.5 m) is walled off by a trolley.
+    trolley = Box(7.9, 3.0, 2.0, 0.6, 0.0)
+    sim, result = _run(tmp_path, seed=6, orders=("F-041",), obstacles=(trolley,), max_sim_s=1500)
     assert result["delivered"] == 0
     assert result["deliveries"][0]["status"] == "failed", result["deliveries"]
     assert result["collisions"] == 0
