@@ -42,6 +42,13 @@ def test_log_in_with_query_parameters_like_the_first_firmware(client):
     assert patient.json()["role"] == "patient" and patient.json()["room"] == "F-032"
 
 
+@pytest.mark.parametrize("typed", ["f-024", " F-024 ", "F024", "f 024"])
+def test_a_patient_may_type_the_room_as_a_phone_keyboard_offers_it(client, typed):
+    response = client.post("/auth?role=patient", data={"room": typed, "pin": "0024"})
+    assert response.status_code == 200 and response.json()["room"] == "F-024"
+    assert client.get("/status").json()["room"] == "F-024"
+
+
 @pytest.mark.parametrize(
     ("role", "fields"),
     [

@@ -398,12 +398,22 @@ def _check_patient(ctx: _Context, request: HttpRequest, fields: dict[str, str | 
     room, pin = fields["room"], fields["pin"]
     if not room or pin is None:
         raise _ApiError(400, "patient log-in needs the fields `room` and `pin`")
+    room = _site_spelling(ctx.accounts.rooms, room)
     account_key = "room:" + room
     keys = [_client_key(request), account_key]
     _rate_check(ctx, keys)
     ok = ctx.accounts.verify_patient(room, pin)
     _record_attempt(ctx, keys, account_key, ok)
     return Actor(Role.PATIENT, f"patient {room}", room), ok
+
+
+def _site_spelling(rooms: Sequence[str], typed: str) -> str:
+    """The room as the site spells it, however typed on a phone ("f024", " F-024 "); else as typed."""
+    def key(name: str) -> str:
+        return "".join(ch for ch in name.casefold() if ch.isalnum())
+
+    found = [room for room in rooms if key(room) == key(typed)]
+    return found[0] if len(found) == 1 else typed
 
 
 def _record_attempt(ctx: _Context, keys: list[str], account_key: str, ok: bool) -> None:
