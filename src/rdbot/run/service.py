@@ -2,9 +2,11 @@
 
 Both runners drive one: the lock-step simulation (virtual clock) and the real-time brain (the
 serial port). It implements the web app's `RobotService`, so the dashboard talks to the same
-object whether the robot is simulated or real. Every output of the core is handled in the order
-the core asks for (`BrainOutput`): records are committed to the store, then commands go to the
-base, then messages go to the dashboards - an accepted order is on disk before anyone hears of it.
+object whether the robot is simulated or real. Each tick's output is carried out in this order:
+commands go to the base first (a STOP must never wait for a disk), then the records are
+committed to the store, then messages go to the dashboards - an accepted order is on disk before
+anyone hears of it. A crash between the first two steps leaves the store one step behind the
+base, which the brain's restart handles (it re-sends what the stored state needs).
 """
 
 from __future__ import annotations
@@ -69,10 +71,10 @@ class BrainService:
     ) -> BrainOutput:
         """One brain tick at the clock's time with what has arrived; its effects are carried out."""
         out = self.core.tick(self._clock(), telemetry, detections, requests)
-        if out.records:
-            self.store.apply(out.records)
         if out.command:
             self._link.write(out.command)
+        if out.records:
+            self.store.apply(out.records)
         for message in out.messages:
             self._publish(message)
         return out
