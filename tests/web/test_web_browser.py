@@ -13,6 +13,7 @@ def staff_logs_in(page: Page, url: str) -> None:
     form.get_by_label("Password").fill("robot2024")
     form.get_by_role("button", name="Log in").click()
     expect(page.locator("#link")).to_have_text("live")
+    page.wait_for_load_state("networkidle")  # the plan's walls too, before any screenshot
 
 
 def staff_orders(page: Page, room: str) -> None:
@@ -57,6 +58,7 @@ def test_patient_sees_only_their_delivery_types_the_code_and_the_hatch_opens(pag
     form.get_by_label("Room").fill("F-030")
     form.get_by_label("PIN").fill("0030")
     form.get_by_role("button", name="Log in").click()
+    page.wait_for_load_state("networkidle")
     my_code = live_sim.order_row("F-030")["code"]
     expect(page.locator("#my-code")).to_have_text(my_code)
     expect(page.locator("#mine-status")).to_have_text("Your meal is being prepared in the kitchen.")
@@ -108,5 +110,4 @@ def test_alerts_catch_the_eye(page: Page, live_sim, artifacts):
     page.get_by_role("button", name="Cancel").click()
     expect(page.get_by_role("alert")).to_contain_text("cancelled by admin")
     expect(page.locator("#toasts")).to_contain_text("Delivery cancelled")
-    page.wait_for_load_state("networkidle")  # the plan's image too
     page.screenshot(path=artifacts / "10-staff-alert.png")
