@@ -85,3 +85,42 @@ def test_a_floor_too_small_for_the_crowd_asked_for_is_refused():
         World(box_room, Pose(1.2, 1.2), people=2)
     with pytest.raises(ValueError, match="finite metres"):
         Pedestrian(1.0, math.nan)
+
+
+def _corridor_crowd(rng: np.random.Generator, length_m: float) -> list[Pedestrian]:
+    """Walkers coming head-on down the corridor one after another, and others crossing it, at seeded times."""
+    def lane() -> float:
+        return float(rng.uniform(0.5, 1.7))
+
+    def pace() -> float:
+        return float(rng.uniform(0.8, 1.4))
+
+    walkers = [Pedestrian(length_m - 0.5, lane(), route=((0.6, lane()),), speed_mps=pace(),
+                          start_s=5.0 * k + float(rng.uniform(0.0, 4.0))) for k in range(12)]
+    for _ in range(10):
+        x, top = float(rng.uniform(4.0, length_m - 2.0)), bool(rng.random() < 0.5)
+        route = ((x + float(rng.uniform(-1.0, 1.0)), 1.75 if top else 0.45),)
+        walkers.append(Pedestrian(x, 0.45 if top else 1.75, route=route, speed_mps=pace(),
+                                  start_s=float(rng.uniform(0.0, 60.0))))
+    return walkers
+
+
+def _gap_to_people(world: World) -> float:
+    truth = world.truth
+    return min(math.hypot(p.x - truth.x, p.y - truth.y) - p.radius_m for p in world.people) - 0.22
+
+
+def test_people_keep_out_of_the_way_of_a_robot_driving_down_a_busy_corridor():
+    floor = Floor(corridor_walls(1.8, 30.0), MPP)
+    script = parse_script(", ".join(f"{3 * k}:FWD 0" for k in range(24)))  # a brain re-sends FWD after a stop
+    blocked, gaps = 0, []
+    for seed in range(4):
+        world = World(floor, Pose(1.0, centre_y(1.8), 0.0), seed=seed, people=4,
+                      pedestrians=_corridor_crowd(np.random.default_rng(seed), 30.0))
+        run = drive_base(world, BaseController(), script, duration_s=72,
+                         on_step=lambda t, w: round(t / STEP) % 10 or gaps.append(_gap_to_people(w)))
+        assert run.collisions == (), (seed, run.collisions)
+        assert world.truth.x > 12.0  # it got down the corridor, people letting it by
+        blocked += run.summary()["obstacle_events"]
+    assert blocked >= 4  # some still stood in its way, and its front stop had to act
+    assert np.mean(np.array(gaps) < 0.05) < 0.02  # rarely within 5 cm of its body (blockers it drove up to)

@@ -8,9 +8,17 @@ Wanderers pick a random free place, plan a route there over a 20 cm grid kept on
 the walls (the nav A*, smoothed), walk it at their own pace, pause, and start again. A person
 with a route walks it and then stands. Everyone speeds up and slows down smoothly (bounded
 acceleration, never a jump), never walks through a wall or an obstacle, and never walks into the
-robot. When the robot comes at them, or stands in their way, a yielding person steps aside
-toward the freer side; a non-yielding one stands square in its path for a while (`block_s`), then
-yields.
+robot.
+
+People see the robot and keep a personal distance from its body (`personal_m`): every `think_s`
+each one foresees, over the next `reach_s`, where they will be (their acceleration bounded) and
+where the robot will be (going on as it goes, or setting off at `robot_expected_mps` if it
+stands), and if their own way would come too close they take the choice nearest their way that
+does not: slowing down, waiting, stepping aside, walking along its side or backing away. So
+nobody lingers in the blind corners diagonally ahead of it, which its four rangers cannot see.
+A non-yielding person (`yield_chance`, or `yields=False`) instead steps square into its path
+while it is 0.6 to 1.5 m away, where its front ranger sees them, and stands there for a while
+(`block_s`) before giving way; caught beside its front, out of the ranger's sight, they give way.
 People do not avoid one another.
 """
 
@@ -27,6 +35,8 @@ from rdbot.nav.waypoints import waypoints
 from rdbot.sim import raycast
 from rdbot.sim.floor import Floor
 from rdbot.sim.noise import NoiseStream
+
+_LOOK_AHEAD = (0.125, 0.25, 0.5, 0.75, 1.0)  # shares of `reach_s` at which people check their gap
 
 
 class Activity(enum.Enum):
@@ -49,16 +59,22 @@ class CrowdParams:
     pause_s: tuple[float, float] = (1.0, 6.0)
     think_s: float = 0.1  # how often each person looks around and chooses a velocity
     notice_m: float = 3.0  # the robot is taken into account within this distance
-    side_speed_mps: float = 0.7
-    passing_gap_m: float = 0.2  # room a person leaves beside the robot's body when stepping aside
+    side_speed_mps: float = 0.7  # the least pace of someone getting out of the robot's way
+    passing_gap_m: float = 0.2  # the robot's path: its body and this much on either side
+    personal_m: float = 0.15  # the least gap people keep to the robot's body (a 1.8 m corridor leaves 0.24 m)
+    robot_expected_mps: float = 0.3  # people keep clear of a robot's way forward even while it stands still
+    reach_s: float = 1.5  # how far ahead people foresee where they and the robot will be
     yield_chance: float = 0.85  # chance a person steps aside rather than blocking, per encounter
     block_s: tuple[float, float] = (2.0, 8.0)
+    block_from_m: float = 0.6  # a blocker steps in front only while the robot's body is farther than this
+    block_within_m: float = 1.5  # and its centre nearer than this
     grid_m: float = 0.20
     waypoint_m: float = 0.3
 
     def __post_init__(self) -> None:
         for name in ("radius_m", "accel_mps2", "think_s", "notice_m", "side_speed_mps", "grid_m",
-                     "waypoint_m"):
+                     "waypoint_m", "personal_m", "robot_expected_mps", "reach_s", "block_from_m",
+                     "block_within_m"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"CrowdParams.{name} must be positive, got {getattr(self, name)!r}")
         for name in ("speed_mps", "pause_s", "block_s"):
@@ -128,7 +144,8 @@ class Crowd:
 
     def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
         self.floor = floor
-        self._keep_off_m = robot_radius_m + params.radius_m + 0.02  # how close anyone comes to the robot
+        self._touch_m = robot_radius_m + params.radius_m  # centre to centre, a person touching the robot
+        self._keep_off_m = self._touch_m + 0.02  # how close anyone steps to the robot
         self.params = params
         self._noise = noise
         self._people: list[_Person] = []
@@ -220,8 +237,8 @@ class Crowd:
             for p, d, v in zip(self._people, self.discs, self._vel, strict=True)
         )
 
-    def step(self, now: float, dt: float, robot: tuple[float, float, float]) -> None:
-        """Advance everyone by `dt` to time `now + dt`, the robot standing at (x, y, θ)."""
+    def step(self, now: float, dt: float, robot: tuple[float, float, float, float]) -> None:
+        """Advance everyone by `dt` to `now + dt`, the robot at (x, y, θ) driving at v m/s (< 0: back)."""
         if not self._people:
             return
         if now >= self._next_think:
@@ -238,7 +255,7 @@ class Crowd:
         low, high = bounds
         return low + (high - low) * self._noise.uniform()
 
-    def _think(self, k: int, person: _Person, now: float, robot: tuple[float, float, float]) -> None:
+    def _think(self, k: int, person: _Person, now: float, robot: tuple[float, float, float, float]) -> None:
         x, y = float(self.discs[k, 0]), float(self.discs[k, 1])
         if person.activity in (Activity.WAITING, Activity.PAUSED) and now >= person.until:
             person.activity = Activity.WALKING
@@ -248,7 +265,8 @@ class Crowd:
         if person.activity is Activity.BLOCKING and now >= person.until:
             person.activity, person.encounter = Activity.WALKING, True
         walk = self._route_velocity(person, x, y, now) if person.activity is Activity.WALKING else (0.0, 0.0)
-        wanted = self._around_robot(person, x, y, walk, now, robot)
+        wanted = self._around_robot(person, x, y, (float(self._vel[k, 0]), float(self._vel[k, 1])), walk, now,
+                                    robot)
         self._wanted[k] = wanted
 
     def _route_velocity(self, person: _Person, x: float, y: float, now: float) -> tuple[float, float]:
@@ -272,58 +290,108 @@ class Crowd:
         return 0.0, 0.0
 
     def _around_robot(
-        self, person: _Person, x: float, y: float, walk: tuple[float, float], now: float,
-        robot: tuple[float, float, float],
+        self, person: _Person, x: float, y: float, velocity: tuple[float, float], walk: tuple[float, float],
+        now: float, robot: tuple[float, float, float, float],
     ) -> tuple[float, float]:
+        """What a person wants to do, from their velocity and `walk`, the robot at (x, y, θ) doing v m/s."""
         p = self.params
-        rx, ry, rth = robot
+        rx, ry, rth, speed = robot
         relx, rely = x - rx, y - ry
-        dist = math.hypot(relx, rely)
-        if dist > p.notice_m or person.activity is Activity.STANDING:
+        if math.hypot(relx, rely) > p.notice_m:
             person.encounter = None
             return walk
-        nx, ny = relx / dist, rely / dist  # from the robot to the person
         hx, hy = math.cos(rth), math.sin(rth)
         ahead = relx * hx + rely * hy
-        lateral = hx * rely - hy * relx  # > 0: the person is on the robot's right
-        lane = self._keep_off_m + p.passing_gap_m
-        in_lane = ahead > 0 and abs(lateral) < lane
-        beside = ahead > -self._keep_off_m and abs(lateral) < lane + 0.3
-        closing = walk[0] * nx + walk[1] * ny < 0  # walking toward the robot
-        if not (in_lane or closing):
-            return walk
-        if person.encounter is None:
+        lateral = hx * rely - hy * relx  # > 0: on the robot's right
+        if person.encounter is None and ahead > 0:
             chance = p.yield_chance if person.plan.yields is None else float(person.plan.yields)
             person.encounter = self._noise.uniform() < chance
-        if not person.encounter:
-            if in_lane and ahead < 1.5 and person.activity is not Activity.BLOCKING:
-                person.activity = Activity.BLOCKING
-                person.until = now + self._span(p.block_s)
-            if person.activity is Activity.BLOCKING:  # stand square in its path, where its front ranger looks
-                shift = -math.copysign(min(0.4, 2.0 * abs(lateral)), lateral)
+        if person.encounter is False and speed >= 0:
+            if self._blocks(person, ahead, lateral, now):
+                if person.activity is Activity.STANDING:
+                    return 0.0, 0.0
+                shift = -math.copysign(min(0.4, 2.0 * abs(lateral)), lateral)  # square in front of its ranger
                 return -hy * shift, hx * shift
+            if ahead > p.block_within_m and abs(lateral) < self._touch_m + p.passing_gap_m:
+                return walk  # in its path and coming to stand there
+        going = speed if speed < 0 else max(speed, p.robot_expected_mps)  # a robot standing still will go on
+        robot_now = (rx, ry, going * hx, going * hy)
+        if self._gap_ahead(x, y, velocity, walk, robot_now) >= p.personal_m:
             return walk
-        wx, wy = walk
-        sx, sy = -hy, hx  # the robot's right
-        side = self._freer_side(x, y, sx, sy, lateral) if beside else 0.0
-        if side:
-            drift = (wx * sx + wy * sy) * side
-            if drift < 0:  # no drifting back into the robot's path while it is level or ahead
-                wx, wy = wx - drift * side * sx, wy - drift * side * sy
-            if in_lane:  # out of its way, toward the freer side, slowing down meanwhile
-                wx, wy = 0.3 * wx + side * sx * p.side_speed_mps, 0.3 * wy + side * sy * p.side_speed_mps
-        radial = wx * nx + wy * ny
-        if radial < 0 and dist < self._keep_off_m + 1.0:  # close and coming closer: go round the robot
-            wx, wy = wx - radial * nx, wy - radial * ny
-            if math.hypot(wx, wy) < 0.2 * person.speed:
-                side = self._freer_side(x, y, -ny, nx, 0.0) * 0.5 * person.speed
-                wx, wy = -side * ny, side * nx
-        return wx, wy
+        return self._give_way(person, x, y, velocity, walk, robot_now)
 
-    def _freer_side(self, x: float, y: float, sx: float, sy: float, offset: float) -> float:
-        """+1 to move along (sx, sy), -1 against it, 0 if neither has room; the side already taken first."""
-        preferred = 1.0 if offset >= 0 else -1.0
-        for side in (preferred, -preferred):
-            if self.floor.clearance(x + side * sx * 0.1, y + side * sy * 0.1) >= self.params.radius_m + 0.02:
-                return side
-        return 0.0
+    def _blocks(self, person: _Person, ahead: float, lateral: float, now: float) -> bool:
+        """Whether a person who chose not to yield stands in the robot's way now (starting or going on)."""
+        p = self.params
+        if person.activity is Activity.BLOCKING or person.activity is Activity.STANDING:
+            if abs(lateral) < p.radius_m:  # seen by its front ranger: it stops in time
+                return True
+            far = math.hypot(ahead, lateral) - self._touch_m > p.block_from_m
+            if person.activity is Activity.BLOCKING and far:  # still on their way in front of it
+                return True
+            person.encounter = True  # caught beside its front, out of the ranger's sight: give way after all
+            if person.activity is Activity.BLOCKING:
+                person.activity = Activity.WALKING
+            return False
+        lane = abs(lateral) < self._touch_m + p.passing_gap_m
+        if lane and self._touch_m + p.block_from_m < ahead < p.block_within_m:
+            person.activity = Activity.BLOCKING
+            person.until = now + self._span(p.block_s)
+            return True
+        return False
+
+    def _gap_ahead(self, x: float, y: float, velocity: tuple[float, float], wanted: tuple[float, float],
+                   robot: tuple[float, float, float, float]) -> float:
+        """The least gap to the robot's body over the next `reach_s`, the robot keeping its velocity and
+        the person going from `velocity` to `wanted` at their bounded acceleration, as they walk."""
+        (vx, vy), (ux, uy) = velocity, wanted
+        rx, ry, rvx, rvy = robot
+        change = math.hypot(ux - vx, uy - vy)
+        settle = change / self.params.accel_mps2  # seconds until the person walks at `wanted`
+        half_a = 0.5 * self.params.accel_mps2 / change if change > 0 else 0.0
+        gap = math.inf
+        for share in _LOOK_AHEAD:
+            t = share * self.params.reach_s
+            speeding = min(t, settle)
+            px = x + vx * speeding + half_a * (ux - vx) * speeding * speeding + ux * (t - speeding)
+            py = y + vy * speeding + half_a * (uy - vy) * speeding * speeding + uy * (t - speeding)
+            gap = min(gap, math.hypot(px - rx - rvx * t, py - ry - rvy * t))
+        return gap - self._touch_m
+
+    def _give_way(self, person: _Person, x: float, y: float, velocity: tuple[float, float],
+                  walk: tuple[float, float], robot: tuple[float, float, float, float]) -> tuple[float, float]:
+        """The velocity nearest the person's own way that keeps `personal_m` clear of the robot (slowing
+        down, waiting, stepping aside or backing away), else the one that keeps farthest from it."""
+        p = self.params
+        wx, wy = walk
+        pace = max(person.speed, p.side_speed_mps)
+        rx, ry, rvx, rvy = robot
+        robot_heading = math.atan2(rvy, rvx)
+        if wx or wy:
+            heading = math.atan2(wy, wx)
+        else:  # standing: their way is out of its path, sideways
+            right = rvx * (y - ry) - rvy * (x - rx) >= 0
+            heading = robot_heading + (math.pi / 2 if right else -math.pi / 2)
+        best, best_score = (0.0, 0.0), -math.inf
+        for ux, uy in self._choices(heading, robot_heading, pace, walk):
+            if (ux or uy) and self.floor.clearance(x + 0.3 * ux, y + 0.3 * uy) < p.radius_m + 0.02:
+                continue  # a wall or an obstacle that way
+            gap = self._gap_ahead(x, y, velocity, (ux, uy), robot)
+            along = (ux * math.cos(heading) + uy * math.sin(heading)) / pace  # -1 .. 1: how much its own way
+            score = 10.0 + along if gap >= p.personal_m else gap  # any safe choice beats every unsafe one
+            if score > best_score:
+                best, best_score = (ux, uy), score
+        return best
+
+    @staticmethod
+    def _choices(heading: float, robot_heading: float, pace: float, walk: tuple[float, float]
+                 ) -> list[tuple[float, float]]:
+        """Its own walk, slower, standing still; at its pace and half of it, twelve directions around its
+        own and the four of the robot's way (along it both ways, and square to it: a corridor's)."""
+        wx, wy = walk
+        out = [walk, (0.5 * wx, 0.5 * wy), (0.0, 0.0)]
+        around = [heading + k * math.pi / 6 for k in range(12)]
+        for angle in around + [robot_heading + k * math.pi / 2 for k in range(4)]:
+            for speed in (pace, 0.5 * pace):
+                out.append((speed * math.cos(angle), speed * math.sin(angle)))
+        return out

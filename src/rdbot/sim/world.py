@@ -175,7 +175,7 @@ class World:
             self._applied = outputs
         speed, turn = self._wheels.advance(dt)
         self._move(dt, speed, turn)
-        self._crowd.step(self.now, dt, (self._x, self._y, self._theta))
+        self._crowd.step(self.now, dt, (self._x, self._y, self._theta, speed))
         self._gyro_raw = self._gyro.sample(turn, dt)
         if self.plugged_in and not self.at_dock:
             self.plugged_in = False  # driven out of the cable's reach: the plug comes out
