@@ -11,14 +11,15 @@ class NoiseStream:
     """Standard-normal and uniform [0, 1) draws from one seeded generator, buffered in blocks.
 
     The sequence depends only on the generator's seed, so a run is reproducible; each simulated
-    noise source owns its own stream, so adding a source never shifts another's draws.
+    noise source owns its own stream, so adding a source never shifts another's draws. Compiled
+    code takes its draws in place: `reserve(count)` hands over the buffer and where they start.
     """
 
     __slots__ = ("_rng", "_normals", "_n", "_uniforms", "_u")
 
     def __init__(self, rng: np.random.Generator) -> None:
         self._rng = rng
-        self._normals: list[float] = []
+        self._normals = np.zeros(0)
         self._n = 0
         self._uniforms: list[float] = []
         self._u = 0
@@ -26,11 +27,19 @@ class NoiseStream:
     def normal(self) -> float:
         """One standard-normal draw."""
         if self._n == len(self._normals):
-            self._normals = self._rng.standard_normal(_BLOCK).tolist()
+            self._normals = self._rng.standard_normal(_BLOCK)
             self._n = 0
-        value = self._normals[self._n]
         self._n += 1
-        return value
+        return float(self._normals[self._n - 1])
+
+    def reserve(self, count: int) -> tuple[np.ndarray, int]:
+        """The next `count` standard-normal draws as (buffer, start): buffer[start:start + count]."""
+        if self._n + count > len(self._normals):  # the rest of this block, then a fresh one: the same draws
+            self._normals = np.concatenate((self._normals[self._n :], self._rng.standard_normal(_BLOCK)))
+            self._n = 0
+        start = self._n
+        self._n += count
+        return self._normals, start
 
     def uniform(self) -> float:
         """One uniform draw in [0, 1)."""

@@ -140,7 +140,9 @@ class _Person:
 
 
 class Crowd:
-    """Every person in the world; `step` moves them all, `discs` is their (x, y, radius) array."""
+    """Every person in the world: `think` chooses where each wants to go; `discs` (x, y, radius),
+    `velocities`, `wanted` (velocities) and `keep_off` (how near each comes to the robot's centre) are
+    the arrays `physics.advance` moves them with."""
 
     def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
         self.floor = floor
@@ -150,10 +152,10 @@ class Crowd:
         self._noise = noise
         self._people: list[_Person] = []
         self.discs = np.zeros((0, 3))
-        self._vel = np.zeros((0, 2))
-        self._wanted = np.zeros((0, 2))
-        self._keep_off = np.zeros(0)
-        self._next_think = 0.0
+        self.velocities = np.zeros((0, 2))
+        self.wanted = np.zeros((0, 2))
+        self.keep_off = np.zeros(0)
+        self.next_think_s = 0.0  # when everyone looks around again
         self._blocked, self._free = self._walk_grid()
 
     def _walk_grid(self) -> tuple[np.ndarray, np.ndarray]:
@@ -179,9 +181,9 @@ class Crowd:
             )
         self._people.append(_Person(plan))
         self.discs = np.vstack([self.discs, [plan.x, plan.y, self.params.radius_m]])
-        self._vel = np.vstack([self._vel, [0.0, 0.0]])
-        self._wanted = np.vstack([self._wanted, [0.0, 0.0]])
-        self._keep_off = np.append(self._keep_off, self._keep_off_m)
+        self.velocities = np.vstack([self.velocities, [0.0, 0.0]])
+        self.wanted = np.vstack([self.wanted, [0.0, 0.0]])
+        self.keep_off = np.append(self.keep_off, self._keep_off_m)
 
     def populate(self, count: int, avoid: tuple[float, float], keep_away_m: float = 1.5) -> None:
         """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""
@@ -234,22 +236,15 @@ class Crowd:
         """A snapshot of everyone."""
         return tuple(
             PersonView(float(d[0]), float(d[1]), float(v[0]), float(v[1]), float(d[2]), p.activity)
-            for p, d, v in zip(self._people, self.discs, self._vel, strict=True)
+            for p, d, v in zip(self._people, self.discs, self.velocities, strict=True)
         )
 
-    def step(self, now: float, dt: float, robot: tuple[float, float, float, float]) -> None:
-        """Advance everyone by `dt` to `now + dt`, the robot at (x, y, θ) driving at v m/s (< 0: back)."""
-        if not self._people:
-            return
-        if now >= self._next_think:
-            self._next_think = now + self.params.think_s
-            for k, person in enumerate(self._people):
-                self._think(k, person, now, robot)
-        raycast.advance_discs(
-            self.discs, self._vel, self._wanted, self.discs[:, 2], dt, self.params.accel_mps2,
-            self.floor.field.distances, self.floor.field.cell_m, self.floor.discs, self.floor.boxes,
-            robot[0], robot[1], self._keep_off,
-        )
+    def think(self, now: float, robot: tuple[float, float, float, float]) -> None:
+        """Everyone looks around and chooses the velocity they want, the robot at (x, y, θ) driving at v m/s
+        (< 0: back); due again at `next_think_s`. `physics.advance` moves them toward it step by step."""
+        self.next_think_s = now + self.params.think_s
+        for k, person in enumerate(self._people):
+            self._think(k, person, now, robot)
 
     def _span(self, bounds: tuple[float, float]) -> float:
         low, high = bounds
@@ -265,9 +260,8 @@ class Crowd:
         if person.activity is Activity.BLOCKING and now >= person.until:
             person.activity, person.encounter = Activity.WALKING, True
         walk = self._route_velocity(person, x, y, now) if person.activity is Activity.WALKING else (0.0, 0.0)
-        wanted = self._around_robot(person, x, y, (float(self._vel[k, 0]), float(self._vel[k, 1])), walk, now,
-                                    robot)
-        self._wanted[k] = wanted
+        velocity = (float(self.velocities[k, 0]), float(self.velocities[k, 1]))
+        self.wanted[k] = self._around_robot(person, x, y, velocity, walk, now, robot)
 
     def _route_velocity(self, person: _Person, x: float, y: float, now: float) -> tuple[float, float]:
         while person.leg < len(person.route):

@@ -12,7 +12,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from rdbot.base.hal import WheelDrive
+from rdbot.sim import physics
 from rdbot.sim.noise import NoiseStream
 
 
@@ -43,34 +46,35 @@ class BodyParams:
 
 
 class Wheels:
-    """Both drive wheels: their commanded drive, their actual speeds and the motion they produce."""
+    """Both drive wheels: what their drivers are told, and the speeds that gives (in the body `state`).
 
-    __slots__ = ("params", "left_gain", "right_gain", "left_mps", "right_mps", "_left", "_right",
-                 "_slip_l", "_slip_r", "_noise", "_dt", "_run_a", "_brake_a", "_slip_a", "_slip_b",
-                 "_left_mps", "_right_mps", "load")
+    `drive` and `prepare` set the inputs of `physics.advance`, which integrates the wheels each step.
+    """
 
-    def __init__(self, params: BodyParams, noise: NoiseStream) -> None:
+    __slots__ = ("params", "left_gain", "right_gain", "load", "_state", "_left", "_right", "_dt", "_run_a",
+                 "_brake_a")
+
+    def __init__(self, params: BodyParams, noise: NoiseStream, state: np.ndarray) -> None:
         self.params = params
-        self._noise = noise
+        self._state = state
         self.left_gain = 1.0 + params.gain_error_std * noise.normal()
         self.right_gain = 1.0 + params.gain_error_std * noise.normal()
-        self.left_mps = 0.0
-        self.right_mps = 0.0
-        self._left = self._right = WheelDrive()
-        self._left_mps = self._right_mps = 0.0  # the speeds the drive asks for, gains included
         self.load = 0.0  # how hard the motors work, 0 (idle) .. 1 (both at full PWM), for the battery
-        self._slip_l = 0.0
-        self._slip_r = 0.0
+        self._left = self._right = WheelDrive()
         self._dt = -1.0
+        self._run_a = self._brake_a = 0.0
+        state[physics.WHEELBASE] = params.wheelbase_m
 
-    def drive(self, left: WheelDrive, right: WheelDrive) -> None:
-        """Set what the motor drivers are told until the next call."""
+    def drive(self, left: WheelDrive, right: WheelDrive) -> bool:
+        """Set what the motor drivers are told until the next call; True if that changed anything."""
         if left is self._left and right is self._right:
-            return
+            return False
         self._left, self._right = left, right
-        self._left_mps = self._target(left) * self.left_gain
-        self._right_mps = self._target(right) * self.right_gain
+        self._state[physics.LEFT_TARGET] = self._target(left) * self.left_gain
+        self._state[physics.RIGHT_TARGET] = self._target(right) * self.right_gain
         self.load = (left.pwm + right.pwm) / 510.0
+        self._lags()
+        return True
 
     def _target(self, wheel: WheelDrive) -> float:
         duty = wheel.pwm
@@ -79,32 +83,27 @@ class Wheels:
         speed = self.params.full_speed_mps * (duty - self.params.dead_pwm) / (255 - self.params.dead_pwm)
         return speed if wheel.forward else -speed
 
-    def _prepare(self, dt: float) -> None:
-        p = self.params
+    def prepare(self, dt: float) -> None:
+        """Steps of `dt` seconds from now on: the motor lag's and the slip's coefficients per step."""
+        if dt == self._dt:
+            return
+        p, state = self.params, self._state
         self._dt = dt
         self._run_a = 1.0 - math.exp(-dt / p.motor_lag_s)
         self._brake_a = 1.0 - math.exp(-dt / p.brake_lag_s)
-        self._slip_a = math.exp(-dt / p.slip_time_s)
-        self._slip_b = p.slip_std * math.sqrt(1.0 - self._slip_a * self._slip_a)
+        keep = math.exp(-dt / p.slip_time_s)
+        state[physics.SLIP_KEEP] = keep
+        state[physics.SLIP_NOISE] = p.slip_std * math.sqrt(1.0 - keep * keep)
+        self._lags()
 
-    def advance(self, dt: float) -> tuple[float, float]:
-        """Move the wheels on by `dt`; returns the ground speed (m/s) and turn rate (rad/s, clockwise)."""
-        if dt != self._dt:
-            self._prepare(dt)
-        a = self._brake_a if self._left.brake else self._run_a
-        self.left_mps += (self._left_mps - self.left_mps) * a
-        a = self._brake_a if self._right.brake else self._run_a
-        self.right_mps += (self._right_mps - self.right_mps) * a
-        self._slip_l = self._slip_a * self._slip_l + self._slip_b * self._noise.normal()
-        self._slip_r = self._slip_a * self._slip_r + self._slip_b * self._noise.normal()
-        ground_l = self.left_mps * (1.0 - self._slip_l)
-        ground_r = self.right_mps * (1.0 - self._slip_r)
-        return 0.5 * (ground_l + ground_r), (ground_l - ground_r) / self.params.wheelbase_m
+    def _lags(self) -> None:
+        self._state[physics.LEFT_LAG] = self._brake_a if self._left.brake else self._run_a
+        self._state[physics.RIGHT_LAG] = self._brake_a if self._right.brake else self._run_a
 
-    def stall(self) -> None:
-        """The robot is held (pressed against something): its wheels stop turning over the floor."""
-        self.left_mps = 0.0
-        self.right_mps = 0.0
+    @property
+    def speeds(self) -> tuple[float, float]:
+        """The wheels' true speeds over the floor before slip, m/s (left, right)."""
+        return float(self._state[physics.LEFT_MPS]), float(self._state[physics.RIGHT_MPS])
 
 
 @dataclass(frozen=True, slots=True)
@@ -133,23 +132,26 @@ class BatteryParams:
 
 
 class Battery:
-    """Charge that drains with time and motor use and fills on the charger; the gauge reads whole percent."""
+    """Charge that drains with time and motor use and fills on the charger (in the body `state`)."""
 
-    __slots__ = ("params", "energy_wh")
+    __slots__ = ("params", "_state")
 
-    def __init__(self, params: BatteryParams) -> None:
+    def __init__(self, params: BatteryParams, state: np.ndarray) -> None:
         self.params = params
-        self.energy_wh = params.capacity_wh * params.start_pct / 100.0
+        self._state = state
+        state[physics.CAPACITY] = params.capacity_wh
+        state[physics.ENERGY] = params.capacity_wh * params.start_pct / 100.0
+        self.draw(0.0, False)
 
-    def run(self, dt: float, load: float, plugged_in: bool) -> None:
-        """Spend `dt` seconds at motor load 0..1, fed by the charger if plugged in (never beyond full)."""
+    def draw(self, load: float, plugged_in: bool) -> None:
+        """From now on the motors work at load 0..1 and the charger is plugged in or not."""
         p = self.params
         watts = p.idle_w + p.motors_full_w * load
         if plugged_in:
             watts -= p.charge_w
-        self.energy_wh = min(p.capacity_wh, max(0.0, self.energy_wh - watts * dt / 3600.0))
+        self._state[physics.WATTS] = watts
 
     @property
     def percent(self) -> float:
         """Charge left, percent of capacity."""
-        return 100.0 * self.energy_wh / self.params.capacity_wh
+        return 100.0 * float(self._state[physics.ENERGY]) / self.params.capacity_wh

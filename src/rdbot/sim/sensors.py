@@ -19,11 +19,10 @@ import numpy as np
 
 from rdbot.base.hal import NO_ECHO_CM
 from rdbot.geometry import Detection, wrap_angle
-from rdbot.sim import raycast
+from rdbot.sim import physics, raycast
 from rdbot.sim.floor import Floor
 from rdbot.sim.noise import NoiseStream
 
-INT16_MIN, INT16_MAX = -32768, 32767
 # Mounting of the rangers: left, right, front, back, as angles from the heading (clockwise positive).
 _MOUNTS = (-math.pi / 2, math.pi / 2, 0.0, math.pi)
 
@@ -106,21 +105,29 @@ class GyroParams:
 
 
 class Gyro:
-    """Raw gyro Z readings of a turn rate, with bias (wandering) and noise."""
+    """The gyro Z's bias (wandering) and noise, in the body state; `physics.gyro_reading` reads it."""
 
-    __slots__ = ("params", "bias_dps", "_noise")
+    __slots__ = ("params", "_state", "_dt")
 
-    def __init__(self, params: GyroParams, noise: NoiseStream) -> None:
+    def __init__(self, params: GyroParams, noise: NoiseStream, state: np.ndarray) -> None:
         self.params = params
-        self._noise = noise
-        self.bias_dps = params.bias_std_dps * noise.normal() if params.bias_dps is None else params.bias_dps
+        self._state = state
+        self._dt = -1.0
+        bias = params.bias_std_dps * noise.normal() if params.bias_dps is None else params.bias_dps
+        state[physics.BIAS] = bias
+        state[physics.GYRO_NOISE] = params.noise_dps
+        state[physics.LSB_PER_DPS] = params.lsb_per_dps
 
-    def sample(self, rate_rad_s: float, dt: float) -> int:
-        """The raw int16 reading after `dt` seconds more, the robot turning at `rate_rad_s` clockwise."""
-        p = self.params
-        self.bias_dps += p.bias_walk_dps * math.sqrt(dt) * self._noise.normal()
-        dps = math.degrees(rate_rad_s) + self.bias_dps + p.noise_dps * self._noise.normal()
-        return min(INT16_MAX, max(INT16_MIN, round(dps * p.lsb_per_dps)))
+    def prepare(self, dt: float) -> None:
+        """Steps of `dt` seconds from now on: how far the bias walks per step (per standard draw)."""
+        if dt != self._dt:
+            self._dt = dt
+            self._state[physics.BIAS_WALK] = self.params.bias_walk_dps * math.sqrt(dt)
+
+    @property
+    def bias_dps(self) -> float:
+        """The true zero-rate offset now, °/s."""
+        return float(self._state[physics.BIAS])
 
 
 class MarkerLike(Protocol):

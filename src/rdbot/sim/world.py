@@ -30,7 +30,7 @@ from dataclasses import dataclass, field
 
 from rdbot.base.hal import Outputs, Readings, WheelDrive, trusted_readings
 from rdbot.geometry import Detection, Pose
-from rdbot.sim import raycast
+from rdbot.sim import physics, raycast
 from rdbot.sim.floor import Floor
 from rdbot.sim.noise import streams
 from rdbot.sim.people import Crowd, CrowdParams, Pedestrian, PersonView
@@ -105,48 +105,57 @@ class World:
         self.floor = floor
         self.params = params = WorldParams() if params is None else params
         noise = streams(seed, ("body", "sonar", "gyro", "camera", "crowd"))
-        self._wheels = Wheels(params.body, noise["body"])
-        self._battery = Battery(params.battery)
+        self._body_noise, self._gyro_noise = noise["body"], noise["gyro"]
+        self._state = state = physics.new_state()
+        self._wheels = Wheels(params.body, noise["body"], state)
+        self._battery = Battery(params.battery, state)
         self._sonars = Sonars(params.sonar, params.body.radius_m, noise["sonar"])
-        self._gyro = Gyro(params.gyro, noise["gyro"])
+        self._gyro = Gyro(params.gyro, noise["gyro"], state)
         self._camera = Camera(params.camera, markers, noise["camera"])
         self._crowd = Crowd(floor, params.crowd, noise["crowd"], params.body.radius_m)
-        self._radius = params.body.radius_m
+        radius = params.body.radius_m
+        state[physics.RADIUS], state[physics.RELEASE] = radius, params.contact_release_m
         self.now = 0.0
-        self._x, self._y, self._theta = float(start.x), float(start.y), float(start.theta)
-        room = floor.clearance(self._x, self._y) - self._radius
+        x, y = state[physics.X], state[physics.Y] = float(start.x), float(start.y)
+        state[physics.THETA] = float(start.theta)
+        room = floor.clearance(x, y) - radius
         if room < 0:
             raise ValueError(
-                f"the robot cannot start at ({start.x:.2f}, {start.y:.2f}) m: its {self._radius} m disc "
+                f"the robot cannot start at ({start.x:.2f}, {start.y:.2f}) m: its {radius} m disc "
                 f"overlaps a wall or obstacle by {-room:.3f} m; pick a free start pose"
             )
         for plan in pedestrians:
             self._crowd.add(plan)
-        self._crowd.populate(people, avoid=(self._x, self._y))
-        self.distance_m = 0.0
+        self._crowd.populate(people, avoid=(x, y))
         self.collisions: list[Collision] = []
-        self.min_clearance_m = math.inf
-        self._touching = False
+        self._speed = 0.0
+        self._dt = -1.0
         self.button = False
         self.dock = start if dock is None else dock
         self.plugged_in = False
         self._servo_target = 0.0
         self.servo_deg = 0.0
         self.lcd = _BLANK_LCD
-        self._gyro_raw = self._gyro.sample(0.0, 0.0)
-        self._ranges = self._sonars.sample(floor, self._x, self._y, self._theta, self._crowd.discs)
+        self._gyro_raw = physics.gyro_reading(state, 0.0, 0.0, *self._gyro_noise.reserve(2))
+        self._ranges = self._sonars.sample(floor, *self._pose(), self._crowd.discs)
         self._next_sonar = params.sonar.period_s
         self._frame_period = 1.0 / params.camera.rate_hz
         self._next_frame = 0.0
         self._detections: list[Detection] = []
         self._applied: Outputs | None = None
-        self._track_clearance(self._x, self._y)
+        field = floor.field
+        physics.track(state, x, y, field.distances, field.cell_m, floor.discs, floor.boxes, self._crowd.discs)
+
+    def _pose(self) -> tuple[float, float, float]:
+        x, y, theta = self._state[physics.X : physics.THETA + 1].tolist()
+        return x, y, theta
 
     # -- actuators -----------------------------------------------------------------------------
 
     def drive(self, left: WheelDrive, right: WheelDrive) -> None:
         """Tell both motor drivers what to do until told otherwise."""
-        self._wheels.drive(left, right)
+        if self._wheels.drive(left, right):
+            self._battery.draw(self._wheels.load, self.plugged_in)
 
     def move_servo(self, deg: float) -> None:
         """Send the hatch servo toward `deg` (it gets there at its own speed)."""
@@ -173,53 +182,32 @@ class World:
         if outputs is not None and outputs is not self._applied:
             self.apply(outputs)
             self._applied = outputs
-        speed, turn = self._wheels.advance(dt)
-        self._move(dt, speed, turn)
-        self._crowd.step(self.now, dt, (self._x, self._y, self._theta, speed))
-        self._gyro_raw = self._gyro.sample(turn, dt)
+        if dt != self._dt:
+            self._dt = dt
+            self._wheels.prepare(dt)
+            self._gyro.prepare(dt)
+        crowd, floor, state = self._crowd, self.floor, self._state
+        if self.now >= crowd.next_think_s:
+            crowd.think(self.now, (*self._pose(), self._speed))
         if self.plugged_in and not self.at_dock:
-            self.plugged_in = False  # driven out of the cable's reach: the plug comes out
-        self._battery.run(dt, self._wheels.load, self.plugged_in)
-        self._move_servo(dt)
+            self.unplug()  # driven out of the cable's reach: the plug comes out
+        contact, self._gyro_raw, self._speed = physics.advance(
+            state, dt, *self._body_noise.reserve(2), *self._gyro_noise.reserve(2),
+            floor.field.distances, floor.field.cell_m, floor.discs, floor.boxes,
+            crowd.discs, crowd.velocities, crowd.wanted, crowd.keep_off, crowd.params.accel_mps2,
+        )
+        if contact >= 0:
+            self.collisions.append(Collision(self.now, float(state[physics.X]), float(state[physics.Y]),
+                                             _KINDS[contact]))
+        if self.servo_deg != self._servo_target:
+            self._move_servo(dt)
         self.now += dt
         if self.now >= self._next_sonar:
             self._next_sonar += self.params.sonar.period_s
-            self._ranges = self._sonars.sample(self.floor, self._x, self._y, self._theta, self._crowd.discs)
+            self._ranges = self._sonars.sample(floor, *self._pose(), crowd.discs)
         if self.now >= self._next_frame:
             self._next_frame += self._frame_period
-            self._detections += self._camera.see(self.floor, self._x, self._y, self._theta, self._crowd.discs)
-
-    def _move(self, dt: float, speed: float, turn: float) -> None:
-        heading = self._theta + 0.5 * turn * dt
-        self._theta += turn * dt
-        if speed == 0.0:
-            self._track_clearance(self._x, self._y)
-            return
-        x = self._x + speed * dt * math.cos(heading)
-        y = self._y + speed * dt * math.sin(heading)
-        if self._track_clearance(x, y):
-            self._wheels.stall()
-            return
-        self.distance_m += abs(speed) * dt
-        self._x, self._y = x, y
-
-    def _track_clearance(self, x: float, y: float) -> bool:
-        """Record the gap at (x, y) and any new contact; True if the robot's disc would touch something."""
-        gap, kind, _ = raycast.nearest(
-            self.floor.field.distances, self.floor.field.cell_m, x, y,
-            self.floor.discs, self.floor.boxes, self._crowd.discs,
-        )
-        gap -= self._radius
-        if gap < self.min_clearance_m:
-            self.min_clearance_m = max(gap, 0.0)
-        if gap <= 0.0:
-            if not self._touching:
-                self._touching = True
-                self.collisions.append(Collision(self.now, self._x, self._y, _KINDS[kind]))
-            return True
-        if gap > self.params.contact_release_m:
-            self._touching = False
-        return False
+            self._detections += self._camera.see(floor, *self._pose(), crowd.discs)
 
     def _move_servo(self, dt: float) -> None:
         reach = self.params.servo_dps * dt
@@ -256,6 +244,16 @@ class World:
         return round(self._battery.percent)
 
     @property
+    def distance_m(self) -> float:
+        """The true length of the path driven, m."""
+        return float(self._state[physics.DISTANCE])
+
+    @property
+    def min_clearance_m(self) -> float:
+        """The smallest gap seen between the robot's disc and anything, m (0 after a contact)."""
+        return float(self._state[physics.MIN_GAP])
+
+    @property
     def battery_level(self) -> float:
         """The battery's exact charge, percent."""
         return self._battery.percent
@@ -276,12 +274,12 @@ class World:
     @property
     def truth(self) -> Pose:
         """The robot's true pose in the map frame."""
-        return Pose(self._x, self._y, self._theta)
+        return Pose(*self._pose())
 
     @property
     def wheel_speeds(self) -> tuple[float, float]:
         """The wheels' true speeds over the floor before slip, m/s (left, right)."""
-        return self._wheels.left_mps, self._wheels.right_mps
+        return self._wheels.speeds
 
     @property
     def people(self) -> tuple[PersonView, ...]:
@@ -297,21 +295,27 @@ class World:
     @property
     def at_dock(self) -> bool:
         """True while the robot stands within the charger cable's reach of the dock (`dock_reach_m`)."""
-        return math.hypot(self._x - self.dock.x, self._y - self.dock.y) <= self.params.dock_reach_m
+        return self._from_dock() <= self.params.dock_reach_m
+
+    def _from_dock(self) -> float:
+        x, y, _ = self._pose()
+        return math.hypot(x - self.dock.x, y - self.dock.y)
 
     def plug_in(self) -> None:
         """Someone plugs the charger in; the battery charges until `unplug()` or the robot drives off."""
         if not self.at_dock:
-            away = math.hypot(self._x - self.dock.x, self._y - self.dock.y)
+            away = self._from_dock()
             raise ValueError(
                 f"the charger's cable reaches {self.params.dock_reach_m} m from the dock at "
                 f"({self.dock.x:.2f}, {self.dock.y:.2f}) m and the robot is {away:.2f} m away: bring it home"
             )
         self.plugged_in = True
+        self._battery.draw(self._wheels.load, True)
 
     def unplug(self) -> None:
         """Someone pulls the charger's plug (nothing happens if it is not plugged in)."""
         self.plugged_in = False
+        self._battery.draw(self._wheels.load, False)
 
     # -- tray and hatch ------------------------------------------------------------------------
 
