@@ -302,9 +302,9 @@ def _add_auth_routes(app: FastAPI, ctx: _Context) -> None:
         fields = {"user": user, "pass": password, "room": room, "pin": pin}
         fields.update(await _form_fields(request))
         if role == Role.STAFF:
-            actor, secret_ok = _check_staff(ctx, request, fields)
+            actor, secret_ok = await _check_staff(ctx, request, fields)
         elif role == Role.PATIENT:
-            actor, secret_ok = _check_patient(ctx, request, fields)
+            actor, secret_ok = await _check_patient(ctx, request, fields)
         else:
             raise _ApiError(400, f"role must be staff or patient, got {role!r}")
         if not secret_ok:
@@ -382,19 +382,24 @@ def _rate_check(ctx: _Context, keys: list[str]) -> None:
                         headers={"Retry-After": str(seconds)})
 
 
-def _check_staff(ctx: _Context, request: HttpRequest, fields: dict[str, str | None]) -> tuple[Actor, bool]:
+async def _check_staff(
+    ctx: _Context, request: HttpRequest, fields: dict[str, str | None]
+) -> tuple[Actor, bool]:
     user, password = fields["user"], fields["pass"]
     if not user or password is None:
         raise _ApiError(400, "staff log-in needs the fields `user` and `pass`")
     account_key = "staff:" + user
     keys = [_client_key(request), account_key]
     _rate_check(ctx, keys)
-    ok = ctx.accounts.verify_staff(user, password)
+    # scrypt takes 0.1-0.3 s: off the event loop, which also carries the robot's serial line
+    ok = await run_in_threadpool(ctx.accounts.verify_staff, user, password)
     _record_attempt(ctx, keys, account_key, ok)
     return Actor(Role.STAFF, user), ok
 
 
-def _check_patient(ctx: _Context, request: HttpRequest, fields: dict[str, str | None]) -> tuple[Actor, bool]:
+async def _check_patient(
+    ctx: _Context, request: HttpRequest, fields: dict[str, str | None]
+) -> tuple[Actor, bool]:
     room, pin = fields["room"], fields["pin"]
     if not room or pin is None:
         raise _ApiError(400, "patient log-in needs the fields `room` and `pin`")
@@ -402,7 +407,7 @@ def _check_patient(ctx: _Context, request: HttpRequest, fields: dict[str, str | 
     account_key = "room:" + room
     keys = [_client_key(request), account_key]
     _rate_check(ctx, keys)
-    ok = ctx.accounts.verify_patient(room, pin)
+    ok = await run_in_threadpool(ctx.accounts.verify_patient, room, pin)
     _record_attempt(ctx, keys, account_key, ok)
     return Actor(Role.PATIENT, f"patient {room}", room), ok
 
