@@ -23,6 +23,10 @@ def register(subparsers: Any) -> None:
     _register_null_modem(subparsers)
 
 
+def _add_site(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+
+
 def _register_sim(subparsers: Any) -> None:
     sim = subparsers.add_parser(
         "sim",
@@ -30,7 +34,7 @@ def _register_sim(subparsers: Any) -> None:
         description="Start the simulated hospital floor, the robot (brain and base over the real wire) "
         "and the dashboard; print its URL and the demonstration credentials.",
     )
-    sim.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+    _add_site(sim)
     sim.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1)")
     sim.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080; 0 = any free)")
     sim.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
@@ -83,7 +87,7 @@ def _register_scenario(subparsers: Any) -> None:
         description="Simulate the robot, the base and the brain in virtual time until every order is "
         "delivered or failed and the robot is home; print deliveries, safety, localisation and speed.",
     )
-    run.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+    _add_site(run)
     run.add_argument("--seed", type=int, default=0, help="seed of every noise source (default 0)")
     run.add_argument("--orders", default=DEFAULT_ORDERS, help=f"rooms, in order ({DEFAULT_ORDERS})")
     run.add_argument("--people", type=int, default=0, help="pedestrians walking the corridors")
@@ -148,7 +152,7 @@ def _register_realtime(subparsers: Any) -> None:
         "A supervisor restarts it if its loop hangs for --watchdog-s (the brain's 30 s watchdog); "
         "under systemd it notifies READY and WATCHDOG.",
     )
-    brain.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+    _add_site(brain)
     brain.add_argument("--serial", required=True, help="the base's serial port, e.g. /dev/ttyUSB0")
     brain.add_argument("--host", default="127.0.0.1", help="address of the dashboard (default 127.0.0.1)")
     brain.add_argument("--port", type=int, default=8080, help="port of the dashboard (default 8080)")
@@ -164,7 +168,7 @@ def _register_realtime(subparsers: Any) -> None:
         description="The Arduino's role played by the simulator, on the other end of the brain's serial "
         "line; its phone camera posts detections to the brain's /aruco.",
     )
-    base.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+    _add_site(base)
     base.add_argument("--serial", required=True, help="serial port (one end of a pty pair or socat link)")
     base.add_argument("--brain-url", default="http://127.0.0.1:8080", help="where the brain's API is")
     base.add_argument("--camera-token", default=None, help="the camera token (`rdbot users camera-token`)")
