@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import getpass
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from rdbot.cli import CliError
@@ -85,30 +86,31 @@ def _list(args: argparse.Namespace) -> int:
 
 
 def _set(args: argparse.Namespace) -> int:
-    accounts = _open(args)
-    try:
+    def change(accounts: Accounts) -> None:
         accounts.set_staff(args.user, _secret("password", args.password_stdin))
-    except AccountError as exc:
-        raise CliError(str(exc)) from exc
-    return _save(accounts, f"password of {args.user} set")
+
+    return _change(args, change, f"password of {args.user} set")
 
 
 def _remove(args: argparse.Namespace) -> int:
-    accounts = _open(args)
-    try:
-        accounts.remove_staff(args.user)
-    except AccountError as exc:
-        raise CliError(str(exc)) from exc
-    return _save(accounts, f"{args.user} removed")
+    return _change(args, lambda accounts: accounts.remove_staff(args.user), f"{args.user} removed")
 
 
 def _set_pin(args: argparse.Namespace) -> int:
+    def change(accounts: Accounts) -> None:
+        accounts.set_pin(args.room, _secret("PIN", args.pin_stdin))
+
+    return _change(args, change, f"PIN of room {args.room} set")
+
+
+def _change(args: argparse.Namespace, change: Callable[[Accounts], None], done: str) -> int:
+    """Open the accounts, make one change (a refused one is a one-line error), save, say what was done."""
     accounts = _open(args)
     try:
-        accounts.set_pin(args.room, _secret("PIN", args.pin_stdin))
+        change(accounts)
     except AccountError as exc:
         raise CliError(str(exc)) from exc
-    return _save(accounts, f"PIN of room {args.room} set")
+    return _save(accounts, done)
 
 
 def _camera_token(args: argparse.Namespace) -> int:
