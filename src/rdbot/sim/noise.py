@@ -21,7 +21,7 @@ class NoiseStream:
         self._rng = rng
         self._normals = np.zeros(0)
         self._n = 0
-        self._uniforms: list[float] = []
+        self._uniforms = np.zeros(0)
         self._u = 0
 
     def normal(self) -> float:
@@ -44,11 +44,19 @@ class NoiseStream:
     def uniform(self) -> float:
         """One uniform draw in [0, 1)."""
         if self._u == len(self._uniforms):
-            self._uniforms = self._rng.random(_BLOCK).tolist()
+            self._uniforms = self._rng.random(_BLOCK)
             self._u = 0
-        value = self._uniforms[self._u]
         self._u += 1
-        return value
+        return float(self._uniforms[self._u - 1])
+
+    def reserve_uniforms(self, count: int) -> tuple[np.ndarray, int]:
+        """The next `count` uniform draws as (buffer, start): buffer[start:start + count]."""
+        if self._u + count > len(self._uniforms):
+            self._uniforms = np.concatenate((self._uniforms[self._u :], self._rng.random(_BLOCK)))
+            self._u = 0
+        start = self._u
+        self._u += count
+        return self._uniforms, start
 
 
 def streams(seed: int, names: tuple[str, ...]) -> dict[str, NoiseStream]:

@@ -243,15 +243,20 @@ class Crowd:
         """Everyone looks around and chooses the velocity they want, the robot at (x, y, θ) driving at v m/s
         (< 0: back); due again at `next_think_s`. `physics.advance` moves them toward it step by step."""
         self.next_think_s = now + self.params.think_s
-        for k, person in enumerate(self._people):
-            self._think(k, person, now, robot)
+        if not self._people:
+            return
+        places, velocities = self.discs.tolist(), self.velocities.tolist()
+        self.wanted[:] = [
+            self._think(person, x, y, (vx, vy), now, robot)
+            for person, (x, y, _), (vx, vy) in zip(self._people, places, velocities, strict=True)
+        ]
 
     def _span(self, bounds: tuple[float, float]) -> float:
         low, high = bounds
         return low + (high - low) * self._noise.uniform()
 
-    def _think(self, k: int, person: _Person, now: float, robot: tuple[float, float, float, float]) -> None:
-        x, y = float(self.discs[k, 0]), float(self.discs[k, 1])
+    def _think(self, person: _Person, x: float, y: float, velocity: tuple[float, float], now: float,
+               robot: tuple[float, float, float, float]) -> tuple[float, float]:
         if person.activity in (Activity.WAITING, Activity.PAUSED) and now >= person.until:
             person.activity = Activity.WALKING
             person.stuck_since = now
@@ -260,8 +265,7 @@ class Crowd:
         if person.activity is Activity.BLOCKING and now >= person.until:
             person.activity, person.encounter = Activity.WALKING, True
         walk = self._route_velocity(person, x, y, now) if person.activity is Activity.WALKING else (0.0, 0.0)
-        velocity = (float(self.velocities[k, 0]), float(self.velocities[k, 1]))
-        self.wanted[k] = self._around_robot(person, x, y, velocity, walk, now, robot)
+        return self._around_robot(person, x, y, velocity, walk, now, robot)
 
     def _route_velocity(self, person: _Person, x: float, y: float, now: float) -> tuple[float, float]:
         while person.leg < len(person.route):

@@ -15,6 +15,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Protocol
 
+import numba
 import numpy as np
 
 from rdbot.base.hal import NO_ECHO_CM
@@ -52,7 +53,7 @@ class SonarParams:
 class Sonars:
     """The four rangers on the robot's rim; `sample` returns (left, right, front, back) in whole cm."""
 
-    __slots__ = ("params", "_noise", "_rim", "_mounts", "_spread", "_max_m", "_out", "disabled")
+    __slots__ = ("params", "_noise", "_rim", "_mounts", "_spread", "_max_m", "_out", "_dead")
 
     def __init__(self, params: SonarParams, rim_m: float, noise: NoiseStream) -> None:
         self.params = params
@@ -64,7 +65,11 @@ class Sonars:
         self._spread = np.asarray(spread, dtype=np.float64)
         self._max_m = params.max_cm / 100.0
         self._out = np.empty(4)
-        self.disabled: set[int] = set()  # indices 0..3 (L, R, F, B) of rangers that never answer
+        self._dead = np.zeros(4, dtype=np.bool_)  # L, R, F, B: rangers that never answer
+
+    def disable(self, index: int) -> None:
+        """Make ranger `index` (0..3: L, R, F, B) never answer."""
+        self._dead[index] = True
 
     def sample(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> tuple[int, ...]:
         """One reading of each ranger from the robot at (x, y, θ) among `people` (rows x, y, radius)."""
@@ -72,18 +77,30 @@ class Sonars:
             floor.field.distances, floor.field.cell_m, floor.walls, floor.meters_per_pixel, x, y, theta,
             self._rim, self._mounts, self._spread, self._max_m, floor.discs, floor.boxes, people, self._out,
         )
-        left, right, front, back = self._out.tolist()
-        reading = self._reading
-        return reading(0, left), reading(1, right), reading(2, front), reading(3, back)
-
-    def _reading(self, index: int, distance_m: float) -> int:
         p = self.params
-        dropped = self._noise.uniform() < p.dropout
-        sigma = p.noise_cm + p.noise_fraction * distance_m * 100.0
-        noisy = distance_m * 100.0 + sigma * self._noise.normal()
-        if index in self.disabled or dropped or distance_m >= self._max_m or noisy >= p.max_cm:
-            return p.max_cm
-        return max(p.min_cm, round(noisy))
+        uniforms, u_at = self._noise.reserve_uniforms(4)  # per ranger: does it drop out, then its noise
+        normals, n_at = self._noise.reserve(4)
+        return _echoes(self._out, self._dead, uniforms, u_at, normals, n_at, p.dropout, p.noise_cm,
+                       p.noise_fraction, self._max_m, p.min_cm, p.max_cm)
+
+
+@numba.njit(cache=True)
+def _echoes(
+    distances_m: np.ndarray, dead: np.ndarray, uniforms: np.ndarray, u_at: int, normals: np.ndarray,
+    n_at: int, dropout: float, noise_cm: float, noise_fraction: float, max_m: float, min_cm: int, max_cm: int,
+) -> tuple[int, int, int, int]:
+    """The four readings, whole cm, of the true distances: noise, dropouts, and no echo read as max_cm."""
+    out = [0, 0, 0, 0]
+    for i in range(4):
+        distance = distances_m[i]
+        dropped = uniforms[u_at + i] < dropout
+        sigma = noise_cm + noise_fraction * distance * 100.0
+        noisy = distance * 100.0 + sigma * normals[n_at + i]
+        if dead[i] or dropped or distance >= max_m or noisy >= max_cm:
+            out[i] = max_cm
+        else:
+            out[i] = max(min_cm, round(noisy))
+    return out[0], out[1], out[2], out[3]
 
 
 @dataclass(frozen=True, slots=True)

@@ -143,8 +143,8 @@ class World:
         self._next_frame = 0.0
         self._detections: list[Detection] = []
         self._applied: Outputs | None = None
-        field = floor.field
-        physics.track(state, x, y, field.distances, field.cell_m, floor.discs, floor.boxes, self._crowd.discs)
+        self._floor_arrays = (floor.field.distances, floor.field.cell_m, floor.discs, floor.boxes)
+        physics.track(state, x, y, *self._floor_arrays, self._crowd.discs)
 
     def _pose(self) -> tuple[float, float, float]:
         x, y, theta = self._state[physics.X : physics.THETA + 1].tolist()
@@ -192,8 +192,7 @@ class World:
         if self.plugged_in and not self.at_dock:
             self.unplug()  # driven out of the cable's reach: the plug comes out
         contact, self._gyro_raw, self._speed = physics.advance(
-            state, dt, *self._body_noise.reserve(2), *self._gyro_noise.reserve(2),
-            floor.field.distances, floor.field.cell_m, floor.discs, floor.boxes,
+            state, dt, *self._body_noise.reserve(2), *self._gyro_noise.reserve(2), *self._floor_arrays,
             crowd.discs, crowd.velocities, crowd.wanted, crowd.keep_off, crowd.params.accel_mps2,
         )
         if contact >= 0:
@@ -267,7 +266,7 @@ class World:
         """Make one ranger ("left", "right", "front" or "back") never answer (reads 200, no echo)."""
         if name not in SONAR_NAMES:
             raise ValueError(f"sonar must be one of {', '.join(SONAR_NAMES)}, got {name!r}")
-        self._sonars.disabled.add(SONAR_NAMES.index(name))
+        self._sonars.disable(SONAR_NAMES.index(name))
 
     # -- the robot and the people --------------------------------------------------------------
 
