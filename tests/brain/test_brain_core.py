@@ -10,6 +10,7 @@ from rdbot.brain.api import Actor, Request, Role
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Detection, Pose
+from rdbot.locate import SavedPose
 from rdbot.mission import MissionMachine
 from rdbot.protocol import Action, Command, Telemetry
 
@@ -236,3 +237,45 @@ def test_a_truncated_or_corrupted_packet_is_dropped_and_counted():
     snap = loop.core.snapshot()
     assert snap["telemetry"]["crc_failures"] == 1
     assert snap["telemetry"]["packets"] == 1
+
+
+def _pose_records(loop, since=0.0):
+    return [(t, r) for t, out in loop.outputs if t > since for r in out.records if r.kind == "pose"]
+
+
+def test_the_pose_is_saved_at_most_once_a_second_while_it_changes_and_at_each_state_change():
+    loop = Loop()
+    loop.run(5.0, [ORDER], until=lambda: loop.state == "WAITING_LOADING")
+    standing = loop.t
+    loop.run(5.0)
+    assert _pose_records(loop, standing) == []  # standing still: nothing to rewrite
+    loop.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: loop.state == "GOING_TO_ROOM")
+    leaving = loop.t
+    assert [t for t, _ in _pose_records(loop, leaving - 0.01)] == [leaving]  # the state changed
+    loop.run(10.0)
+    times = [t for t, _ in _pose_records(loop, leaving)]
+    assert len(times) >= 8
+    assert all(b - a >= 1.0 - 1e-9 for a, b in zip(times, times[1:], strict=False))
+    _, last = _pose_records(loop)[-1]
+    snap = loop.core.snapshot()
+    assert (last.data["x"], last.data["y"]) == pytest.approx((snap["x"], snap["y"]), abs=0.5)
+
+
+def test_a_restarted_brain_starts_from_the_saved_pose_with_its_uncertainty_grown():
+    site = corridor_site()
+    mission = MissionMachine(site.room_markers)
+    first = Loop(site, mission=mission)
+    first.run(5.0, [ORDER], until=lambda: first.state == "WAITING_LOADING")
+    first.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: first.state == "GOING_TO_ROOM")
+    first.run(6.0)
+    _, record = _pose_records(first)[-1]
+    saved = SavedPose.from_data(record.data)
+    where = first.base.pose
+    second = Loop(site, restored=mission.saved(), last_pose=saved)
+    second.base = KinematicBase(where)
+    second.run(0.05)
+    snap = second.core.snapshot()
+    assert math.hypot(snap["x"] - where.x, snap["y"] - where.y) < 0.5  # not the home marker
+    assert math.hypot(snap["x"] - site.markers[29].x, snap["y"] - site.markers[29].y) > 1.0
+    assert snap["uncertainty_m"] == pytest.approx(saved.position_m + 0.5, abs=0.05)
+    assert second.run(90.0, until=lambda: second.state == "WAITING_DELIVERY")

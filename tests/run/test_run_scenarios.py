@@ -185,6 +185,22 @@ def test_the_brain_killed_mid_mission_resumes_from_the_store(tmp_path):
     assert "restarted in GOING_TO_ROOM" in resumed
 
 
+def test_the_brain_killed_mid_corridor_resumes_from_its_saved_pose(tmp_path):
+    sim = _simulate(tmp_path, seed=4, orders=("F-041",))
+    watch = scenario.Scenario(sim)
+    assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
+    sim.run_for(60.0)
+    truth_then = sim.world.truth
+    home = SITE.markers[SITE.kitchen_marker]
+    assert math.hypot(truth_then.x - home.x, truth_then.y - home.y) > 5.0, "well away from the kitchen"
+    sim.restart_brain()
+    assert sim.localisation_error() < 1.0, "the new brain's first estimate is the saved pose, not home"
+    result = watch.run()
+    assert result["delivered"] == 1, result["deliveries"]
+    assert result["collisions"] == 0, result["collision_log"]
+    _assert_store_complete(sim, delivered=1)
+
+
 def test_parked_trolleys_are_seeded_and_clear_of_home():
     from rdbot.run.lockstep import parked_trolleys
 

@@ -111,7 +111,8 @@ def test_a_batch_with_one_bad_record_writes_nothing(shell, store):
 
 
 def test_unknown_record_kinds_are_named(store):
-    with pytest.raises(ValueError, match="record kind must be 'order', 'audit' or 'mission', got 'memo'"):
+    expected = "record kind must be 'order', 'audit', 'mission' or 'pose', got 'memo'"
+    with pytest.raises(ValueError, match=expected):
         store.apply([Record("memo", {}, 0.0)])
 
 

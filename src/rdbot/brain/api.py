@@ -69,7 +69,8 @@ class Record:
     """Something to persist before the messages that follow it are delivered.
 
     kind: "order" (data: the whole order row, upserted by id), "audit" (data: id, event, order_id,
-    actor, role, detail) or "mission" (data: the mission's resumable state, replaced). `at` is the
+    actor, role, detail), "mission" (data: the mission's resumable state, replaced) or "pose" (data:
+    x, y, theta, position_m, heading: the localisation estimate, replaced). `at` is the
     brain's time of the event (seconds, the clock the shell passes in); the store adds the
     wall-clock timestamp.
     """

@@ -20,6 +20,7 @@ class BrainConfig:
     telemetry_loss_s: float = 1.0  # no valid telemetry this long: alert, stop commanding motion
     pose_push_s: float = 0.2  # robot_pos while moving (at least 5 a second)
     idle_push_s: float = 1.0  # robot_pos and robot_status while standing still
+    pose_save_s: float = 1.0  # the pose estimate is saved at most this often while it changes
     obstacle_m: float = 0.20  # front below this: the base has stopped (SPEC §2)
     clear_m: float = 0.30  # front at or above this counts as clear again (hysteresis)
     clear_s: float = 0.6  # clear this long before driving on

@@ -21,8 +21,8 @@ from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.pilot import Pilot
 from rdbot.brain.repeats import Repeater
 from rdbot.brain.safety import HEARTBEAT, OPEN_RANGES, STOP, Ranges
-from rdbot.geometry import Detection, Pose
-from rdbot.locate import Localiser, Recalibration, RecalKind
+from rdbot.geometry import Detection, Pose, wrap_angle
+from rdbot.locate import Localiser, Recalibration, RecalKind, SavedPose
 from rdbot.locate.localiser import imu_delta_deg
 from rdbot.locate.walls import WallMatcher
 from rdbot.mission import AuditEvent, MissionConfig, MissionMachine, MissionState, Outcome, SavedMission
@@ -30,6 +30,8 @@ from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, Event, Tel
 from rdbot.sites.model import Site
 
 _RECENT_ALERTS = 20
+_SAVE_MOVED_M = 0.01  # the saved pose is rewritten only once the estimate has moved this far...
+_SAVE_TURNED = math.radians(1.0)  # ...or turned this much
 
 
 @dataclass(frozen=True, slots=True)
@@ -67,8 +69,9 @@ class BrainCore:
     """The brain, tick by tick; see the module docstring.
 
     `mission` defaults to a `MissionMachine` for the site's rooms; `restored` (a `SavedMission`
-    from the store) is resumed on the first tick; `start` is the first pose estimate (default:
-    the home marker's calibrated pose).
+    from the store) is resumed on the first tick; `start` is the first pose estimate, else
+    `last_pose` (the store's saved estimate, its errors grown: the robot may have moved while no
+    brain was watching), else the home marker's calibrated pose.
     """
 
     def __init__(
@@ -79,6 +82,7 @@ class BrainCore:
         mission: MissionMachine | None = None,
         restored: SavedMission | None = None,
         start: Pose | None = None,
+        last_pose: SavedPose | None = None,
     ) -> None:
         self._site = site
         self._config = config or BrainConfig.from_settings(site.brain_settings)
@@ -86,7 +90,12 @@ class BrainCore:
         self._mission = mission or MissionMachine(site.room_markers, _mission_config(site))
         self._restored = restored
         self._markers = site.markers
-        self._localiser = Localiser(start or self._markers[self._home].pose)
+        if start is None and last_pose is not None:
+            self._localiser = Localiser.resumed(last_pose)
+        else:
+            self._localiser = Localiser(start or self._markers[self._home].pose)
+        self._saved: tuple[Pose, MissionState] | None = None  # the pose last saved, and the state then
+        self._next_save = 0.0
         self._walls = WallMatcher(site.walls(), site.meters_per_pixel)
         self._grid = site.grid()
         self._pilot = Pilot(self._grid, self._config)
@@ -134,6 +143,7 @@ class BrainCore:
         if now >= self._next_step:
             self._next_step = max(self._next_step + self._config.nav_step_s, now)
             self._nav_step(now)
+        self._save_pose(now)
         if now >= self._next_push:
             period = self._config.pose_push_s if self._pilot.moving else self._config.idle_push_s
             self._next_push = now + period
@@ -236,6 +246,19 @@ class BrainCore:
         self._lost = True
         text = f"no valid telemetry from the base for {now - heard:.1f} s: no motion until it is back"
         self._alert(text, "telemetry_lost")
+
+    def _save_pose(self, now: float) -> None:
+        """A "pose" record at most every `pose_save_s` while the estimate changes, and on a state change."""
+        pose, state = self._localiser.pose, self._mission.state
+        if self._saved is not None:
+            last, last_state = self._saved
+            turned = abs(wrap_angle(pose.theta - last.theta))
+            moved = pose.distance_to(last) >= _SAVE_MOVED_M or turned >= _SAVE_TURNED
+            if state == last_state and (now < self._next_save or not moved):
+                return
+        self._saved = (pose, state)
+        self._next_save = now + self._config.pose_save_s
+        self._fx.records.append(Record("pose", self._localiser.saved().as_data(), now))
 
     # -- navigation ----------------------------------------------------------------------------------
 

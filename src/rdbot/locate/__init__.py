@@ -1,6 +1,6 @@
 """Where the robot is: IMU and odometry dead reckoning, recalibrated on ArUco markers (SPEC §3)."""
 
-from rdbot.locate.localiser import Localiser, LocaliserConfig, Uncertainty, imu_delta_deg
+from rdbot.locate.localiser import Localiser, LocaliserConfig, SavedPose, Uncertainty, imu_delta_deg
 from rdbot.locate.markers import (
     MarkerLike,
     Recalibration,
@@ -17,6 +17,7 @@ __all__ = [
     "MarkerLike",
     "RecalKind",
     "Recalibration",
+    "SavedPose",
     "Uncertainty",
     "check_detection",
     "imu_delta_deg",

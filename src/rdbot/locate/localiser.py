@@ -37,6 +37,9 @@ class LocaliserConfig:
     scale_learn_rate: float = 0.6  # share of the along-track error (per metre) taken into the scale
     scale_min_travel_m: float = 4.0  # a fix teaches the scale only after this much driving
     scale_bounds: tuple[float, float] = (0.85, 1.15)
+    # A restarted brain resumes from the last saved estimate; the robot may have moved meanwhile.
+    restart_position_m: float = 0.5
+    restart_heading: float = math.radians(5.0)
 
 
 @dataclass(frozen=True, slots=True)
@@ -56,15 +59,46 @@ class Uncertainty:
         }
 
 
+@dataclass(frozen=True, slots=True)
+class SavedPose:
+    """An estimate as a brain persists it, so that a restarted brain starts from it, not from home."""
+
+    pose: Pose
+    position_m: float  # 1-sigma position error then, metres
+    heading: float  # 1-sigma heading error then, radians
+
+    def as_data(self) -> dict[str, float]:
+        """The store record's fields."""
+        p = self.pose
+        return {"x": p.x, "y": p.y, "theta": p.theta, "position_m": self.position_m, "heading": self.heading}
+
+    @classmethod
+    def from_data(cls, data: Mapping[str, object]) -> SavedPose:
+        """The inverse of `as_data`; ValueError naming the field that is missing or not a finite number."""
+        values: dict[str, float] = {}
+        for name in ("x", "y", "theta", "position_m", "heading"):
+            value = data.get(name)
+            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+                raise ValueError(f"saved pose field {name!r} must be a finite number, got {value!r}")
+            if name in ("position_m", "heading") and value < 0:
+                raise ValueError(f"saved pose field {name!r} must not be negative, got {value!r}")
+            values[name] = float(value)
+        pose = Pose(values["x"], values["y"], wrap_angle(values["theta"]))
+        return cls(pose, values["position_m"], values["heading"])
+
+
 class Localiser:
     """Pose estimate in the map frame: IMU heading deltas, odometry deltas, marker recalibration.
 
     The first IMU reading only sets the reference; each later reading turns θ by its delta
     (positive clockwise, so θ increases). Each odometry delta advances the position along the
-    heading midway through the packet's turn (x += d·cos θ, y += d·sin θ).
+    heading midway through the packet's turn (x += d·cos θ, y += d·sin θ). The start pose counts
+    as an id-only fix made at `now` (default: the first update's time).
     """
 
-    def __init__(self, pose: Pose, config: LocaliserConfig | None = None, *, now: float = 0.0) -> None:
+    def __init__(
+        self, pose: Pose, config: LocaliserConfig | None = None, *, now: float | None = None
+    ) -> None:
         self._config = config or LocaliserConfig()
         self._pose = Pose(pose.x, pose.y, wrap_angle(pose.theta))
         self._imu: int | None = None
@@ -73,7 +107,7 @@ class Localiser:
         self._since_fix_m = 0.0
         self._turned_since_fix = 0.0
         self._fix_time = now
-        self._now = now
+        self._now = 0.0 if now is None else now
         self._scale = 1.0
         self._driven = (0.0, 0.0)  # the odometry's displacement since the last fix, metres
 
@@ -89,7 +123,7 @@ class Localiser:
         heading = (
             self._sigma_fix_heading
             + c.heading_per_rad * self._turned_since_fix
-            + c.heading_per_s * max(0.0, self._now - self._fix_time)
+            + c.heading_per_s * (0.0 if self._fix_time is None else max(0.0, self._now - self._fix_time))
         )
         position = self._sigma_fix_m + c.position_per_m * self._since_fix_m
         return Uncertainty(position, heading, self._since_fix_m)
@@ -98,6 +132,20 @@ class Localiser:
     def odometry_scale(self) -> float:
         """True metres per metre the base reports, learnt from marker fixes (1.0 until then)."""
         return self._scale
+
+    @classmethod
+    def resumed(cls, saved: SavedPose, config: LocaliserConfig | None = None) -> Localiser:
+        """A localiser starting from a saved estimate, its errors grown by the restart allowances."""
+        localiser = cls(saved.pose, config)
+        c = localiser._config
+        localiser._sigma_fix_m = saved.position_m + c.restart_position_m
+        localiser._sigma_fix_heading = saved.heading + c.restart_heading
+        return localiser
+
+    def saved(self) -> SavedPose:
+        """The estimate and its errors now, to persist."""
+        sigma = self.uncertainty
+        return SavedPose(self._pose, sigma.position_m, sigma.heading)
 
     def update(self, imu_deg: int, delta_cm: int, now: float) -> Pose:
         """Apply one telemetry packet's IMU angle (int16 degrees) and odometry delta (cm)."""
@@ -115,6 +163,8 @@ class Localiser:
         self._driven = (ex + distance * math.cos(mid), ey + distance * math.sin(mid))
         self._turned_since_fix += abs(turn)
         self._now = max(self._now, now)
+        if self._fix_time is None:
+            self._fix_time = now
         return self._pose
 
     def shift(self, dx: float, dy: float, dtheta: float = 0.0) -> Pose:

@@ -89,7 +89,8 @@ class Simulation:
         self.service.subscribe(self._hear)
 
     def _brain(self, start: Pose | None) -> BrainService:
-        core = BrainCore(self.site, restored=self.store.restore(), start=start)
+        store = self.store
+        core = BrainCore(self.site, restored=store.restore(), start=start, last_pose=store.restore_pose())
         return BrainService(
             self.site, core, self.store, self.brain_link, lambda: self.now, simulation=True, extras=self.truth
         )
@@ -97,8 +98,8 @@ class Simulation:
     def restart_brain(self) -> None:
         """Kill the brain mid-whatever and start a new one from the store, as the supervisor would.
 
-        Nothing of the old brain survives but its store file: the new one does not know where the
-        robot is (it assumes home until a marker says otherwise) and resumes what the store holds.
+        Nothing of the old brain survives but its store file: the new one starts from the pose the
+        old one last saved (with its uncertainty grown) and resumes what the store holds.
         The base, the world and the wire go on untouched.
         """
         listeners = self.service.listeners

@@ -168,7 +168,7 @@ async def serve_brain(
                 failed.set_exception(exc)
 
     line = _Line(link, loop, on_bytes, log)
-    core = BrainCore(site, restored=store.restore())
+    core = BrainCore(site, restored=store.restore(), last_pose=store.restore_pose())
     service = BrainService(site, core, store, line, time.monotonic, simulation=simulation)
     accounts = open_accounts(data_dir, site.rooms)
 

@@ -1,4 +1,4 @@
-"""The SQLite store: orders with their whole lifecycle, the audit trail, and the mission to resume."""
+"""The SQLite store: orders with their whole lifecycle, the audit trail, the mission and pose to resume."""
 
 from __future__ import annotations
 
@@ -14,6 +14,7 @@ from types import TracebackType
 from typing import Any
 
 from rdbot.brain.api import Record
+from rdbot.locate import SavedPose
 from rdbot.mission import Order, SavedMission
 
 SCHEMA_VERSION = 1
@@ -40,6 +41,16 @@ CREATE INDEX audit_order ON audit (order_id);
 CREATE TABLE mission (one INTEGER PRIMARY KEY CHECK (one = 1), data TEXT NOT NULL, updated_at TEXT NOT NULL);
 INSERT INTO schema_version VALUES ({SCHEMA_VERSION});
 """
+POSE_COLUMNS = ("x", "y", "theta", "position_m", "heading")
+# Added to version 1 stores as they are opened (a store written before it simply has no pose yet).
+_POSE_TABLE = f"""
+CREATE TABLE IF NOT EXISTS pose (
+    one INTEGER PRIMARY KEY CHECK (one = 1),
+    {", ".join(f"{name} REAL NOT NULL" for name in POSE_COLUMNS)},
+    brain_time REAL NOT NULL,
+    updated_at TEXT NOT NULL
+)
+"""
 
 _UPSERT_ORDER = (
     f"INSERT INTO orders ({', '.join(ORDER_COLUMNS)}, created_at, updated_at)"
@@ -52,6 +63,10 @@ _INSERT_AUDIT = (
     f" VALUES ({', '.join('?' for _ in AUDIT_COLUMNS)}, ?, ?)"
 )
 _PUT_MISSION = "INSERT OR REPLACE INTO mission (one, data, updated_at) VALUES (1, ?, ?)"
+_PUT_POSE = (
+    f"INSERT OR REPLACE INTO pose (one, {', '.join(POSE_COLUMNS)}, brain_time, updated_at)"
+    f" VALUES (1, {', '.join('?' for _ in POSE_COLUMNS)}, ?, ?)"
+)
 
 
 class StoreError(Exception):
@@ -121,7 +136,7 @@ class Store:
     def _check_schema(self) -> None:
         tables = {row[0] for row in self._db.execute("SELECT name FROM sqlite_master WHERE type = 'table'")}
         if not tables:
-            self._db.executescript(f"BEGIN IMMEDIATE; {_SCHEMA} COMMIT;")
+            self._db.executescript(f"BEGIN IMMEDIATE; {_SCHEMA} {_POSE_TABLE}; COMMIT;")
             return
         if "schema_version" not in tables:
             raise StoreError(
@@ -133,6 +148,8 @@ class Store:
             raise StoreError(
                 f"{self.path} has store schema version {versions}; this R.D reads version {SCHEMA_VERSION}"
             )
+        if "pose" not in tables:
+            self._db.execute(_POSE_TABLE)
 
     # ------------------------------------------------------------------ writing
 
@@ -183,6 +200,19 @@ class Store:
         except ValueError as exc:
             raise StoreError(f"cannot resume from store {self.path}: {exc}") from exc
 
+    def restore_pose(self) -> SavedPose | None:
+        """The last pose estimate a brain saved (only the latest is kept), or None if there is none."""
+        rows = self._query(f"SELECT {', '.join(POSE_COLUMNS)} FROM pose", ())
+        if not rows:
+            return None
+        try:
+            return SavedPose.from_data(dict(zip(POSE_COLUMNS, rows[0], strict=True)))
+        except ValueError as exc:
+            raise StoreError(
+                f"cannot resume the pose from store {self.path}: {exc}; remove the row"
+                f" (sqlite3 {self.path} 'DELETE FROM pose') and the brain starts from the home marker"
+            ) from exc
+
     def _query(self, sql: str, args: tuple[Any, ...]) -> list[tuple[Any, ...]]:
         with self._lock:
             return self._db.execute(sql, args).fetchall()
@@ -228,7 +258,10 @@ def _row(record: Record, stamp: str) -> tuple[str, tuple[Any, ...]]:
         if "state" not in _mapping(record):
             raise ValueError(f"a mission record needs 'state'; got keys {sorted(data)}")
         return _PUT_MISSION, (json.dumps(dict(data), sort_keys=True), stamp)
-    raise ValueError(f"record kind must be 'order', 'audit' or 'mission', got {record.kind!r}")
+    if record.kind == "pose":
+        saved = SavedPose.from_data(_mapping(record)).as_data()
+        return _PUT_POSE, (*(saved[c] for c in POSE_COLUMNS), float(record.at), stamp)
+    raise ValueError(f"record kind must be 'order', 'audit', 'mission' or 'pose', got {record.kind!r}")
 
 
 def _mapping(record: Record) -> Mapping[str, Any]:

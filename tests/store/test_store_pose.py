@@ -1,0 +1,76 @@
+"""The saved pose: the latest estimate round-trips, only one row is kept, a corrupt row is refused."""
+
+from __future__ import annotations
+
+import math
+import sqlite3
+
+import pytest
+
+from rdbot.brain.api import Record
+from rdbot.geometry import Pose
+from rdbot.locate import SavedPose
+from rdbot.store import Store, StoreError
+
+
+def _pose(x: float, y: float, theta: float = 0.5, position_m: float = 0.3) -> Record:
+    return Record("pose", SavedPose(Pose(x, y, theta), position_m, math.radians(4)).as_data(), 12.5)
+
+
+def test_a_store_without_a_saved_pose_restores_none(store):
+    assert store.restore_pose() is None
+
+
+def test_the_saved_pose_round_trips_through_the_file(tmp_path):
+    path = tmp_path / "rdbot.db"
+    with Store(path) as store:
+        store.apply([_pose(3.25, 7.5)])
+    with Store(path) as reopened:
+        saved = reopened.restore_pose()
+    assert saved == SavedPose(Pose(3.25, 7.5, 0.5), 0.3, math.radians(4))
+
+
+def test_only_the_latest_pose_is_kept(store, tmp_path):
+    store.apply([_pose(1.0, 1.0)])
+    store.apply([_pose(2.0, 1.0), _pose(3.0, 1.0)])
+    assert store.restore_pose().pose == Pose(3.0, 1.0, 0.5)
+    rows = sqlite3.connect(tmp_path / "rdbot.db").execute("SELECT count(*) FROM pose").fetchone()
+    assert rows == (1,)
+
+
+def test_a_bad_pose_record_is_refused_with_the_rest_of_its_transaction(store):
+    store.apply([_pose(1.0, 1.0)])
+    order = Record("order", {"id": "A1", "room": "F-024", "status": "queued", "created_by": "nurse"}, 1.0)
+    with pytest.raises(ValueError, match="saved pose field 'y' must be a finite number, got nan"):
+        bad = {"x": 1.0, "y": math.nan, "theta": 0.0, "position_m": 0.2, "heading": 0.1}
+        store.apply([order, Record("pose", bad, 2.0)])
+    assert store.orders() == () and store.restore_pose().pose == Pose(1.0, 1.0, 0.5)
+
+
+def test_a_corrupt_pose_row_is_refused_with_what_to_do(tmp_path):
+    path = tmp_path / "rdbot.db"
+    with Store(path) as store:
+        store.apply([_pose(1.0, 1.0)])
+    db = sqlite3.connect(path)
+    db.execute("UPDATE pose SET theta = 'north'")
+    db.commit()
+    db.close()
+    with Store(path) as store, pytest.raises(StoreError) as caught:
+        store.restore_pose()
+    text = str(caught.value)
+    assert "saved pose field 'theta' must be a finite number, got 'north'" in text
+    assert "DELETE FROM pose" in text
+
+
+def test_a_store_written_before_poses_were_saved_gains_the_table(tmp_path):
+    path = tmp_path / "rdbot.db"
+    with Store(path):
+        pass
+    db = sqlite3.connect(path)
+    db.execute("DROP TABLE pose")
+    db.commit()
+    db.close()
+    with Store(path) as store:
+        assert store.restore_pose() is None
+        store.apply([_pose(2.0, 2.0)])
+        assert store.restore_pose().pose == Pose(2.0, 2.0, 0.5)
