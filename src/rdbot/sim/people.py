@@ -372,13 +372,14 @@ class Crowd:
             heading = robot_heading + (math.pi / 2 if right else -math.pi / 2)
         best, best_score = (0.0, 0.0), -math.inf
         for ux, uy in self._choices(heading, robot_heading, pace, walk):
-            if (ux or uy) and self.floor.clearance(x + 0.3 * ux, y + 0.3 * uy) < p.radius_m + 0.02:
-                continue  # a wall or an obstacle that way
             gap = self._gap_ahead(x, y, velocity, (ux, uy), robot)
             along = (ux * math.cos(heading) + uy * math.sin(heading)) / pace  # -1 .. 1: how much its own way
             score = 10.0 + along if gap >= p.personal_m else gap  # any safe choice beats every unsafe one
-            if score > best_score:
-                best, best_score = (ux, uy), score
+            if score <= best_score:
+                continue
+            if (ux or uy) and self.floor.clearance(x + 0.3 * ux, y + 0.3 * uy) < p.radius_m + 0.02:
+                continue  # a wall or an obstacle that way
+            best, best_score = (ux, uy), score
         return best
 
     @staticmethod
