@@ -3,14 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import json
+import math
+import os
 import sys
 import tempfile
 from pathlib import Path
 from typing import Any
 
 from rdbot.cli import CliError
-from rdbot.web.accounts import default_data_dir
+from rdbot.sites.spelling import room_spelling
+from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
 
 DEFAULT_ORDERS = "F-032,F-024,F-041"
 
@@ -41,8 +45,9 @@ def _register_sim(subparsers: Any) -> None:
     sim.add_argument("--data", type=Path, default=None, metavar="DIR",
                      help=f"accounts and store folder (default {default_data_dir()}, the same as"
                      " `rdbot users` and `rdbot brain`; the simulation's store is sim.sqlite there)")
-    sim.add_argument("--seed", type=int, default=0, help="seed of the simulated world")
-    sim.add_argument("--people", type=int, default=4, help="pedestrians in the corridors (default 4)")
+    sim.add_argument("--seed", type=int, default=0, help="seed of the simulated world (default %(default)s)")
+    sim.add_argument("--people", type=int, default=4,
+                     help="pedestrians in the corridors (default %(default)s, whatever the site)")
     sim.add_argument("--demo", metavar="ROOMS", default=None,
                      help="let a scripted nurse and patients deliver to these rooms, e.g. F-032,F-024")
     sim.set_defaults(run=_sim)
@@ -53,13 +58,13 @@ def _sim(args: argparse.Namespace) -> int:
 
     from rdbot.run.simserve import serve_sim
 
-    if args.speed <= 0:
-        raise CliError(f"--speed must be positive, got {args.speed}")
-    if args.people < 0:
-        raise CliError(f"--people must be 0 or more, got {args.people}")
-    site = _site(args.site)
+    _check_speed(args.speed)
+    _check_counts(args, "people", "seed")
+    site = site_arg(args.site)
     demo = _rooms(site, args.demo, "--demo") if args.demo else ()
-    data = args.data or default_data_dir()
+    data = data_folder(args.data)
+    _check_bindable(args.host, args.port, any_port=True)
+    _check_accounts(data, site.rooms)
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
                               people=args.people, demo_orders=demo, on_ready=lambda s: print(s, flush=True)))
@@ -69,8 +74,8 @@ def _sim(args: argparse.Namespace) -> int:
 
 
 def _rooms(site: Any, text: str, option: str) -> tuple[str, ...]:
-    rooms = tuple(r.strip() for r in text.split(",") if r.strip())
-    unknown = [r for r in rooms if r not in site.rooms]
+    rooms = tuple(room_spelling(site.rooms, r) for r in text.split(",") if r.strip())
+    unknown = [r.strip() for r in rooms if r not in site.rooms]
     if unknown or not rooms:
         known = ", ".join(site.rooms)
         raise CliError(f"{option}: unknown room(s) {', '.join(unknown) or '(none given)'}; "
@@ -79,7 +84,10 @@ def _rooms(site: Any, text: str, option: str) -> tuple[str, ...]:
 
 
 def _register_scenario(subparsers: Any) -> None:
-    scenario = subparsers.add_parser("scenario", help="run simulated scenarios headless and measure them")
+    scenario = subparsers.add_parser(
+        "scenario", help="run simulated scenarios headless and measure them",
+        description="Run seeded simulations in virtual time, as fast as the machine goes, and measure them.",
+    )
     verbs = scenario.add_subparsers(title="verbs", metavar="VERB", required=True)
     run = verbs.add_parser(
         "run",
@@ -89,14 +97,21 @@ def _register_scenario(subparsers: Any) -> None:
     )
     _add_site(run)
     run.add_argument("--seed", type=int, default=0, help="seed of every noise source (default 0)")
-    run.add_argument("--orders", default=DEFAULT_ORDERS, help=f"rooms, in order ({DEFAULT_ORDERS})")
-    run.add_argument("--people", type=int, default=0, help="pedestrians walking the corridors")
-    run.add_argument("--trolleys", type=int, default=0, help="trolleys parked in corridors, off the map")
+    run.add_argument("--orders", default=DEFAULT_ORDERS, metavar="ROOMS",
+                     help="rooms, in order, any case (default %(default)s)")
+    run.add_argument("--people", type=int, default=0,
+                     help="pedestrians walking the corridors (default %(default)s)")
+    run.add_argument("--trolleys", type=int, default=0,
+                     help="trolleys parked in corridors, off the map (default %(default)s)")
     run.add_argument("--faults", default="", help='link faults, e.g. "drop=0.01,flip=0.001,cut=60+5"')
-    run.add_argument("--battery", type=float, default=None, help="battery charge at the start, percent")
-    run.add_argument("--max-sim-s", type=float, default=None, help="give up after this many simulated s")
-    run.add_argument("--data", type=Path, default=None, help="keep the store here (default: a temp dir)")
-    run.add_argument("--json", type=Path, default=None, help="also write the summary as JSON here")
+    run.add_argument("--battery", type=float, default=None, metavar="PERCENT",
+                     help="battery charge at the start, 0-100 (default: the simulator's full battery)")
+    run.add_argument("--max-sim-s", type=float, default=None, metavar="S",
+                     help="give up after this many simulated seconds (default 120 + 900 per order)")
+    run.add_argument("--data", type=Path, default=None, metavar="DIR",
+                     help="keep the store in this folder (default: a temporary one)")
+    run.add_argument("--json", type=Path, default=None, metavar="PATH",
+                     help="also write the summary as JSON here")
     run.set_defaults(run=_run)
 
 
@@ -107,10 +122,15 @@ def _run(args: argparse.Namespace) -> int:
     from rdbot.run import scenario
     from rdbot.run.lockstep import SimOptions, parked_trolleys
 
-    for name in ("people", "trolleys"):
-        if getattr(args, name) < 0:
-            raise CliError(f"--{name} must be 0 or more, got {getattr(args, name)}")
-    site = _site(args.site)
+    _check_counts(args, "people", "trolleys", "seed")
+    if args.battery is not None and not (math.isfinite(args.battery) and 0 <= args.battery <= 100):
+        raise CliError(f"--battery must be a charge in percent from 0 to 100, got {args.battery}")
+    if args.max_sim_s is not None:
+        _check_seconds("--max-sim-s", args.max_sim_s)
+    data = data_folder(args.data) if args.data is not None else None
+    if args.json is not None:
+        _check_writable(args.json, "--json")
+    site = site_arg(args.site)
     rooms = _rooms(site, args.orders, "--orders")
     try:
         faults = parse_faults(args.faults)
@@ -123,7 +143,7 @@ def _run(args: argparse.Namespace) -> int:
         faults=faults, orders=rooms, battery_pct=args.battery,
     )
     with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
-        sim = scenario.simulation(site, args.data or Path(tmp), options)
+        sim = scenario.simulation(site, data or Path(tmp), options)
         try:
             bar = _bar if sys.stderr.isatty() else None
             result = scenario.run(sim, max_sim_s=args.max_sim_s, progress=bar)
@@ -133,8 +153,11 @@ def _run(args: argparse.Namespace) -> int:
         print("\r" + " " * 60 + "\r", end="", file=sys.stderr)
     print(scenario.format_summary(result))
     if args.json:
-        args.json.write_text(json.dumps(result, indent=2) + "\n")
-    return 0 if result["failed"] == 0 and result["collisions"] == 0 else 1
+        try:
+            args.json.write_text(json.dumps(result, indent=2) + "\n")
+        except OSError as exc:
+            raise CliError(f"cannot write --json {args.json}: {exc.strerror or exc}") from None
+    return 0 if result["failed"] == 0 and result["unfinished"] == 0 and result["collisions"] == 0 else 1
 
 
 def _bar(done: float, total: float) -> None:
@@ -156,8 +179,10 @@ def _register_realtime(subparsers: Any) -> None:
     brain.add_argument("--serial", required=True, help="the base's serial port, e.g. /dev/ttyUSB0")
     brain.add_argument("--host", default="127.0.0.1", help="address of the dashboard (default 127.0.0.1)")
     brain.add_argument("--port", type=int, default=8080, help="port of the dashboard (default 8080)")
-    brain.add_argument("--data", type=Path, default=None, help="store and accounts folder")
-    brain.add_argument("--watchdog-s", type=float, default=30.0, help="panic reset after a hang this long")
+    brain.add_argument("--data", type=Path, default=None, metavar="DIR",
+                       help=f"store and accounts folder (default {default_data_dir()})")
+    brain.add_argument("--watchdog-s", type=float, default=30.0, metavar="S",
+                       help="panic reset after a hang this long (default %(default)s s)")
     brain.add_argument("--no-supervisor", action="store_true", help="run the brain loop in this process")
     brain.add_argument("--virtual-base", action="store_true",
                        help="the base on SERIAL is `rdbot base` (simulated): offer the dashboard's keypad")
@@ -170,16 +195,21 @@ def _register_realtime(subparsers: Any) -> None:
     )
     _add_site(base)
     base.add_argument("--serial", required=True, help="serial port (one end of a pty pair or socat link)")
-    base.add_argument("--brain-url", default="http://127.0.0.1:8080", help="where the brain's API is")
+    base.add_argument("--brain-url", default="http://127.0.0.1:8080",
+                      help="where the brain's API is (default %(default)s)")
     base.add_argument("--camera-token", default=None, help="the camera token (`rdbot users camera-token`)")
-    base.add_argument("--seed", type=int, default=0, help="seed of the simulated world")
-    base.add_argument("--people", type=int, default=0, help="pedestrians in the corridors")
-    base.add_argument("--speed", type=float, default=1.0, help="run this many times faster than real time")
-    base.add_argument("--duration", type=float, default=None, help="stop after this many simulated s")
+    base.add_argument("--seed", type=int, default=0, help="seed of the simulated world (default %(default)s)")
+    base.add_argument("--people", type=int, default=0,
+                      help="pedestrians in the corridors (default %(default)s)")
+    base.add_argument("--speed", type=float, default=1.0,
+                      help="run this many times faster than real time (default %(default)s)")
+    base.add_argument("--duration", type=float, default=None, metavar="S",
+                      help="stop after this many simulated seconds (default: run until stopped)")
     base.set_defaults(run=_base)
 
 
-def _site(name: str) -> Any:
+def site_arg(name: str) -> Any:
+    """The site named by a --site argument (a file or a shipped name); a one-line CliError if not."""
     from rdbot.sites import SiteError, resolve_site
 
     try:
@@ -202,18 +232,14 @@ def _brain(args: argparse.Namespace) -> int:
 
     if args.watchdog_s <= 0:
         raise CliError(f"--watchdog-s must be positive, got {args.watchdog_s}")
-    site = _site(args.site)  # every user mistake is refused here, once, not in a restart loop
+    site = site_arg(args.site)  # every user mistake is refused here, once, not in a restart loop
+    data = data_folder(args.data)
     _check_serial(args.serial)
     _check_bindable(args.host, args.port)
-    data = args.data or _default_data()
+    _check_accounts(data, site.rooms)
     if args.no_supervisor:
         return _brain_worker(args, site, data)
     return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
-
-
-def _default_data() -> Path:
-
-    return default_data_dir()
 
 
 def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
@@ -250,31 +276,87 @@ def _check_serial(port: str) -> None:
     _open_serial(port).close()
 
 
-def _check_bindable(host: str, port: int) -> None:
+def _check_bindable(host: str, port: int, *, any_port: bool = False) -> None:
+    """Refuse a dashboard address that cannot be served, naming --host or --port as the one to change."""
     import socket
 
-    if not 0 < port < 65536:
-        raise CliError(f"--port must be 1-65535, got {port}")
+    lowest = 0 if any_port else 1
+    if not lowest <= port < 65536:
+        free = " (0 = any free port)" if any_port else ""
+        raise CliError(f"--port must be {lowest}-65535{free}, got {port}")
     try:
         with socket.socket(socket.AF_INET6 if ":" in host else socket.AF_INET) as probe:
             probe.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
             probe.bind((host, port))
     except OSError as exc:
-        raise CliError(f"cannot serve the dashboard on {host}:{port}: {exc.strerror or exc}"
-                       " (another program has the port? choose one with --port)") from None
+        if isinstance(exc, socket.gaierror) or exc.errno == errno.EADDRNOTAVAIL:
+            hint = "not an address of this machine? choose one with --host, e.g. 127.0.0.1 or 0.0.0.0"
+        else:
+            hint = "another program has the port? choose one with --port"
+        why = exc.strerror or exc
+        raise CliError(f"cannot serve the dashboard on {host}:{port}: {why} ({hint})") from None
+
+
+def data_folder(path: Path | None) -> Path:
+    """The --data folder (the default one if None), created if missing; a one-line CliError if it can't be."""
+    folder = path if path is not None else default_data_dir()
+    if folder.exists() and not folder.is_dir():
+        raise CliError(f"--data {folder} is a file, not a folder: give a folder (it is created if missing)")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise CliError(f"--data {folder}: cannot create the folder: {exc.strerror or exc}") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise CliError(f"--data {folder}: the folder is not writable by you: give another one")
+    return folder
+
+
+def _check_accounts(data: Path, rooms: Any) -> None:
+    """Open the accounts once here, so that a damaged file is one error and not a worker's restart loop."""
+    try:
+        open_accounts(data, rooms)
+    except (AccountError, OSError) as exc:
+        raise CliError(f"--data {data}: {exc}") from None
+
+
+def _check_writable(path: Path, option: str) -> None:
+    """Refuse, before any work, an output file that could not be written at the end."""
+    folder = path.parent
+    if path.is_dir():
+        raise CliError(f"{option} {path} is a folder: give a file path")
+    if not folder.is_dir():
+        raise CliError(f"{option} {path}: no folder {folder}: create it or choose another path")
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise CliError(f"{option} {path}: cannot write in {folder}: choose another path")
+
+
+def _check_speed(speed: float) -> None:
+    if not (math.isfinite(speed) and speed > 0):
+        raise CliError(f"--speed must be a positive number, got {speed}")
+
+
+def _check_seconds(option: str, value: float) -> None:
+    if not (math.isfinite(value) and value > 0):
+        raise CliError(f"{option} must be a positive number of seconds, got {value}")
+
+
+def _check_counts(args: argparse.Namespace, *names: str) -> None:
+    for name in names:
+        if getattr(args, name) < 0:
+            raise CliError(f"--{name} must be 0 or more, got {getattr(args, name)}")
 
 
 def _base(args: argparse.Namespace) -> int:
     from rdbot.protocol import LinkError
     from rdbot.run.realtime import run_virtual_base
 
-    if args.speed <= 0:
-        raise CliError(f"--speed must be positive, got {args.speed}")
-    if args.people < 0:
-        raise CliError(f"--people must be 0 or more, got {args.people}")
+    _check_speed(args.speed)
+    _check_counts(args, "people", "seed")
+    if args.duration is not None:
+        _check_seconds("--duration", args.duration)
     if not args.brain_url.startswith(("http://", "https://")):
         raise CliError(f"--brain-url must be an http:// or https:// address, got {args.brain_url!r}")
-    site = _site(args.site)
+    site = site_arg(args.site)
     link = _open_serial(args.serial)
     try:
         run_virtual_base(site, link, camera_url=args.brain_url.rstrip("/") + "/aruco",

@@ -33,6 +33,7 @@ from starlette.websockets import WebSocketDisconnect
 
 from rdbot.brain.api import Actor, Role
 from rdbot.geometry import Detection
+from rdbot.sites.spelling import room_spelling
 from rdbot.web.accounts import Accounts
 from rdbot.web.commands import CommandError, parse_command
 from rdbot.web.hub import Client, Hub, encode
@@ -403,22 +404,13 @@ async def _check_patient(
     room, pin = fields["room"], fields["pin"]
     if not room or pin is None:
         raise _ApiError(400, "patient log-in needs the fields `room` and `pin`")
-    room = _site_spelling(ctx.accounts.rooms, room)
+    room = room_spelling(ctx.accounts.rooms, room)
     account_key = "room:" + room
     keys = [_client_key(request), account_key]
     _rate_check(ctx, keys)
     ok = await run_in_threadpool(ctx.accounts.verify_patient, room, pin)
     _record_attempt(ctx, keys, account_key, ok)
     return Actor(Role.PATIENT, f"patient {room}", room), ok
-
-
-def _site_spelling(rooms: Sequence[str], typed: str) -> str:
-    """The room as the site spells it, however typed on a phone ("f024", " F-024 "); else as typed."""
-    def key(name: str) -> str:
-        return "".join(ch for ch in name.casefold() if ch.isalnum())
-
-    found = [room for room in rooms if key(room) == key(typed)]
-    return found[0] if len(found) == 1 else typed
 
 
 def _record_attempt(ctx: _Context, keys: list[str], account_key: str, ok: bool) -> None:
