@@ -82,6 +82,7 @@ class KinematicBase:
     turn_rate: float = math.radians(120)  # rad/s when pivoting
     button: int = 1
     battery: int = 90
+    held: bool = False  # pressed against something: the wheels turn (odometry counts), the body stays
     received: list[Command] = field(default_factory=list)
     _motion: str = "stop"  # "fwd", "back", "pivot", "spin", "stop"
     _pivot_left: float = 0.0  # signed radians still to turn
@@ -125,7 +126,8 @@ class KinematicBase:
             self._events += [Event.OBSTACLE] * 3
         if self._motion in ("fwd", "back"):
             moved = self.speed * dt * (1 if self._motion == "fwd" else -1)
-            self.pose = self.pose.advanced(moved)
+            if not self.held:
+                self.pose = self.pose.advanced(moved)
         elif self._motion in ("pivot", "spin"):
             turn = math.copysign(min(abs(self._pivot_left), self.turn_rate * dt), self._pivot_left)
             self._pivot_left -= turn

@@ -34,6 +34,10 @@ class BrainConfig:
     progress_m: float = 1.0  # getting this much closer to the goal counts as progress
     obstacle_mark_m: float = 0.5  # an obstacle that made the robot evade is remembered as this big...
     obstacle_memory_s: float = 120.0  # ...for this long: replans look for another way round it
+    stall_s: float = 2.0  # driving this long with the odometry counting but nothing changing: a stall
+    stall_min_m: float = 0.3  # ...if the odometry claims at least this far meanwhile
+    stall_noise_m: float = 0.05  # a ranger changing by no more than this has not seen any motion
+    stall_turn_deg: int = 2  # nor has the IMU, turning no more than this
     hold_min_s: float = 10.0  # a hold lasts at least this long before the way is tried again
     goal_reach_m: float = 0.30  # the goal is reached by odometry within this distance
     near_goal_m: float = 1.0  # the destination marker counts when seen this close to the goal

@@ -21,6 +21,7 @@ from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.pilot import Pilot
 from rdbot.brain.repeats import Repeater
 from rdbot.brain.safety import HEARTBEAT, OPEN_RANGES, STOP, Ranges
+from rdbot.brain.stall import Stall, StallDetector
 from rdbot.geometry import Detection, Pose, wrap_angle
 from rdbot.locate import Localiser, Recalibration, RecalKind, SavedPose
 from rdbot.locate.localiser import imu_delta_deg
@@ -94,6 +95,8 @@ class BrainCore:
             self._localiser = Localiser.resumed(last_pose)
         else:
             self._localiser = Localiser(start or self._markers[self._home].pose)
+        self._stalls = StallDetector(self._config)
+        self._stall_told = False  # staff hear of the first stall of each leg
         self._saved: tuple[Pose, MissionState] | None = None  # the pose last saved, and the state then
         self._next_save = 0.0
         self._walls = WallMatcher(site.walls(), site.meters_per_pixel)
@@ -149,6 +152,8 @@ class BrainCore:
             self._next_push = now + period
             fx.messages.append(self._pose_message())
         self._track_hatch(fx.commands)
+        for command in fx.commands:
+            self._stalls.commanded(command)
         for message in fx.messages:
             if message.action == "alert":
                 self._alerts.append({"at": now, **message.data})
@@ -163,6 +168,7 @@ class BrainCore:
         if leg == self._leg:
             return
         self._leg = leg
+        self._stall_told = False
         marker_id = leg[1]
         if marker_id is None:
             self._pilot.stand()
@@ -182,7 +188,11 @@ class BrainCore:
         self._heard_at = now
         self._ranges = Ranges.from_telemetry(packet)
         pose = self._localiser.update(packet.imu_deg, packet.delta_cm, now)
-        going_straight = previous is not None and abs(imu_delta_deg(previous.imu_deg, packet.imu_deg)) <= 1
+        turn = 0 if previous is None else imu_delta_deg(previous.imu_deg, packet.imu_deg)
+        stall = self._stalls.observe(self._ranges, turn, packet.delta_cm / 100.0, pose, now)
+        if stall is not None:
+            pose = self._on_stall(stall, pose, now)
+        going_straight = previous is not None and abs(turn) <= 1
         if going_straight and packet.delta_cm > 0:
             spread = self._localiser.uncertainty.position_m
             fix = self._walls.correction(
@@ -208,6 +218,24 @@ class BrainCore:
         if previous is None or packet.battery != previous.battery:
             battery = None if packet.battery == BATTERY_UNKNOWN else packet.battery
             self._apply(self._mission.battery(battery, now))
+
+    def _on_stall(self, stall: Stall, pose: Pose, now: float) -> Pose:
+        """Stop, take back the odometry counted for nothing, tell staff (once a leg), let the guard evade."""
+        self._fx.commands.append(STOP)
+        held = stall.pose
+        pose = self._localiser.shift(held.x - pose.x, held.y - pose.y)
+        text = (
+            f"the robot seems stuck at ({pose.x:.1f}, {pose.y:.1f}): driven {now - stall.since:.0f} s"
+            f" with the odometry counting {stall.claimed_m:.1f} m but no sensor changing; stopped"
+        )
+        if self._pilot.stalled(now):
+            text += ", it will back off and go round"
+        if self._stall_told:
+            self._tell("stalled", text, pose)
+        else:
+            self._stall_told = True
+            self._alert(text, "stalled")
+        return pose
 
     def _on_request(self, request: Request, now: float) -> None:
         if not isinstance(request, Request):

@@ -189,6 +189,10 @@ class Pilot:
             return ()
         return self._guard.trigger(ranges, now)
 
+    def stalled(self, now: float) -> bool:
+        """The robot is held in place while driving: the guard waits, backs off and evades; False if not."""
+        return self._phase is PilotPhase.DRIVING and self._guard.stalled(now)
+
     def step(self, pose: Pose, ranges: Ranges, now: float) -> PilotStep:
         """One navigation step (every `nav_step_s`): exactly one command for the base."""
         if self._phase in _STANDING:
@@ -215,7 +219,7 @@ class Pilot:
         if self._guard.active:
             guarded = self._guard.step(ranges, pose.theta, self._to_goal(pose), now)
             if any(n.event is NavEvent.EVADING for n in guarded.notices):
-                self._remember(pose, ranges.front, now)
+                self._remember(pose, 0.0 if self._guard.for_stall else ranges.front, now)
             if guarded.command is not None:
                 return PilotStep(guarded.command, guarded.notices)
             notices = guarded.notices

@@ -1,4 +1,4 @@
-"""Safety behaviour (SPEC §4): wait for an obstacle to move, evade toward the freer side, or hold."""
+"""Safety behaviour (SPEC §4): wait for an obstacle or a stall to end, evade the freer way, or hold."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ from rdbot.protocol import Action, Command, Telemetry
 STOP = Command(Action.STOP)
 HEARTBEAT = Command(Action.HEARTBEAT)
 CRUISE = Command(Action.FWD)  # argument 0: the base's cruise PWM
+REVERSE = Command(Action.BACK)  # argument 0: the base's cruise PWM
 
 
 @dataclass(frozen=True, slots=True)
@@ -44,6 +45,7 @@ class GuardPhase(enum.Enum):
 
     CLEAR = "clear"
     WAITING = "waiting"  # stopped before an obstacle, waiting for it to move
+    BACKING = "backing"  # after a stall: backing off what holds the robot, watching the back
     PIVOTING = "pivoting"  # evasion: turning 90° toward the freer side
     ADVANCING = "advancing"  # evasion: a short drive forward, watching the front
     HOLDING = "holding"  # repeated evasions without progress: staff alerted, waiting for the way to clear
@@ -68,6 +70,8 @@ class ObstacleGuard:
         self._pivot_from = 0.0
         self._pivot_target = 0.0
         self._looked_at = 0.0  # the last look-around pivot of a hold
+        self._stalled = False  # the wait is for a stall: a clear front does not end it
+        self._side = "left"  # the side of the current evasion pivot
         self._evasions: deque[tuple[float, float]] = deque()  # (time, distance to goal then)
 
     @property
@@ -79,6 +83,11 @@ class ObstacleGuard:
     def active(self) -> bool:
         """Whether the guard, not the pilot, commands the base."""
         return self._phase is not GuardPhase.CLEAR
+
+    @property
+    def for_stall(self) -> bool:
+        """Whether the current behaviour answers a stall (what holds the robot is at its body)."""
+        return self.active and self._stalled
 
     def blocked(self, ranges: Ranges) -> bool:
         """Whether the front reading is inside the base's stopping distance."""
@@ -94,13 +103,24 @@ class ObstacleGuard:
         if self._phase not in (GuardPhase.CLEAR, GuardPhase.ADVANCING):
             return ()
         self._enter(GuardPhase.WAITING, now)
+        self._stalled = False
         return (NavNotice(NavEvent.OBSTACLE, f"obstacle {ranges.front:.2f} m ahead: stopped, waiting"),)
+
+    def stalled(self, now: float) -> bool:
+        """The robot is held in place (see `rdbot.brain.stall`): wait, back off, evade; False if busy."""
+        if self._phase not in (GuardPhase.CLEAR, GuardPhase.ADVANCING):
+            return False
+        self._enter(GuardPhase.WAITING, now)
+        self._stalled = True
+        return True
 
     def step(self, ranges: Ranges, heading: float, to_goal_m: float, now: float) -> GuardStep:
         """One navigation step while active; `to_goal_m` measures progress between evasions."""
         self._track_clear(ranges, now)
         if self._phase is GuardPhase.WAITING:
             return self._wait(ranges, heading, to_goal_m, now)
+        if self._phase is GuardPhase.BACKING:
+            return self._back(ranges, heading, now)
         if self._phase is GuardPhase.PIVOTING:
             return self._pivot(ranges, heading, now)
         if self._phase is GuardPhase.ADVANCING:
@@ -129,7 +149,7 @@ class ObstacleGuard:
 
     def _wait(self, ranges: Ranges, heading: float, to_goal_m: float, now: float) -> GuardStep:
         c = self._config
-        if self._clear_for(now):
+        if not self._stalled and self._clear_for(now):
             return self._done(NavEvent.CLEARED, "the way cleared: driving on")
         if now - self._since < c.obstacle_wait_s:
             return GuardStep(HEARTBEAT)
@@ -143,15 +163,31 @@ class ObstacleGuard:
             )
             return GuardStep(STOP, (NavNotice(NavEvent.HOLDING, detail),))
         self._evasions.append((now, to_goal_m))
-        side, pivot = self._freer_side(ranges)
-        self._pivot_from = heading
-        self._pivot_target = math.radians(c.evade_pivot_deg) * (1.0 if pivot.action is Action.RIGHT else -1.0)
-        self._enter(GuardPhase.PIVOTING, now)
+        if self._stalled and ranges.back >= c.clear_m:
+            self._enter(GuardPhase.BACKING, now)
+            detail = f"still held after {c.obstacle_wait_s:.0f} s: backing off, then evading"
+            return GuardStep(REVERSE, (NavNotice(NavEvent.EVADING, detail),))
+        step = self._start_pivot(ranges, heading, now)
         detail = (
-            f"still blocked after {c.obstacle_wait_s:.0f} s: evading {side}"
+            f"still blocked after {c.obstacle_wait_s:.0f} s: evading {self._side}"
             f" (left {ranges.left:.2f} m, right {ranges.right:.2f} m)"
         )
-        return GuardStep(pivot, (NavNotice(NavEvent.EVADING, detail),))
+        return GuardStep(step, (NavNotice(NavEvent.EVADING, detail),))
+
+    def _start_pivot(self, ranges: Ranges, heading: float, now: float) -> Command:
+        self._side, pivot = self._freer_side(ranges)
+        self._pivot_from = heading
+        self._pivot_target = math.radians(self._config.evade_pivot_deg) * (
+            1.0 if pivot.action is Action.RIGHT else -1.0
+        )
+        self._enter(GuardPhase.PIVOTING, now)
+        return pivot
+
+    def _back(self, ranges: Ranges, heading: float, now: float) -> GuardStep:
+        """Back off for `evade_advance_s` (while the back is clear), then pivot toward the freer side."""
+        if ranges.back >= self._config.clear_m and now - self._since < self._config.evade_advance_s:
+            return GuardStep(REVERSE)
+        return GuardStep(self._start_pivot(ranges, heading, now))
 
     def _freer_side(self, ranges: Ranges) -> tuple[str, Command]:
         """The side with more room (left on a tie) and the pivot toward it (LEFT: counter-clockwise)."""

@@ -1,0 +1,85 @@
+"""Stall detection: the base has no encoders, so odometry counts on while the robot is held in place.
+
+A stall is FWD or BACK commanded for `stall_s`, the odometry claiming at least `stall_min_m`,
+while no ranger changed by more than `stall_noise_m`, the IMU turned at most `stall_turn_deg`,
+and the front or the back ranger had an echo (in range, so that real motion would have shown).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rdbot.brain.config import BrainConfig
+from rdbot.brain.safety import Ranges
+from rdbot.geometry import Pose
+from rdbot.protocol import Action, Command
+
+_DRIVES = frozenset({Action.FWD, Action.BACK})
+_ENDS = frozenset({Action.STOP, Action.LEFT, Action.RIGHT})
+_ECHO_M = 1.95  # a reading below this had an echo (the base reports 2.00 m for none)
+
+
+@dataclass(frozen=True, slots=True)
+class Stall:
+    """A detected stall: where the robot really is (the window's start) and what odometry claimed."""
+
+    since: float
+    pose: Pose  # the estimate when the rangers last agreed with the odometry
+    claimed_m: float  # distance the odometry counted since, for nothing
+
+
+class StallDetector:
+    """Watches each telemetry packet against the motion commanded; see the module docstring."""
+
+    def __init__(self, config: BrainConfig) -> None:
+        self._config = config
+        self._driving = False
+        self._start: tuple[float, Pose, Ranges] | None = None  # the window: since, pose, ranges then
+        self._claimed_m = 0.0
+        self._turned_deg = 0
+
+    def commanded(self, command: Command) -> None:
+        """A command sent to the base: FWD/BACK start driving, STOP and pivots end it."""
+        if command.action in _DRIVES:
+            self._driving = True
+        elif command.action in _ENDS:
+            self._driving = False
+            self._start = None
+
+    def observe(self, ranges: Ranges, turn_deg: int, delta_m: float, pose: Pose, now: float) -> Stall | None:
+        """One packet: its ranges, IMU turn (deg), odometry delta (m) and the estimate after it."""
+        if not self._driving:
+            return None
+        c = self._config
+        start = self._start
+        self._claimed_m += abs(delta_m)
+        self._turned_deg += abs(turn_deg)
+        turned = self._turned_deg > c.stall_turn_deg
+        if start is None or turned or _changed(start[2], ranges, c.stall_noise_m):
+            self._restart(now, pose, ranges)
+            return None
+        since, held, _ = start
+        if now - since < c.stall_s or self._claimed_m < c.stall_min_m or not _echoes(ranges):
+            return None
+        stall = Stall(since, held, self._claimed_m)
+        self._driving = False
+        self._start = None
+        return stall
+
+    def _restart(self, now: float, pose: Pose, ranges: Ranges) -> None:
+        self._start = (now, pose, ranges)
+        self._claimed_m = 0.0
+        self._turned_deg = 0
+
+
+def _changed(a: Ranges, b: Ranges, noise_m: float) -> bool:
+    return any(abs(x - y) > noise_m for x, y in zip(_values(a), _values(b), strict=True))
+
+
+def _values(r: Ranges) -> tuple[float, float, float, float]:
+    return r.left, r.right, r.front, r.back
+
+
+def _echoes(r: Ranges) -> bool:
+    """Whether the front or back ranger sees something, so that driving would change its reading."""
+    return r.front < _ECHO_M or r.back < _ECHO_M
