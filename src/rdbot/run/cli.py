@@ -13,7 +13,6 @@ from pathlib import Path
 from typing import Any
 
 from rdbot.cli import CliError
-from rdbot.sites.spelling import room_spelling
 from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
 
 DEFAULT_ORDERS = "F-032,F-024,F-041"
@@ -74,6 +73,8 @@ def _sim(args: argparse.Namespace) -> int:
 
 
 def _rooms(site: Any, text: str, option: str) -> tuple[str, ...]:
+    from rdbot.sites.spelling import room_spelling  # rdbot.sites loads numpy: not for `--help`
+
     rooms = tuple(room_spelling(site.rooms, r) for r in text.split(",") if r.strip())
     unknown = [r.strip() for r in rooms if r not in site.rooms]
     if unknown or not rooms:

@@ -21,32 +21,49 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Change the dashboard's accounts (stored hashed in DATA/accounts.json). "
         f"Passwords and PINs are asked for without echo. Note: {_RESTART}.",
     )
-    users.add_argument("--data", type=Path, default=None, metavar="DIR",
-                       help=f"the data folder (default: {default_data_dir()}, the one `rdbot sim` and"
-                       " `rdbot brain` use too)")
+    _add_common(users)
+    users.set_defaults(data=None, site=None)
     actions = users.add_subparsers(title="actions", metavar="ACTION", required=True)
-    listing = actions.add_parser("list", help="staff users, rooms, and which demonstration defaults remain")
-    listing.set_defaults(run=_list)
-    setting = actions.add_parser("set", help="create a staff user or change their password")
-    setting.add_argument("user")
+    _action(actions, "list", "list the staff users, the rooms and which demonstration defaults remain", _list)
+    setting = _action(actions, "set", "create a staff user or change their password", _set)
+    setting.add_argument("user", metavar="USER", help="the staff user name, e.g. infirmier")
     setting.add_argument("--password-stdin", action="store_true", help="read the password from stdin")
-    setting.set_defaults(run=_set)
-    removing = actions.add_parser("remove", help="delete a staff user")
-    removing.add_argument("user")
-    removing.set_defaults(run=_remove)
-    pin = actions.add_parser("set-pin", help="change a room's patient PIN (4 to 8 digits)")
-    pin.add_argument("room")
+    removing = _action(actions, "remove", "delete a staff user", _remove)
+    removing.add_argument("user", metavar="USER", help="the staff user name")
+    pin = _action(actions, "set-pin", "change a room's patient PIN (4 to 8 digits)", _set_pin)
+    pin.add_argument("room", metavar="ROOM", help="the room as the site names it (any case), e.g. F-024")
     pin.add_argument("--pin-stdin", action="store_true", help="read the PIN from stdin")
-    pin.set_defaults(run=_set_pin)
-    camera = actions.add_parser("camera-token", help="draw a new token for the phone camera (GET /aruco)")
-    camera.set_defaults(run=_camera_token)
+    _action(actions, "camera-token", "draw a new token for the phone camera (GET /aruco)", _camera_token)
+
+
+def _action(
+    actions: argparse._SubParsersAction, name: str, about: str, run: Callable[[argparse.Namespace], int]
+) -> argparse.ArgumentParser:
+    parser = actions.add_parser(name, help=about, description=about[0].upper() + about[1:] + ".")
+    _add_common(parser)
+    parser.set_defaults(run=run)
+    return parser
+
+
+def _add_common(parser: argparse.ArgumentParser) -> None:
+    """--data and --site, accepted before or after the action (SUPPRESS: an absent one keeps the other's)."""
+    parser.add_argument("--data", type=Path, default=argparse.SUPPRESS, metavar="DIR",
+                        help=f"the data folder (default: {default_data_dir()}, the one `rdbot sim` and"
+                        " `rdbot brain` use too)")
+    parser.add_argument("--site", default=argparse.SUPPRESS, metavar="SITE",
+                        help="take the patient rooms from this site file or shipped site (floor-f);"
+                        " default: the rooms the accounts file already knows")
 
 
 def _open(args: argparse.Namespace) -> Accounts:
+    from rdbot.run.cli import data_folder, site_arg
+
+    rooms = site_arg(args.site).rooms if args.site is not None else None
+    folder = data_folder(args.data)
     try:
-        return open_accounts(args.data or default_data_dir())
+        return open_accounts(folder, rooms)
     except (AccountError, OSError) as exc:
-        raise CliError(str(exc)) from exc
+        raise CliError(str(exc)) from None
 
 
 def _secret(what: str, from_stdin: bool) -> str:
@@ -89,23 +106,30 @@ def _set(args: argparse.Namespace) -> int:
     def change(accounts: Accounts) -> None:
         accounts.set_staff(args.user, _secret("password", args.password_stdin))
 
-    return _change(args, change, f"password of {args.user} set")
+    return _change(_open(args), change, f"password of {args.user} set")
 
 
 def _remove(args: argparse.Namespace) -> int:
-    return _change(args, lambda accounts: accounts.remove_staff(args.user), f"{args.user} removed")
+    return _change(_open(args), lambda accounts: accounts.remove_staff(args.user), f"{args.user} removed")
 
 
 def _set_pin(args: argparse.Namespace) -> int:
-    def change(accounts: Accounts) -> None:
-        accounts.set_pin(args.room, _secret("PIN", args.pin_stdin))
+    from rdbot.sites.spelling import room_spelling  # rdbot.sites loads numpy: not for `--help`
 
-    return _change(args, change, f"PIN of room {args.room} set")
-
-
-def _change(args: argparse.Namespace, change: Callable[[Accounts], None], done: str) -> int:
-    """Open the accounts, make one change (a refused one is a one-line error), save, say what was done."""
     accounts = _open(args)
+    if not accounts.rooms:
+        raise CliError(f"no rooms are known yet in {accounts.path}: give the site with --site (e.g. --site "
+                       "floor-f), or run `rdbot sim` or `rdbot brain` once with this data folder")
+    room = room_spelling(accounts.rooms, args.room)
+
+    def change(accounts: Accounts) -> None:
+        accounts.set_pin(room, _secret("PIN", args.pin_stdin))
+
+    return _change(accounts, change, f"PIN of room {room} set")
+
+
+def _change(accounts: Accounts, change: Callable[[Accounts], None], done: str) -> int:
+    """Make one change to the accounts (a refused one is a one-line error), save, say what was done."""
     try:
         change(accounts)
     except AccountError as exc:
