@@ -1,0 +1,141 @@
+"""Every CLI mistake a newcomer makes is one `rdbot: error:` line naming the option, exit 2, no traceback."""
+
+import io
+import os
+import socket
+import subprocess
+import sys
+import tty
+from pathlib import Path
+
+import pytest
+
+from rdbot.cli import main
+
+
+@pytest.fixture(autouse=True)
+def _own_data_home(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("XDG_DATA_HOME", str(tmp_path / "home"))
+
+
+@pytest.fixture
+def serial_port() -> str:
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    yield os.ttyname(slave)
+    os.close(master)
+    os.close(slave)
+
+
+@pytest.fixture
+def damaged(tmp_path: Path) -> Path:
+    folder = tmp_path / "damaged"
+    folder.mkdir()
+    (folder / "accounts.json").write_text("garbage\n")
+    return folder
+
+
+@pytest.fixture
+def a_file(tmp_path: Path) -> Path:
+    path = tmp_path / "notes.txt"
+    path.write_text("not a folder\n")
+    return path
+
+
+def refused(capsys: pytest.CaptureFixture[str], argv: list[str], *named: str) -> str:
+    """Run `rdbot argv`; check it is refused in one line naming `named`; that line."""
+    status = main(argv)
+    out, err = capsys.readouterr()
+    lines = err.strip().splitlines()
+    assert status == 2, (out, err)
+    assert len(lines) == 1 and lines[0].startswith("rdbot: error: "), err
+    assert "Traceback" not in err and out == ""
+    for word in named:
+        assert word in lines[0], lines[0]
+    return lines[0]
+
+
+def test_a_damaged_accounts_file_is_refused_once_by_the_supervised_brain(damaged: Path, serial_port: str):
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = str(probe.getsockname()[1])
+    result = subprocess.run(
+        [sys.executable, "-m", "rdbot", "brain", "--serial", serial_port, "--port", port,
+         "--data", str(damaged)],
+        capture_output=True, text=True, timeout=120,  # a hang guard: a restart loop would never end
+    )
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("rdbot: error:") == 1 and "Traceback" not in result.stderr
+    assert "--data" in result.stderr and "accounts.json" in result.stderr
+
+
+def test_a_damaged_accounts_file_is_refused_by_the_simulation(capsys, damaged: Path):
+    refused(capsys, ["sim", "--data", str(damaged), "--port", "0"], "--data", "accounts.json", "delete it")
+
+
+@pytest.mark.parametrize(("argv", "named"), [
+    (["--port", "-1"], ("--port", "0-65535")),
+    (["--port", "99999"], ("--port", "0-65535")),
+    (["--host", "999.1.1.1"], ("999.1.1.1", "--host")),
+])
+def test_the_simulation_refuses_an_address_it_cannot_serve(capsys, tmp_path: Path, argv, named):
+    refused(capsys, ["sim", "--data", str(tmp_path), *argv], *named)
+
+
+def test_the_simulation_says_when_its_port_is_taken(capsys, tmp_path: Path):
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", 0))
+        taken.listen()
+        port = taken.getsockname()[1]
+        line = refused(capsys, ["sim", "--data", str(tmp_path), "--port", str(port)], f"127.0.0.1:{port}")
+    assert "in use" in line and "--port" in line
+
+
+def test_the_brain_hints_at_the_host_for_a_bad_host(capsys, serial_port: str, tmp_path: Path):
+    line = refused(capsys, ["brain", "--serial", serial_port, "--host", "999.1.1.1", "--data", str(tmp_path)],
+                   "--host")
+    assert "--port" not in line
+
+
+@pytest.mark.parametrize(("argv", "named"), [
+    (["scenario", "run", "--battery", "-10"], "--battery"),
+    (["scenario", "run", "--battery", "150"], "--battery"),
+    (["scenario", "run", "--seed", "-1"], "--seed"),
+    (["sim", "--seed", "-1"], "--seed"),
+    (["base", "--serial", "/dev/null", "--seed", "-1"], "--seed"),
+    (["scenario", "run", "--max-sim-s", "0"], "--max-sim-s"),
+    (["scenario", "run", "--max-sim-s", "-5"], "--max-sim-s"),
+    (["scenario", "run", "--json", "/nonexistent/out.json"], "--json"),
+    (["base", "--serial", "/dev/null", "--duration", "-3"], "--duration"),
+])
+def test_numbers_and_paths_out_of_range_are_refused_before_any_run(capsys, argv, named):
+    refused(capsys, argv, named)
+
+
+@pytest.mark.parametrize("argv", [
+    ["scenario", "run", "--data", "FILE"], ["sim", "--data", "FILE"], ["users", "list", "--data", "FILE"],
+    ["users", "--data", "FILE", "list"],
+])
+def test_a_file_given_as_the_data_folder_is_called_a_file(capsys, a_file: Path, argv):
+    argv = [str(a_file) if word == "FILE" else word for word in argv]
+    line = refused(capsys, argv, "--data", str(a_file), "is a file")
+    assert "serve" not in line
+
+
+@pytest.mark.parametrize("before", [True, False])
+def test_users_takes_the_data_folder_before_or_after_the_action(capsys, tmp_path: Path, before: bool):
+    data = ["--data", str(tmp_path)]
+    assert main(["users", *data, "list"] if before else ["users", "list", *data]) == 0
+    assert f"accounts file: {tmp_path / 'accounts.json'}" in capsys.readouterr().out
+
+
+def test_a_pin_for_a_fresh_folder_says_how_to_make_the_rooms_known(capsys, tmp_path: Path, monkeypatch):
+    monkeypatch.setattr(sys, "stdin", io.StringIO("2468\n"))
+    line = refused(capsys, ["users", "set-pin", "F-024", "--pin-stdin", "--data", str(tmp_path)], "--site")
+    assert "no rooms are known yet" in line and "rdbot sim" in line
+
+
+def test_a_pin_is_set_for_a_room_typed_in_any_case_with_the_site_given(capsys, tmp_path: Path, monkeypatch):
+    monkeypatch.setattr(sys, "stdin", io.StringIO("2468\n"))
+    status = main(["users", "set-pin", " f024 ", "--pin-stdin", "--site", "floor-f", "--data", str(tmp_path)])
+    assert status == 0 and "PIN of room F-024 set" in capsys.readouterr().out
