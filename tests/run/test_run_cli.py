@@ -1,7 +1,9 @@
 """Every CLI mistake a newcomer makes is one `rdbot: error:` line naming the option, exit 2, no traceback."""
 
 import io
+import json
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -139,3 +141,16 @@ def test_a_pin_is_set_for_a_room_typed_in_any_case_with_the_site_given(capsys, t
     monkeypatch.setattr(sys, "stdin", io.StringIO("2468\n"))
     status = main(["users", "set-pin", " f024 ", "--pin-stdin", "--site", "floor-f", "--data", str(tmp_path)])
     assert status == 0 and "PIN of room F-024 set" in capsys.readouterr().out
+
+
+def test_a_scenario_cut_short_tells_unfinished_orders_apart_with_their_rooms(capsys, tmp_path: Path):
+    out = tmp_path / "summary.json"
+    status = main(["scenario", "run", "--orders", "f032, F-024", "--max-sim-s", "150", "--json", str(out)])
+    shown = capsys.readouterr().out
+    result = json.loads(out.read_text())
+    assert status == 1
+    assert (result["delivered"], result["failed"], result["unfinished"]) == (1, 0, 1)
+    assert [d["room"] for d in result["deliveries"]] == ["F-032", "F-024"]
+    assert "1 delivered, 0 failed, 1 unfinished" in shown
+    assert re.search(r"F-032 +delivered, took \d+ s from order to delivery", shown), shown
+    assert re.search(r"F-024 +unfinished", shown) and "?" not in shown

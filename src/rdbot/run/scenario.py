@@ -14,6 +14,7 @@ from rdbot.run.lockstep import SimOptions, Simulation
 
 _CLOSED = {"delivered", "cancelled", "failed"}
 _AT_REST = {"MISSION_IDLE", "NEEDS_CHARGE"}
+_END = {"delivered": "delivery", "cancelled": "cancellation", "failed": "failure"}  # how an order closed
 
 
 @dataclass(slots=True)
@@ -21,8 +22,9 @@ class _Tally:
     """What the scenario watches as it runs: each order's fate, and the localisation error."""
 
     started: dict[str, float] = field(default_factory=dict)
-    # order id -> (time, status, reason, room) once the order is closed
-    ended: dict[str, tuple[float, str, str | None, str]] = field(default_factory=dict)
+    rooms: dict[str, str] = field(default_factory=dict)  # order id -> room, from when it is placed
+    # order id -> (time, status, reason) once the order is closed
+    ended: dict[str, tuple[float, str, str | None]] = field(default_factory=dict)
     errors: list[float] = field(default_factory=list)
     after_fix: list[float] = field(default_factory=list)
     fix_pending: bool = False
@@ -32,11 +34,12 @@ class _Tally:
         data = message.data
         if message.action == "order_code":
             self.started.setdefault(str(data["id"]), now)
+            self.rooms.setdefault(str(data["id"]), str(data["room"]))
         elif message.action == "status_update":
             order = data.get("order") or {}
             status = str(order.get("status"))
             if status in _CLOSED and order.get("id") not in self.ended:
-                self.ended[str(order["id"])] = (now, status, order.get("reason"), str(order.get("room")))
+                self.ended[str(order["id"])] = (now, status, order.get("reason"))
         elif message.action == "recalibration":
             self.fix_pending = True
         elif message.action == "alert":
@@ -103,7 +106,7 @@ def summary(sim: Simulation, tally: _Tally, sim_s: float, wall_s: float) -> dict
         ended = tally.ended.get(order_id)
         deliveries.append({
             "id": order_id,
-            "room": ended[3] if ended else None,
+            "room": tally.rooms.get(order_id),
             "status": ended[1] if ended else "unfinished",
             "reason": ended[2] if ended else "the scenario ended before this order closed",
             "duration_s": round(ended[0] - started, 1) if ended else None,
@@ -117,7 +120,8 @@ def summary(sim: Simulation, tally: _Tally, sim_s: float, wall_s: float) -> dict
         "site": sim.site.name,
         "seed": sim.options.seed,
         "delivered": sum(d["status"] == "delivered" for d in deliveries),
-        "failed": sum(d["status"] != "delivered" for d in deliveries),
+        "failed": sum(d["status"] not in ("delivered", "unfinished") for d in deliveries),
+        "unfinished": sum(d["status"] == "unfinished" for d in deliveries),
         "deliveries": deliveries,
         "collisions": len(world.collisions),
         "collision_log": [
@@ -150,18 +154,20 @@ def _mean(values: list[float]) -> float | None:
 
 def format_summary(result: dict[str, Any]) -> str:
     """The summary as a person reads it."""
-    lines = [f"site {result['site']}, seed {result['seed']}: "
-             f"{result['delivered']} delivered, {result['failed']} failed"]
+    lines = [f"site {result['site']}, seed {result['seed']}: {result['delivered']} delivered, "
+             f"{result['failed']} failed, {result['unfinished']} unfinished"]
     for d in result["deliveries"]:
-        took = f"{d['duration_s']:.0f} s" if d["duration_s"] is not None else "-"
+        took = ""
+        if d["duration_s"] is not None:
+            took = f", took {d['duration_s']:.0f} s from order to {_END[d['status']]}"
         why = f" ({d['reason']})" if d["status"] != "delivered" and d["reason"] else ""
-        lines.append(f"  {d['id']}  {d['room'] or '?':8} {d['status']:10} {took:>7}{why}")
+        lines.append(f"  {d['id']}  {d['room'] or '?':8} {d['status']}{took}{why}")
     clearance = result["min_clearance_m"]
     lines += [
         f"collisions {result['collisions']}, minimum clearance "
         + (f"{clearance:.2f} m" if clearance is not None else "-"),
         f"localisation error: mean {result['loc_error_mean_m']:.2f} m, max {result['loc_error_max_m']:.2f} m"
-        + (f", just after a marker {result['loc_error_after_fix_m']:.2f} m"
+        + (f", error just after a marker fix {result['loc_error_after_fix_m']:.2f} m"
            if result["loc_error_after_fix_m"] is not None else ""),
         "protocol errors: " + ", ".join(f"{k} {v}" for k, v in result["protocol_errors"].items()),
         f"alerts {result['alerts']}, distance {result['distance_m']} m, battery {result['battery_pct']} %, "
