@@ -106,3 +106,37 @@ def test_a_real_process_answers_bad_input_without_a_traceback():
     err = done.stderr.decode()
     assert done.returncode == 2 and "Traceback" not in err
     assert err.strip() == "rdbot: error: hex capture has an odd number of digits (5): every byte needs two"
+
+
+@pytest.mark.parametrize(("text", "where"), [
+    (b"bb c8 zz 12\n", "not hex: 'zz' at line 1 column 7"),
+    (b"hello world\n", "not hex: 'hello' at line 1 column 1"),
+    (b"aa 01 b4\n00 0x 00\n", "not hex: '0x' at line 2 column 4"),
+])
+def test_text_that_is_almost_hex_is_refused_where_it_is_not(capsys, tmp_path, text, where):
+    path = tmp_path / "capture.txt"
+    path.write_bytes(text)
+    status, out, err = run(capsys, "wire", "decode", str(path))
+    assert status == 2 and out == "" and len(err.strip().splitlines()) == 1
+    assert err.startswith(f"rdbot: error: {where}") and "--format raw" in err
+
+
+def test_format_forces_raw_or_hex(capsys, tmp_path):
+    text, binary = tmp_path / "text.txt", tmp_path / "capture.bin"
+    text.write_bytes(b"hello world\n")
+    binary.write_bytes(CAPTURE)
+    status, out, _ = run(capsys, "wire", "decode", "--format", "raw", str(text))
+    assert status == 0 and decode_lines(out)[1]["format"] == "raw"
+    status, _, err = run(capsys, "wire", "decode", "--format", "hex", str(binary))
+    assert status == 2 and "not hex" in err
+
+
+def test_a_raw_binary_capture_is_still_detected(capsys, tmp_path):
+    noise = bytes(range(256)) * 4
+    path = tmp_path / "capture.bin"
+    path.write_bytes(noise + CAPTURE + noise)
+    status, out, _ = run(capsys, "wire", "decode", str(path))
+    packets, summary = decode_lines(out)
+    assert status == 0 and summary["format"] == "raw"
+    assert any(p["packet"] == "telemetry" and p["left"] == 170 and p["imu_deg"] == -90 for p in packets)
+    assert any(p["packet"] == "command" and p["action"] == "FWD" and p["arg"] == 180 for p in packets)

@@ -7,6 +7,7 @@ import bisect
 import dataclasses
 import enum
 import json
+import re
 import sys
 from typing import TypeVar
 
@@ -21,7 +22,11 @@ from rdbot.protocol.packets import (
     Telemetry,
 )
 
-_HEX_TEXT = frozenset(b"0123456789abcdefABCDEF \t\r\n")
+_HEX_DIGITS = frozenset(b"0123456789abcdefABCDEF")
+_HEX_TEXT = _HEX_DIGITS | frozenset(b" \t\r\n")
+_TEXT = frozenset(range(0x20, 0x7F)) | frozenset(b"\t\r\n")
+_TEXT_SHARE = 0.95  # a capture this much printable, with hex digits and spaces, was meant as hex text
+_TOKEN = re.compile(rb"\S+")
 _E = TypeVar("_E", bound=enum.IntEnum)
 _TELEMETRY_OPTIONS = ("left", "right", "front", "back", "imu", "button", "delta", "battery")
 
@@ -37,9 +42,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     decode = commands.add_parser(
         "decode", help="one JSON line per packet in a capture, then a summary line",
         description="Decode a capture (hex text or raw bytes, detected automatically): one JSON line "
-        "per packet in stream order, then a summary of what the decoders dropped.",
+        "per packet in stream order, then a summary of what the decoders dropped. Text that looks "
+        "like hex but has a token that is not is refused, naming it: give --format to force either.",
     )
     decode.add_argument("file", nargs="?", default="-", metavar="FILE", help="capture file (default: stdin)")
+    decode.add_argument(
+        "--format", choices=("auto", "hex", "raw"), default="auto",
+        help="hex text, raw bytes, or auto: hex when the capture is printable text (default %(default)s)",
+    )
     decode.add_argument(
         "--kind", choices=("both", "telemetry", "command"), default="both",
         help="packets to look for (default both; with both, commands inside telemetry are ignored)",
@@ -74,7 +84,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run_decode(args: argparse.Namespace) -> int:
     raw = _read_capture(args.file)
-    data, form = _as_bytes(raw)
+    data, form = _as_bytes(raw, args.format)
     lines: list[tuple[int, dict[str, object]]] = []
     summary: dict[str, object] = {"bytes": len(data), "format": form}
     telemetry_starts: list[int] = []
@@ -112,14 +122,31 @@ def _read_capture(path: str) -> bytes:
         raise CliError(f"cannot read capture {path}: {exc.strerror}") from None
 
 
-def _as_bytes(raw: bytes) -> tuple[bytes, str]:
-    """Hex text if every byte is a hex digit or whitespace (and there is a digit), else raw bytes."""
-    if not raw.strip() or not _HEX_TEXT.issuperset(raw):
+def _as_bytes(raw: bytes, form: str) -> tuple[bytes, str]:
+    """The capture's bytes and its format: `form`, or with "auto" hex when it reads as hex text."""
+    if form == "raw" or (form == "auto" and not _looks_like_hex(raw)):
         return raw, "raw"
+    for number, line in enumerate(raw.split(b"\n"), start=1):
+        for token in _TOKEN.finditer(line):
+            if not _HEX_DIGITS.issuperset(token.group()):
+                word = token.group().decode("ascii", "backslashreplace")
+                raise CliError(f"not hex: {word!r} at line {number} column {token.start() + 1}"
+                               " (give --format raw to decode the file as raw bytes)")
     digits = b"".join(raw.split())
     if len(digits) % 2:
         raise CliError(f"hex capture has an odd number of digits ({len(digits)}): every byte needs two")
     return bytes.fromhex(digits.decode("ascii")), "hex"
+
+
+def _looks_like_hex(raw: bytes) -> bool:
+    """Hex digits and whitespace only, or mostly printable text with both (a mistyped hex capture)."""
+    if not raw.strip():
+        return False
+    if _HEX_TEXT.issuperset(raw):
+        return True
+    printable = sum(byte in _TEXT for byte in raw)
+    has_digit = any(byte in _HEX_DIGITS for byte in raw)
+    return printable >= _TEXT_SHARE * len(raw) and has_digit and any(byte in b" \t\n" for byte in raw.strip())
 
 
 def _inside(telemetry_starts: list[int], offset: int) -> bool:
