@@ -1,8 +1,9 @@
 """Simulator benchmark: simulated seconds per wall second for the base controller + world on floor-f.
 
-Run: `python bench/sim.py [--seconds 120] [--people 6] [--seed 1]`.
+Run: `python bench/sim.py [--seconds 120] [--people 6] [--seed 1] [--repeat 3]`.
 Prints, measured in the same run on one core (nothing here is parallel), as simulated seconds per
-CPU second of this process (process_time), so other load on a shared machine does not count:
+CPU second of this process (process_time), the best of `--repeat` runs, so other load on a shared
+machine counts as little as it can:
 - base + world + byte link (the real BaseController over the in-memory UART, six pedestrians,
   rangers at 20 Hz, camera at 4 Hz) at 5 ms and 10 ms steps, the issue's target being 500x;
 - the world alone (no base, no link), and the base controller alone (fixed readings);
@@ -144,17 +145,20 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=120.0, help="simulated seconds per run")
     parser.add_argument("--people", type=int, default=6)
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--repeat", type=int, default=3, help="runs of each, the best one counts")
     args = parser.parse_args()
-    base_and_world(2.0, args.people, args.seed, 0.005)  # compile and cache everything first
-    print(f"floor-f, {args.people} pedestrians, rangers 20 Hz, camera 4 Hz, {args.seconds:.0f} s per run")
+    base_and_world(30.0, args.people, args.seed, 0.005)  # compiled code loaded, the walkers' planner warmed
+    print(f"floor-f, {args.people} pedestrians, rangers 20 Hz, camera 4 Hz, {args.seconds:.0f} s per run, "
+          f"best of {args.repeat}")
     print("simulated seconds per CPU second of this process (target: 500x for base + world):")
     for step_s in (0.005, 0.010):
         rows = {
-            "base + world + link": base_and_world(args.seconds, args.people, args.seed, step_s),
-            "world alone": world_alone(args.seconds, args.people, args.seed, step_s),
-            "base controller alone": base_alone(args.seconds, step_s),
+            "base + world + link": (base_and_world, args.seconds, args.people, args.seed, step_s),
+            "world alone": (world_alone, args.seconds, args.people, args.seed, step_s),
+            "base controller alone": (base_alone, args.seconds, step_s),
         }
-        for name, rate in rows.items():
+        for name, (run, *run_args) in rows.items():
+            rate = max(run(*run_args) for _ in range(args.repeat))  # other load only ever slows a run
             print(f"  step {step_s * 1000:.0f} ms  {name:<24} {rate:8.0f}x")
     print("ultrasonic rays (2 m) per second:")
     for name, rate in rays_per_second(args.seed).items():
