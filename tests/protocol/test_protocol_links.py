@@ -234,9 +234,9 @@ def test_parse_faults():
 
 @pytest.mark.parametrize(
     ("spec", "words"),
-    [("drop=2", "drop_rate must be a probability"), ("jam=1", "bad item 'jam=1'"),
+    [("drop=2", "drop must be a probability in 0..1"), ("jam=1", "bad item 'jam=1'"),
      ("cut=30", "START\\+LENGTH"), ("drop", "bad item 'drop'"), ("flip=often", "bad item"),
-     ("cut=1+0", "length > 0"), ("drop=0.1,", "bad item ''")],
+     ("cut=1+0", "length > 0"), ("drop=0.1,", "bad item ''"), ("flip=0.5,flip=0.1", "flip is given twice")],
 )
 def test_parse_faults_says_what_is_wrong(spec, words):
     with pytest.raises(ValueError, match=words):

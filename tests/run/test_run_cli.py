@@ -154,3 +154,13 @@ def test_a_scenario_cut_short_tells_unfinished_orders_apart_with_their_rooms(cap
     assert "1 delivered, 0 failed, 1 unfinished" in shown
     assert re.search(r"F-032 +delivered, took \d+ s from order to delivery", shown), shown
     assert re.search(r"F-024 +unfinished", shown) and "?" not in shown
+
+
+@pytest.mark.parametrize(("argv", "named"), [
+    (["scenario", "run", "--faults", "flip=0.5,flip=0.1"], ("--faults", "flip is given twice")),
+    (["scenario", "run", "--faults", "drop=2"], ("--faults", "drop must be a probability in 0..1")),
+    (["base-sim", "--script", "0:FWD 0", "--faults", "drop=0.1,drop=0"], ("--faults", "drop is given twice")),
+])
+def test_a_fault_given_twice_or_out_of_range_is_refused_by_its_spec_name(capsys, argv, named):
+    line = refused(capsys, argv, *named)
+    assert "_rate" not in line

@@ -50,13 +50,15 @@ def parse_faults(spec: str) -> LinkFaults:
     text = spec.strip()
     if text.lower() in ("", "none"):
         return LinkFaults()
-    rates = {"drop": 0.0, "flip": 0.0}
+    rates: dict[str, float] = {}
     cuts = []
     for item in text.split(","):
         key, sep, value = (part.strip() for part in item.partition("="))
         start, plus, length = value.partition("+")
+        if key in rates:
+            raise ValueError(f"fault spec {spec!r}: {key} is given twice; give it once (only cut may repeat)")
         try:
-            if key in rates and sep:
+            if key in ("drop", "flip") and sep:
                 rates[key] = float(value)
             elif key == "cut" and plus:
                 cuts.append((float(start), float(length)))
@@ -64,8 +66,11 @@ def parse_faults(spec: str) -> LinkFaults:
                 raise ValueError(f"unknown item {item.strip()!r}")
         except ValueError as exc:
             raise ValueError(f"fault spec {spec!r}: bad item {item.strip()!r}; {_SPEC_HELP}") from exc
+    for key, rate in rates.items():
+        if not 0.0 <= rate <= 1.0:
+            raise ValueError(f"fault spec {spec!r}: {key} must be a probability in 0..1, got {rate}")
     try:
-        return LinkFaults(rates["drop"], rates["flip"], tuple(cuts))
+        return LinkFaults(rates.get("drop", 0.0), rates.get("flip", 0.0), tuple(cuts))
     except ValueError as exc:
         raise ValueError(f"fault spec {spec!r}: {exc}") from None
 

@@ -30,7 +30,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--script", required=True,
         help='commands as "TIME:ACTION [ARG], ...", e.g. "0:FWD 0, 10:RIGHT 90, 12:FWD 0" (seconds)',
     )
-    parser.add_argument("--duration", type=float, default=30.0, help="seconds to run after the base is ready")
+    parser.add_argument("--duration", type=float, default=30.0, metavar="S",
+                        help="seconds to run after the base is ready (default %(default)s)")
     parser.add_argument("--seed", type=int, help="noise seed (default: the site's [sim] seed, else 0)")
     parser.add_argument("--people", type=int, help="pedestrians (default: the site's [sim] people, else 6)")
     parser.add_argument("--start", help="start pose X,Y,ANGLE_DEG (default: facing the kitchen marker)")
@@ -60,9 +61,12 @@ def _run(args: argparse.Namespace) -> int:
 
     try:
         script = parse_script(args.script)
+    except ValueError as exc:
+        raise CliError(f"--script: {exc}") from None
+    try:
         faults = parse_faults(args.faults)
     except ValueError as exc:
-        raise CliError(str(exc)) from None
+        raise CliError(f"--faults: {exc}") from None
     if not (math.isfinite(args.duration) and args.duration > 0):
         raise CliError(f"--duration must be a positive number of seconds, got {args.duration}")
     if not 0 < args.step_ms <= 10:
