@@ -1,6 +1,6 @@
 """Pedestrians: people who walk the corridors between free places, pause, step aside, sometimes block.
 
-    crowd = Crowd(floor, CrowdParams(), noise)
+    crowd = Crowd(floor, CrowdParams(), noise, robot_radius_m=0.22)
     crowd.populate(6, avoid=(x, y))           # six wanderers, none near the robot's start
     crowd.add(Pedestrian(5.0, 0.4, route=((5.0, 1.2),), yields=False))   # a scripted one
 

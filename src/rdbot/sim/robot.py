@@ -4,7 +4,8 @@ Wheel speeds follow the PWM through the motor model the base's odometry assumes 
 `dead_pwm`, then linear to `full_speed_mps` at 255) times each wheel's own gain error, with a
 first-order lag (`motor_lag_s`, `brake_lag_s` when braking) and a slowly varying ground slip, so
 dead reckoning drifts as on a real floor. Heading θ grows clockwise seen from above (SPEC §3):
-a faster left wheel turns the robot clockwise.
+a faster left wheel turns the robot clockwise. `Wheels` and `Battery` keep their figures and set
+the inputs of the body state that `physics.advance` integrates every step.
 """
 
 from __future__ import annotations

@@ -6,7 +6,9 @@
     world.truth, world.collisions, world.min_clearance_m, world.take_detections()
 
 - `step(dt, outputs=None)`: applies `outputs` (wheels, hatch servo, LCD) if given, then advances
-  the body, the people, the sensors and the battery by `dt` (0 < dt <= `max_step_s`, 10 ms).
+  the body, the people, the sensors and the battery by `dt` (0 < dt <= `max_step_s`, 10 ms):
+  the people choose where to go (10 Hz), then `physics.advance` moves everything in one
+  compiled call; the rangers and the camera sample at their own rates.
 - `readings()`: the base's sensor sample now (`rdbot.base.hal.Readings`). Rangers refresh at
   20 Hz and hold their value between refreshes; the gyro is sampled every step.
 - `take_detections()`: camera detections of the frames taken since the last call (a few Hz).
