@@ -164,3 +164,36 @@ def test_a_scenario_cut_short_tells_unfinished_orders_apart_with_their_rooms(cap
 def test_a_fault_given_twice_or_out_of_range_is_refused_by_its_spec_name(capsys, argv, named):
     line = refused(capsys, argv, *named)
     assert "_rate" not in line
+
+
+@pytest.mark.parametrize("argv", [
+    ["users", "set"], ["users", "set-pin"], ["users", "list"], ["store", "orders"], ["store", "audit"],
+    ["scenario"], ["scenario", "run"], ["brain"], ["base"], ["base-sim"],
+])
+def test_every_action_has_a_description_and_shows_its_defaults(capsys, argv):
+    with pytest.raises(SystemExit):
+        main([*argv, "--help"])
+    text = capsys.readouterr().out
+    blocks = text.split("\n\n")  # usage, then the description, then the arguments
+    assert blocks[0].startswith("usage: ") and not blocks[1].startswith(("options:", "positional")), text
+    shown = " ".join(text.split())
+    assert "default None" not in shown and "%(default)" not in shown
+    expected = {"scenario run": ["(default 0)", "(default F-032,F-024,F-041)", "0-100", "900 per order"],
+                "brain": ["(default 30.0 s)", "accounts folder (default"],
+                "base": ["(default http://127.0.0.1:8080)", "(default 1.0)", "run until stopped"],
+                "base-sim": ["(default 30.0)"], "users set": ["USER"], "users set-pin": ["ROOM"]}
+    for words in expected.get(" ".join(argv), []):
+        assert words in shown, shown
+
+
+def test_rooms_are_taken_in_any_case_by_the_map_path(capsys, tmp_path: Path):
+    picture = tmp_path / "floor.png"
+    assert main(["map", "render", "floor-f", "-o", str(picture), "--path", " f024:kitchen"]) == 0
+    assert picture.exists() and "path  f024:kitchen" in capsys.readouterr().out
+
+
+def test_unknown_rooms_are_listed_in_the_site_order(capsys):
+    from rdbot.sites import resolve_site
+
+    line = refused(capsys, ["scenario", "run", "--orders", "F-999"], "--orders", "F-999")
+    assert line.endswith(", ".join(resolve_site("floor-f").rooms))

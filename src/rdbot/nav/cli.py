@@ -132,12 +132,14 @@ def _planned_path(site: Site, spec: str) -> list[tuple[float, float]]:
     """The smoothed planned path between the calibrated poses of two places, as (x, y) metres."""
     from rdbot.nav import NoPath, astar, waypoints  # the planner (and numba) only when a path is asked for
     from rdbot.sites import UnknownPlace
+    from rdbot.sites.spelling import room_spelling
 
     origin, _, destination = spec.partition(":")
     if not origin or not destination:
         raise CliError(f"--path: expected FROM:TO, e.g. F-024:kitchen, got {spec!r}")
     try:
-        start, goal = site.place(origin).pose, site.place(destination).pose
+        start = site.place(room_spelling(site.rooms, origin)).pose
+        goal = site.place(room_spelling(site.rooms, destination)).pose
     except UnknownPlace as exc:
         raise CliError(f"--path: {exc}") from None
     grid = site.grid()

@@ -74,7 +74,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         telemetry.add_argument(f"--{side}", default="200", help="cm, 0..255 (default 200: no echo)")
     telemetry.add_argument("--imu", default="0", help="IMU yaw, whole degrees, int16 (default 0)")
     telemetry.add_argument("--button", default="0", help="tray button 0 or 1 (default 0)")
-    telemetry.add_argument("--event", default="NONE", help="NONE, OBSTACLE, HATCH_OPENED or 0..2")
+    telemetry.add_argument("--event", default="NONE",
+                           help="NONE, OBSTACLE, HATCH_OPENED or 0..2 (default %(default)s)")
     telemetry.add_argument("--delta", default="0", help="cm since the last packet, int8 (default 0)")
     telemetry.add_argument(
         "--battery", default=str(BATTERY_UNKNOWN), help="percent 0..100, 255 unknown (default 255)"

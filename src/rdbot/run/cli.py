@@ -27,7 +27,8 @@ def register(subparsers: Any) -> None:
 
 
 def _add_site(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--site", default="floor-f", help="a site file or a shipped site name (floor-f)")
+    parser.add_argument("--site", default="floor-f",
+                        help="a site file or a shipped site name (default %(default)s)")
 
 
 def _register_sim(subparsers: Any) -> None:
@@ -104,9 +105,10 @@ def _register_scenario(subparsers: Any) -> None:
                      help="pedestrians walking the corridors (default %(default)s)")
     run.add_argument("--trolleys", type=int, default=0,
                      help="trolleys parked in corridors, off the map (default %(default)s)")
-    run.add_argument("--faults", default="", help='link faults, e.g. "drop=0.01,flip=0.001,cut=60+5"')
+    run.add_argument("--faults", default="",
+                     help='link faults, e.g. "drop=0.01,flip=0.001,cut=60+5" (default: none)')
     run.add_argument("--battery", type=float, default=None, metavar="PERCENT",
-                     help="battery charge at the start, 0-100 (default: the simulator's full battery)")
+                     help="battery charge at the start, 0-100 (default: the simulator's start charge)")
     run.add_argument("--max-sim-s", type=float, default=None, metavar="S",
                      help="give up after this many simulated seconds (default 120 + 900 per order)")
     run.add_argument("--data", type=Path, default=None, metavar="DIR",

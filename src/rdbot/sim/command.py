@@ -36,7 +36,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     parser.add_argument("--people", type=int, help="pedestrians (default: the site's [sim] people, else 6)")
     parser.add_argument("--start", help="start pose X,Y,ANGLE_DEG (default: facing the kitchen marker)")
     parser.add_argument("--step-ms", type=float, default=5.0, help="simulation step, ms, <= 10 (default 5)")
-    parser.add_argument("--faults", default="", help='line faults, e.g. "drop=0.01,flip=0.001,cut=30+5"')
+    parser.add_argument("--faults", default="",
+                        help='line faults, e.g. "drop=0.01,flip=0.001,cut=30+5" (default: none)')
     parser.add_argument("--json", type=Path, metavar="PATH", help="also write summary and samples here")
     parser.set_defaults(run=_run)
 

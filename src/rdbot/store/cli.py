@@ -23,15 +23,24 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     commands = store.add_subparsers(title="store commands", metavar="STORE_COMMAND", required=True)
 
-    orders = commands.add_parser("orders", help="every order with its lifecycle and times")
+    orders = commands.add_parser(
+        "orders", help="every order with its lifecycle and times",
+        description="Print every order of the store, oldest first, one JSON line each: room, status, "
+        "who ordered, loaded, opened and closed it, and when (never its code).",
+    )
     orders.add_argument("file", metavar="FILE", help="the store file")
-    orders.add_argument("--room", help="only this room's orders, e.g. F-024")
+    orders.add_argument("--room", metavar="ROOM", help="only this room's orders, e.g. F-024")
     orders.set_defaults(run=_run_orders)
 
-    audit = commands.add_parser("audit", help="the chain-of-custody trail")
+    audit = commands.add_parser(
+        "audit", help="the chain-of-custody trail",
+        description="Print the chain-of-custody trail, oldest first, one JSON line per event: who did "
+        "what to which order, and when.",
+    )
     audit.add_argument("file", metavar="FILE", help="the store file")
     audit.add_argument("--order", metavar="ID", help="only this order's rows")
-    audit.add_argument("--limit", type=int, default=100, help="the latest N rows (default 100)")
+    audit.add_argument("--limit", type=int, default=100, metavar="N",
+                       help="the latest N rows (default %(default)s)")
     audit.set_defaults(run=_run_audit)
 
 
