@@ -41,7 +41,8 @@ GYRO_NOISE, LSB_PER_DPS, CAPACITY = 23, 24, 25
 SIZE = 26
 
 INT16_MIN, INT16_MAX = -32768, 32767
-NO_CONTACT = -1
+NO_CONTACT = -1  # what `track` says when the body is free
+HELD = -2  # and when it still touches what it touched before (no new contact episode)
 
 
 def new_state() -> np.ndarray:
@@ -56,7 +57,7 @@ def track(
     state: np.ndarray, x: float, y: float, field: np.ndarray, cell: float,
     discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
 ) -> int:
-    """Record the gap at (x, y) and a contact beginning there: its kind (raycast.WALL...), else NO_CONTACT.
+    """Record the gap at (x, y); the kind (raycast.WALL...) of a contact beginning there, HELD or NO_CONTACT.
 
     A contact (the body's disc touching something) holds the body where it was: the caller does
     not move it. The episode ends once the gap opens beyond RELEASE.
@@ -69,7 +70,7 @@ def track(
         if state[TOUCHING] == 0.0:
             state[TOUCHING] = 1.0
             return kind
-        return -2  # still touching: held, no new episode
+        return HELD
     if gap > state[RELEASE]:
         state[TOUCHING] = 0.0
     return NO_CONTACT
@@ -122,8 +123,8 @@ def advance(
     field: np.ndarray, cell: float, discs: np.ndarray, boxes: np.ndarray,
     people: np.ndarray, velocities: np.ndarray, wanted: np.ndarray, keep_off: np.ndarray, accel: float,
 ) -> tuple[int, int, float]:
-    """One step of `dt` s. Returns the kind of a contact that begins now (or below 0: none), the gyro's
-    raw reading, and the body's ground speed (m/s, forward > 0).
+    """One step of `dt` s. Returns the kind of a contact that begins now (else HELD or NO_CONTACT), the
+    gyro's raw reading, and the body's ground speed (m/s, forward > 0).
 
     `body_noise[body_at:body_at + 2]` and `gyro_noise[gyro_at:gyro_at + 2]` are this step's
     standard-normal draws of the body's and the gyro's streams; `people`, `velocities`, `wanted`
