@@ -95,7 +95,8 @@ def _list(args: argparse.Namespace) -> int:
         flag = "  (demonstration default password)" if f"staff {name}" in defaults else ""
         print(f"staff  {name}{flag}")
     rooms = accounts.rooms
-    print(f"rooms  {len(rooms)}: {', '.join(rooms) if rooms else 'none yet (start the robot once)'}")
+    known = ", ".join(rooms) if rooms else "none yet (give --site, or run `rdbot sim` or `rdbot brain` here)"
+    print(f"rooms  {len(rooms)}: {known}")
     for note in sorted(d for d in defaults if d.startswith("PIN")):
         print(f"warning: {note} still follow the demonstration rule (last 4 digits of the room)")
     print(f"camera token: {'set' if accounts.has_camera_token() else 'none (only staff may call /aruco)'}")
