@@ -18,9 +18,8 @@ Run: `python bench/scenario.py [--seed 1] [--samples 200] [--skip-realtime]`.
     byte is written into the pty until the command's last byte is read back (p50, p99; target
     p99 <= 5 ms). Peers: the same tick timed in-process (what the brain itself costs), and a
     Python process that only echoes bytes on a pty (what the pty and two processes cost).
-    The obstacle event (1) causes no command of its own: the base has already stopped, and the
-    brain's next command comes at its next navigation step (every 200 ms); that delay is
-    measured too, while the brain drives.
+    The obstacle event (1) causes a STOP in the same tick (the base has already stopped; the
+    brain makes it stay so), with no store write before it: measured too, while the brain drives.
 (c) The brain's CPU use (utime + stime of its process, /proc/PID/stat) idle (MISSION_IDLE,
     telemetry at 20 Hz, no dashboard) and while driving (a delivery with `rdbot base` on a
     null-modem, the robot on its way to the room).
@@ -420,9 +419,9 @@ def idle_and_latency(samples: int, folder: Path) -> tuple[float, list[str]]:
     rows = [_row("battery packet -> LCD_MSG (same tick)", battery, "target p99 <= 5 ms"),
             _row("peer: the same tick in-process (core+store)", tick_latency(samples, folder), ""),
             _row("peer: 12 bytes echoed by a Python process", echo_latency(samples), ""),
-            _row("obstacle packet -> next command (nav step)", obstacle, "bounded by nav_step_s (200 ms)")]
+            _row("obstacle packet -> STOP (same tick)", obstacle, "target p99 <= 5 ms")]
     kinds_text = ", ".join(f"{k} {n}" for k, n in sorted(kinds.items()))
-    rows.append(f"      next command after an obstacle: {kinds_text}")
+    rows.append(f"      first command after an obstacle: {kinds_text}")
     return idle, rows
 
 
