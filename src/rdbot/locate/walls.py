@@ -23,6 +23,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 from rdbot.geometry import Pose
 
@@ -53,6 +54,25 @@ class WallFix:
     dtheta: float = 0.0
 
 
+@njit(cache=True)
+def _march(
+    walls: np.ndarray, mpp: float, x: float, y: float, dx: float, dy: float, step: float, reach: float
+) -> float:
+    """Metres along (dx, dy) from (x, y) to the first wall pixel (off the plan counts), or -1."""
+    height, width = walls.shape
+    n = int(reach / step) + 1
+    for i in range(n):
+        d = i * step
+        px = (x + d * dx) / mpp
+        py = (y + d * dy) / mpp
+        if px < 0 or py < 0:
+            return d
+        col, row = int(px), int(py)
+        if row >= height or col >= width or walls[row, col]:
+            return d
+    return -1.0
+
+
 class WallMatcher:
     """Sideways corrections from the left and right readings against a wall raster (True = wall)."""
 
@@ -62,21 +82,14 @@ class WallMatcher:
         self._walls = walls
         self._mpp = meters_per_pixel
         self._config = c = config or WallMatchConfig()
-        reach = c.sensor_offset_m + max(c.max_range_m, c.front_max_m) + c.along_tolerance_max_m
-        self._steps = np.arange(0.0, reach, max(meters_per_pixel, 0.01))
+        self._reach = c.sensor_offset_m + max(c.max_range_m, c.front_max_m) + c.along_tolerance_max_m
+        self._step = max(meters_per_pixel, 0.01)
 
     def distance(self, x: float, y: float, angle: float) -> float | None:
         """From (x, y) along `angle`, metres to the first wall pixel; None if none within reach."""
-        px = (x + self._steps * math.cos(angle)) / self._mpp
-        py = (y + self._steps * math.sin(angle)) / self._mpp
-        rows, cols = py.astype(np.intp), px.astype(np.intp)
-        height, width = self._walls.shape
-        outside = (px < 0) | (py < 0) | (rows >= height) | (cols >= width)
-        hit = outside.copy()
-        inside = ~outside
-        hit[inside] = self._walls[rows[inside], cols[inside]]
-        first = int(np.argmax(hit))
-        return float(self._steps[first]) if hit[first] else None
+        dx, dy = math.cos(angle), math.sin(angle)
+        found = _march(self._walls, self._mpp, x, y, dx, dy, self._step, self._reach)
+        return None if found < 0 else found
 
     def correction(
         self,
