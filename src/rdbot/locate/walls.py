@@ -7,8 +7,9 @@ where the robot truly is; the plan says where the estimate thinks it is:
 - sideways: when the left and right readings agree with the plan on the corridor (the widths
   match), their difference is the sideways error; where only one wall answers (a door, a
   crossing), that wall alone is used if it is close to where the plan puts it;
-- heading: a sideways error that keeps growing while the robot drives means the heading is off;
-  a little of it, in proportion to the distance driven, turns the estimate;
+- heading: a sideways error that keeps growing while the robot drives between two walls means the
+  heading is off; a little of it, in proportion to the distance driven, turns the estimate (one
+  wall alone, at a door or a crossing, is too easily the wrong wall to steer the heading by);
 - along the way: a wall ahead (the end of a corridor, a junction's far wall) that the plan also
   has ahead, within the estimate's own uncertainty, corrects the distance driven - only while the
   side walls match too (a robot turning at a crossing sees walls the plan ray does not).
@@ -107,17 +108,19 @@ class WallMatcher:
         taken for the same wall: the estimate's own position uncertainty is a good figure.
         """
         c = self._config
-        sideways = self._sideways(pose, self._reading(left_cm), self._reading(right_cm))
+        left, right = self._reading(left_cm), self._reading(right_cm)
+        sideways = self._sideways(pose, left, right)
         if sideways is None:
             return None  # not in a stretch of wall the plan agrees on: a wall ahead could be any wall
+        corridor = left is not None and right is not None  # both walls: the heading cue is trustworthy
         along = self._along(pose, self._reading(front_cm, c.front_max_m), along_tolerance_m)
         right, ahead = pose.theta + math.pi / 2, pose.theta
-        step_side = c.gain * (sideways or 0.0)
+        step_side = c.gain * sideways
         step_ahead = c.along_gain * (along or 0.0)
         return WallFix(
             step_side * math.cos(right) + step_ahead * math.cos(ahead),
             step_side * math.sin(right) + step_ahead * math.sin(ahead),
-            c.heading_gain * (sideways or 0.0) * max(0.0, driven_m),
+            c.heading_gain * sideways * max(0.0, driven_m) if corridor else 0.0,
         )
 
     def _sideways(self, pose: Pose, left: float | None, right: float | None) -> float | None:
