@@ -9,7 +9,7 @@ where the robot truly is; the plan says where the estimate thinks it is:
   crossing), that wall alone is used if it is close to where the plan puts it;
 - heading: a sideways error that keeps growing while the robot drives between two walls means the
   heading is off; a little of it, in proportion to the distance driven, turns the estimate (one
-  wall alone, at a door or a crossing, is too easily the wrong wall to steer the heading by);
+  wall alone, at a door or a crossing, is more easily the wrong wall: it steers the heading less);
 - along the way: a wall ahead (the end of a corridor, a junction's far wall) that the plan also
   has ahead, within the estimate's own uncertainty, corrects the distance driven - only while the
   side walls match too (a robot turning at a crossing sees walls the plan ray does not).
@@ -39,6 +39,7 @@ class WallMatchConfig:
     side_tolerance_m: float = 0.30  # a lone wall must be this close to where the plan puts it
     gain: float = 0.15  # share of the sideways error taken off per packet (20 Hz: ~0.3 s to half)
     heading_gain: float = 2.0  # radians turned per metre of sideways error per metre driven
+    lone_heading_share: float = 0.3  # one wall alone steers the heading this much less
     front_max_m: float = 1.8  # a wall ahead is used up to this reading
     along_gain: float = 0.1  # share of the along-the-way error taken off per packet
     along_tolerance_max_m: float = 0.8  # the widest disagreement ever taken for the same wall ahead
@@ -113,6 +114,7 @@ class WallMatcher:
         if sideways is None:
             return None  # not in a stretch of wall the plan agrees on: a wall ahead could be any wall
         corridor = left is not None and right is not None  # both walls: the heading cue is trustworthy
+        heading_gain = c.heading_gain * (1.0 if corridor else c.lone_heading_share)
         along = self._along(pose, self._reading(front_cm, c.front_max_m), along_tolerance_m)
         right, ahead = pose.theta + math.pi / 2, pose.theta
         step_side = c.gain * sideways
@@ -120,7 +122,7 @@ class WallMatcher:
         return WallFix(
             step_side * math.cos(right) + step_ahead * math.cos(ahead),
             step_side * math.sin(right) + step_ahead * math.sin(ahead),
-            c.heading_gain * sideways * max(0.0, driven_m) if corridor else 0.0,
+            heading_gain * sideways * max(0.0, driven_m),
         )
 
     def _sideways(self, pose: Pose, left: float | None, right: float | None) -> float | None:
