@@ -37,6 +37,7 @@ def staff_token(web_schema):
 @settings(max_examples=25, deadline=None, suppress_health_check=list(HealthCheck))
 def test_no_request_gets_a_server_error(case, staff_token):
     headers = None if case.path in ("/logout",) else {"Authorization": f"Bearer {staff_token}"}
-    case.call_and_validate(
+    response = case.call_and_validate(
         headers=headers, checks=[not_a_server_error, status_code_conformance, content_type_conformance]
     )
+    assert response.status_code < 500, response.text  # the checks above raise first; this says it plainly
