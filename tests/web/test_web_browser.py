@@ -41,6 +41,9 @@ def test_staff_orders_sees_the_robot_move_and_confirms_loading(page: Page, live_
     start = page.locator("#position").inner_text()
     expect(page.locator("#position")).not_to_have_text(start, timeout=SLOW)  # the pose streams in
     page.screenshot(path=artifacts / "03-staff-robot-moving.png")
+    code = live_sim.order_row("F-032")["code"]
+    page.reload()  # a reloaded page still shows the order's code (it is not in the live snapshot)
+    expect(page.locator("#queue")).to_contain_text(code)
     expect(page.locator("#state")).to_have_text("waiting for the code", timeout=SLOW)
     assert live_sim.order_row("F-032")["loaded_by"] == "admin"
 

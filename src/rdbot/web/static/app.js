@@ -308,8 +308,16 @@ async function start() {
     return;
   }
   app.me = data;
+  await loadCodes();
   showRobot();
   connect();
+}
+
+async function loadCodes() {
+  // The codes of open orders (staff: every room's; a patient: their own), so a reload keeps them.
+  const { status, data } = await api("GET", "/orders");
+  if (status !== 200) return;
+  for (const order of data.orders ?? []) if (order.code) app.codes.set(order.id, order.code);
 }
 
 async function logIn(role, form) {
