@@ -183,3 +183,16 @@ def test_two_stores_on_one_file_see_each_others_writes(shell, store):
     with Store(store.path) as reader:
         shell.order("A1")
         assert [s.order.id for s in reader.orders()] == ["A1"]
+
+
+def test_a_simulation_store_skips_the_fsync_and_the_robots_stays_durable(tmp_path):
+    import sqlite3
+
+    from rdbot.store import Store
+
+    path = tmp_path / "sim.sqlite"
+    with Store(path, durable=False) as store:
+        assert store._db.execute("PRAGMA synchronous").fetchone()[0] == 0  # OFF
+    with Store(path) as store:
+        assert store._db.execute("PRAGMA synchronous").fetchone()[0] == 2  # FULL, the robot's default
+    assert sqlite3.connect(path).execute("PRAGMA journal_mode").fetchone()[0] == "wal"

@@ -72,7 +72,7 @@ class Simulation:
         self.base = BaseController(BaseConfig.from_settings(site.base_settings))
         self.brain_link, self.base_link = memory_pair(lambda: self.now, faults=opts.faults, seed=opts.seed)
         self._store_path = store_path
-        self.store = Store(store_path)
+        self.store = Store(store_path, durable=False)
         self.service = self._brain(start=home)
         self._pending: list[Request] = []
         self._next_brain = 0.0
@@ -104,7 +104,7 @@ class Simulation:
         """
         listeners = self.service.listeners
         self.store.close()
-        self.store = Store(self._store_path)
+        self.store = Store(self._store_path, durable=False)
         self.service = self._brain(start=None)
         for listener in listeners:
             self.service.subscribe(listener)

@@ -106,9 +106,12 @@ class Store:
     """One SQLite file (WAL, synchronous=FULL); safe to share between threads of one process.
 
     Several processes may open the same file (the brain writes, a dashboard reads).
+    `durable=False` skips the fsync of each commit (synchronous=OFF): for the lock-step
+    simulation, whose "crashes" are a new brain in the same process - the data stays in the
+    file, only a power cut could lose it. The robot's shells always keep it durable.
     """
 
-    def __init__(self, path: str | os.PathLike[str]) -> None:
+    def __init__(self, path: str | os.PathLike[str], *, durable: bool = True) -> None:
         self.path = Path(path)
         self._lock = threading.Lock()
         if not self.path.parent.is_dir():
@@ -122,7 +125,7 @@ class Store:
         try:
             self._db.execute("PRAGMA busy_timeout = 5000")
             self._db.execute("PRAGMA journal_mode = WAL")
-            self._db.execute("PRAGMA synchronous = FULL")
+            self._db.execute(f"PRAGMA synchronous = {'FULL' if durable else 'OFF'}")
             self._check_schema()
         except sqlite3.DatabaseError as exc:
             self._db.close()
