@@ -144,6 +144,7 @@ class BaseController:
         self._left_target = self._right_target = 0
         self._drives: dict[tuple[int, int], WheelDrive] = {}
         self._outputs: Outputs | None = None
+        self._output_state: tuple[object, ...] = ()  # what `_outputs` was made from
 
     # -- read-only state ---------------------------------------------------------------------------
 
@@ -215,8 +216,9 @@ class BaseController:
         self._integrate(dt, readings.gyro_z_raw)
 
         maximum = cfg.sensor_max_cm
-        front = min(readings.front_cm, maximum)
-        back = min(readings.back_cm, maximum)
+        front, back = readings.front_cm, readings.back_cm
+        front = front if front < maximum else maximum
+        back = back if back < maximum else maximum
         if self._front_hold and front >= cfg.front_stop_cm:
             self._front_hold = False
         if self._back_hold and back >= cfg.back_stop_cm:
@@ -232,8 +234,10 @@ class BaseController:
 
         self._safety(now, front, back, readings.button)
         self._drive_wheels(now, readings)
-        tx = self._telemetry(now, readings, front, back)
-        return self._output(tx)
+        # floor(x) > index exactly when x >= index + 1: the packet's encoding only runs when one is due
+        if (now - self._t0) / cfg.telemetry_period_s + _EPS >= self._telemetry_index + 1:
+            return self._output(self._telemetry(now, readings, front, back))
+        return self._output(_NO_TX)
 
     # -- commands ----------------------------------------------------------------------------------
 
@@ -348,9 +352,10 @@ class BaseController:
             rate = (gyro_raw - self._bias) / cfg.gyro_lsb_per_dps
             self._turn_dps = rate if abs(rate) >= cfg.gyro_dead_band_dps else 0.0
             self._yaw += self._turn_dps * dt
-        if self._left or self._right:  # the robot moves at the mean of its wheels' speeds
+        left, right = self._left, self._right
+        if left or right:  # the robot moves at the mean of its wheels' speeds
             table = self._cm_per_s
-            self._odometry_cm += (table[self._left + 255] + table[self._right + 255]) * dt
+            self._odometry_cm += (table[left + 255] + table[right + 255]) * dt
 
     def _safety(self, now: float, front: int, back: int, button: bool) -> None:
         cfg = self._cfg
@@ -441,9 +446,13 @@ class BaseController:
         return drive
 
     def _output(self, tx: bytes) -> Outputs:
+        previous = self._outputs
+        state = (self._left, self._left_target, self._right, self._right_target, self._servo_deg, self._lcd)
+        if not tx and previous is not None and not previous.tx and state == self._output_state:
+            return previous  # the same wheels, servo and LCD as the previous tick, nothing to send
+        self._output_state = state
         left = self._drive(self._left, self._left_target)
         right = self._drive(self._right, self._right_target)
-        previous = self._outputs
         if (not tx and previous is not None and not previous.tx and previous.left is left
                 and previous.right is right and previous.servo_deg == self._servo_deg
                 and previous.lcd == self._lcd):

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -94,7 +95,7 @@ class _Line:
         self._faults = faults
         self._rng = rng
         self._free_at = -math.inf  # when the transmitter finishes what it was given
-        self._queue: deque[tuple[np.ndarray, bytes]] = deque()  # (arrival time of each byte, bytes)
+        self._queue: deque[tuple[list[float], bytes]] = deque()  # (arrival time of each byte, bytes)
         self._sent = self._dropped = self._flipped = 0
 
     @property
@@ -108,11 +109,13 @@ class _Line:
         start = max(self._clock(), self._free_at)
         self._free_at = start + count * self._byte_time
         self._sent += count
-        sent_at = start + self._byte_time * np.arange(count)
+        byte_time = self._byte_time
         faults = self._faults
         if not (faults.drop_rate or faults.flip_rate or faults.cuts):  # a perfect line: every byte arrives
-            self._queue.append((sent_at + self._byte_time, data))
+            # the same floats as the numpy arithmetic below, without its overhead on a short packet
+            self._queue.append(([start + byte_time * k + byte_time for k in range(count)], data))
             return
+        sent_at = start + byte_time * np.arange(count)
         payload = np.frombuffer(data, dtype=np.uint8).copy()
         keep = np.ones(count, dtype=bool)
         if faults.drop_rate:
@@ -125,7 +128,7 @@ class _Line:
             self._flipped += int(np.count_nonzero(masks[keep]))
         self._dropped += count - int(np.count_nonzero(keep))
         if keep.any():
-            self._queue.append(((sent_at + self._byte_time)[keep], payload[keep].tobytes()))
+            self._queue.append(((sent_at + byte_time)[keep].tolist(), payload[keep].tobytes()))
 
     def receive(self) -> bytes:
         if not self._queue:
@@ -134,7 +137,7 @@ class _Line:
         out = []
         while self._queue:
             arrivals, data = self._queue[0]
-            arrived = len(data) if arrivals[-1] <= now else int(np.searchsorted(arrivals, now, side="right"))
+            arrived = len(data) if arrivals[-1] <= now else bisect_right(arrivals, now)
             if arrived == len(data):
                 out.append(data)
                 self._queue.popleft()
@@ -166,7 +169,8 @@ class MemoryLink(_Closing):
 
     def read(self) -> bytes:
         """The bytes whose last bit has arrived by the clock's current time."""
-        self._check_open()
+        if self._closed:  # `_check_open`, inline: read runs every step of a simulation
+            self._check_open()
         return self._incoming.receive()
 
     def close(self) -> None:

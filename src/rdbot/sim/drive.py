@@ -172,7 +172,8 @@ def drive_base(
     sent: list[tuple[float, Command]] = []
     index = 0
     next_at = start_s + pending[0][0] if pending else math.inf
-    while world.now < start_s + duration_s - 1e-9:
+    until_s = start_s + duration_s - 1e-9
+    while world.now < until_s:
         now = world.now
         while now >= next_at - 1e-9:
             command = pending[index][1]

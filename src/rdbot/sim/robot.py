@@ -155,4 +155,4 @@ class Battery:
     @property
     def percent(self) -> float:
         """Charge left, percent of capacity."""
-        return 100.0 * float(self._state[physics.ENERGY]) / self.params.capacity_wh
+        return 100.0 * self._state.item(physics.ENERGY) / self.params.capacity_wh

@@ -149,8 +149,8 @@ class World:
         physics.track(state, x, y, *self._floor_arrays, self._crowd.discs)
 
     def _pose(self) -> tuple[float, float, float]:
-        x, y, theta = self._state[physics.X : physics.THETA + 1].tolist()
-        return x, y, theta
+        state = self._state
+        return state.item(physics.X), state.item(physics.Y), state.item(physics.THETA)
 
     # -- actuators -----------------------------------------------------------------------------
 
@@ -172,8 +172,10 @@ class World:
     def apply(self, outputs: Outputs) -> None:
         """Apply one controller tick's actuator outputs (wheels, servo, LCD)."""
         self.drive(outputs.left, outputs.right)
-        self.move_servo(outputs.servo_deg)
-        self.show(*outputs.lcd)
+        if outputs.servo_deg != self._servo_target:  # the same target again changes nothing
+            self.move_servo(outputs.servo_deg)
+        if outputs.lcd != self.lcd:
+            self.show(*outputs.lcd)
 
     # -- time ----------------------------------------------------------------------------------
 
@@ -188,9 +190,9 @@ class World:
             self._dt = dt
             self._wheels.prepare(dt)
             self._gyro.prepare(dt)
-        crowd, floor, state = self._crowd, self.floor, self._state
-        if self.now >= crowd.next_think_s:
-            crowd.think(self.now, (*self._pose(), self._speed))
+        crowd, floor, state, now = self._crowd, self.floor, self._state, self.now
+        if now >= crowd.next_think_s:
+            crowd.think(now, (*self._pose(), self._speed))
         if self.plugged_in and not self.at_dock:
             self.unplug()  # driven out of the cable's reach: the plug comes out
         contact, self._gyro_raw, self._speed = physics.advance(
@@ -198,15 +200,15 @@ class World:
             crowd.discs, crowd.velocities, crowd.wanted, crowd.keep_off, crowd.params.accel_mps2,
         )
         if contact >= 0:
-            self.collisions.append(Collision(self.now, float(state[physics.X]), float(state[physics.Y]),
+            self.collisions.append(Collision(now, float(state[physics.X]), float(state[physics.Y]),
                                              _KINDS[contact]))
         if self.servo_deg != self._servo_target:
             self._move_servo(dt)
-        self.now += dt
-        if self.now >= self._next_sonar:
+        self.now = now = now + dt
+        if now >= self._next_sonar:
             self._next_sonar += self.params.sonar.period_s
             self._ranges = self._sonars.sample(floor, *self._pose(), crowd.discs)
-        if self.now >= self._next_frame:
+        if now >= self._next_frame:
             self._next_frame += self._frame_period
             self._detections += self._camera.see(floor, *self._pose(), crowd.discs)
 
@@ -222,7 +224,8 @@ class World:
     def readings(self) -> Readings:
         """What the base's sensors read now."""
         left, right, front, back = self._ranges
-        return trusted_readings(left, right, front, back, self._gyro_raw, self.button, self.battery_pct)
+        battery = round(self._battery.percent)
+        return trusted_readings(left, right, front, back, self._gyro_raw, self.button, battery)
 
     @property
     def ranges_cm(self) -> tuple[int, int, int, int]:
