@@ -25,11 +25,30 @@ def test_a_room_without_digits_has_no_default_pin():
         default_pin("Kitchen")
 
 
+def _strings(value):
+    """Every string in a JSON value, keys included."""
+    if isinstance(value, dict):
+        for key, item in value.items():
+            yield key
+            yield from _strings(item)
+    elif isinstance(value, list):
+        for item in value:
+            yield from _strings(item)
+    elif isinstance(value, str):
+        yield value
+
+
+def _is_hex(text: str) -> bool:
+    return len(text) >= 16 and all(ch in "0123456789abcdef" for ch in text)
+
+
 def test_defaults_are_stored_hashed_in_a_private_file(tmp_path):
     accounts = open_accounts(tmp_path, ROOMS)  # the real cost, once
     text = (tmp_path / "accounts.json").read_text()
+    readable = [v for v in _strings(json.loads(text)) if not _is_hex(v)]  # salts and hashes are hex
     for secret in ("robot2024", "soins123", "0024", "0032"):
-        assert secret not in text
+        assert not any(secret in value for value in readable)
+        assert f'"{secret}"' not in text
     assert stat.S_IMODE((tmp_path / "accounts.json").stat().st_mode) == 0o600
     record = json.loads(text)["staff"]["admin"]
     assert record["n"] == ScryptParams().n and len(bytes.fromhex(record["salt"])) == 16
