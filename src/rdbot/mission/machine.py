@@ -269,7 +269,9 @@ class MissionMachine:
 
         The command packet has no checksum, so a lost or garbled UNLOCK or OPEN_SERVO must not strand
         a delivery: at the door, the command that puts the base where it should be is sent again every
-        `reassert_s` (the base takes a repeat as a no-op).
+        `reassert_s` for as long as the door wait lasts (the base takes a repeat as a no-op). The
+        brain's `Repeater` covers a single lost packet of any mission command at once; this covers a
+        line that stays bad for longer.
         """
         keypad_due = self._keypad is not None and self._keypad.expired(now)
         leg_due = (

@@ -197,18 +197,18 @@ def parked_trolleys(
 def _against_wall(site: Site, x: float, y: float) -> Box | None:
     """A 1.0 x 0.5 m trolley touching the wall nearest to (x, y), if the corridor there is wide enough."""
     walls, mpp = site.walls(), site.meters_per_pixel
-    best: tuple[float, float, float] | None = None
+    best: tuple[float, float] | None = None  # (distance to the nearest wall, its direction)
     for angle in np.linspace(0.0, 2 * math.pi, 8, endpoint=False):
         for step in np.arange(0.05, 1.2, 0.05):
             px, py = x + step * math.cos(angle), y + step * math.sin(angle)
             col, row = int(px / mpp), int(py / mpp)
             if not (0 <= row < walls.shape[0] and 0 <= col < walls.shape[1]) or walls[row, col]:
                 if best is None or step < best[0]:
-                    best = (float(step), float(angle), 0.0)
+                    best = (float(step), float(angle))
                 break
     if best is None or best[0] > 0.9:
         return None
-    distance, angle, _ = best
+    distance, angle = best
     offset = distance - 0.30  # the trolley's near side 5 cm off the wall
     cx, cy = x + offset * math.cos(angle), y + offset * math.sin(angle)
     return Box(cx, cy, 1.0, 0.5, angle + math.pi / 2)
