@@ -31,7 +31,8 @@ from dataclasses import dataclass
 from rdbot.base.centering import CenteringRule, WallCentering
 from rdbot.base.config import BaseConfig
 from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
-from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, DecoderStats, Event, Telemetry
+from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, DecoderStats, Event
+from rdbot.protocol.packets import telemetry_bytes
 
 _EPS = 1e-9  # seconds: tolerance for comparing float times built by different sums
 _NO_TX = b""
@@ -431,10 +432,10 @@ class BaseController:
         self._odometry_cm -= delta
         maximum = self._cfg.sensor_max_cm
         battery = readings.battery_pct
-        return Telemetry(
+        return telemetry_bytes(
             min(readings.left_cm, maximum), min(readings.right_cm, maximum), front, back, _int16(self._yaw),
             int(readings.button), event, delta, BATTERY_UNKNOWN if battery is None else battery,
-        ).to_bytes()
+        )
 
     def _drive(self, current: int, target: int) -> WheelDrive:
         key = (current, (target > 0) - (target < 0))

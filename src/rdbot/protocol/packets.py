@@ -18,6 +18,7 @@ BATTERY_UNKNOWN = 255
 _COMMAND = struct.Struct("<BBi")  # header, action, int32 argument
 _TELEMETRY = struct.Struct("<BBBBBhBBbB")  # header .. battery; the CRC byte follows
 _TELEMETRY_PAIRS = struct.Struct(">6H")  # the 12 bytes as six big-endian byte pairs, for the CRC
+_BODY_PAIRS = struct.Struct(">5HB")  # the 11 bytes before the CRC: five big-endian pairs and one byte
 
 INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
 
@@ -90,6 +91,22 @@ def crc8(data: bytes) -> int:
     for byte in data:
         crc = CRC8_TABLE[crc ^ byte]
     return crc
+
+
+def telemetry_bytes(left: int, right: int, front: int, back: int, imu_deg: int, button: int, event: int,
+                    delta_cm: int, battery: int) -> bytes:
+    """The 12 bytes of a telemetry packet, CRC-8 last, from fields the caller keeps in range.
+
+    Only the byte widths are checked (`struct.error`); `Telemetry(...)` checks every field's range.
+    A base that clamps its values (ours) encodes with this, as firmware would.
+    """
+    body = _TELEMETRY.pack(
+        TELEMETRY_HEADER, left, right, front, back, imu_deg, button, event, delta_cm, battery
+    )
+    p0, p1, p2, p3, p4, last = _BODY_PAIRS.unpack(body)
+    pairs = _CRC8_PAIRS  # two bytes of CRC a lookup, as the decoder checks it
+    crc = pairs[pairs[pairs[pairs[pairs[p0] << 8 ^ p1] << 8 ^ p2] << 8 ^ p3] << 8 ^ p4]
+    return body + bytes((CRC8_TABLE[crc ^ last],))
 
 
 def _check_range(name: str, value: int, low: int, high: int) -> None:
@@ -189,11 +206,8 @@ class Telemetry:
 
     def to_bytes(self) -> bytes:
         """The 12 bytes on the wire, CRC-8 last."""
-        body = _TELEMETRY.pack(
-            TELEMETRY_HEADER, self.left, self.right, self.front, self.back, self.imu_deg,
-            self.button, self.event, self.delta_cm, self.battery,
-        )
-        return body + bytes((crc8(body),))
+        return telemetry_bytes(self.left, self.right, self.front, self.back, self.imu_deg, self.button,
+                               self.event, self.delta_cm, self.battery)
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Telemetry:

@@ -140,9 +140,9 @@ class _Person:
 
 
 class Crowd:
-    """Every person in the world: `think` chooses where each wants to go; `discs` (x, y, radius),
-    `velocities`, `wanted` (velocities) and `keep_off` (how near each comes to the robot's centre) are
-    the arrays `physics.advance` moves them with."""
+    """Every person in the world: `think` chooses where each wants to go; `discs` (x, y, radius) and
+    `motion` (velocity, wanted velocity, how near each comes to the robot's centre: views `velocities`,
+    `wanted`, `keep_off`) are the arrays `physics.advance` moves them with."""
 
     def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
         self.floor = floor
@@ -152,9 +152,7 @@ class Crowd:
         self._noise = noise
         self._people: list[_Person] = []
         self.discs = np.zeros((0, 3))
-        self.velocities = np.zeros((0, 2))
-        self.wanted = np.zeros((0, 2))
-        self.keep_off = np.zeros(0)
+        self.motion = np.zeros((0, 5))
         self.next_think_s = 0.0  # when everyone looks around again
         self._blocked, self._free = self._walk_grid()
 
@@ -181,9 +179,22 @@ class Crowd:
             )
         self._people.append(_Person(plan))
         self.discs = np.vstack([self.discs, [plan.x, plan.y, self.params.radius_m]])
-        self.velocities = np.vstack([self.velocities, [0.0, 0.0]])
-        self.wanted = np.vstack([self.wanted, [0.0, 0.0]])
-        self.keep_off = np.append(self.keep_off, self._keep_off_m)
+        self.motion = np.vstack([self.motion, [0.0, 0.0, 0.0, 0.0, self._keep_off_m]])
+
+    @property
+    def velocities(self) -> np.ndarray:
+        """Everyone's velocity, m/s (a view of `motion`)."""
+        return self.motion[:, 0:2]
+
+    @property
+    def wanted(self) -> np.ndarray:
+        """The velocity each wants, m/s (a view of `motion`)."""
+        return self.motion[:, 2:4]
+
+    @property
+    def keep_off(self) -> np.ndarray:
+        """How near each comes to the robot's centre, m (a view of `motion`)."""
+        return self.motion[:, 4]
 
     def populate(self, count: int, avoid: tuple[float, float], keep_away_m: float = 1.5) -> None:
         """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""

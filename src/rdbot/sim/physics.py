@@ -38,7 +38,14 @@ WATTS = 19  # the power drawn now, net of the charger, W
 # Figures that never change.
 WHEELBASE, RADIUS, RELEASE = 20, 21, 22  # m; RELEASE: the gap that ends a contact episode
 GYRO_NOISE, LSB_PER_DPS, CAPACITY = 23, 24, 25
-SIZE = 26
+STEP = 26  # the step's length, s (set when it changes)
+CELL = 27  # the floor's distance-field cell, m
+ACCEL = 28  # the walkers' bounded acceleration, m/s²
+SIZE = 29
+
+# Columns of the per-step draws (one row a step): the body's stream, then the gyro's.
+SLIP_L_DRAW, SLIP_R_DRAW, BIAS_DRAW, GYRO_DRAW = 0, 1, 2, 3
+DRAWS = 4
 
 INT16_MIN, INT16_MAX = -32768, 32767
 NO_CONTACT = -1  # what `track` says when the body is free
@@ -77,19 +84,20 @@ def track(
 
 
 @numba.njit(cache=True)
-def gyro_reading(state: np.ndarray, turn: float, walk: float, noise: np.ndarray, at: int) -> int:
-    """The gyro Z's raw int16 reading of a clockwise turn rate (rad/s), its bias walking by `walk`."""
-    state[BIAS] += walk * noise[at]
-    dps = math.degrees(turn) + state[BIAS] + state[GYRO_NOISE] * noise[at + 1]
+def gyro_reading(state: np.ndarray, turn: float, walk: float, bias_draw: float, noise_draw: float) -> int:
+    """The gyro Z's raw int16 reading of a clockwise turn rate (rad/s), its bias walking by `walk`
+    times the standard-normal `bias_draw`, its white noise scaled from `noise_draw`."""
+    state[BIAS] += walk * bias_draw
+    dps = math.degrees(turn) + state[BIAS] + state[GYRO_NOISE] * noise_draw
     return min(INT16_MAX, max(INT16_MIN, round(dps * state[LSB_PER_DPS])))
 
 
 @numba.njit(cache=True)
-def _wheels(state: np.ndarray, noise: np.ndarray, at: int) -> tuple[float, float]:
+def _wheels(state: np.ndarray, slip_l_draw: float, slip_r_draw: float) -> tuple[float, float]:
     state[LEFT_MPS] += (state[LEFT_TARGET] - state[LEFT_MPS]) * state[LEFT_LAG]
     state[RIGHT_MPS] += (state[RIGHT_TARGET] - state[RIGHT_MPS]) * state[RIGHT_LAG]
-    state[SLIP_L] = state[SLIP_KEEP] * state[SLIP_L] + state[SLIP_NOISE] * noise[at]
-    state[SLIP_R] = state[SLIP_KEEP] * state[SLIP_R] + state[SLIP_NOISE] * noise[at + 1]
+    state[SLIP_L] = state[SLIP_KEEP] * state[SLIP_L] + state[SLIP_NOISE] * slip_l_draw
+    state[SLIP_R] = state[SLIP_KEEP] * state[SLIP_R] + state[SLIP_NOISE] * slip_r_draw
     ground_l = state[LEFT_MPS] * (1.0 - state[SLIP_L])
     ground_r = state[RIGHT_MPS] * (1.0 - state[SLIP_R])
     return 0.5 * (ground_l + ground_r), (ground_l - ground_r) / state[WHEELBASE]
@@ -97,9 +105,10 @@ def _wheels(state: np.ndarray, noise: np.ndarray, at: int) -> tuple[float, float
 
 @numba.njit(cache=True)
 def _move(
-    state: np.ndarray, dt: float, speed: float, turn: float, field: np.ndarray, cell: float,
-    discs: np.ndarray, boxes: np.ndarray, people: np.ndarray,
+    state: np.ndarray, speed: float, turn: float, field: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
+    people: np.ndarray,
 ) -> int:
+    dt, cell = state[STEP], state[CELL]
     heading = state[THETA] + 0.5 * turn * dt
     state[THETA] += turn * dt
     if speed == 0.0:
@@ -119,22 +128,22 @@ def _move(
 
 @numba.njit(cache=True)
 def advance(
-    state: np.ndarray, dt: float, body_noise: np.ndarray, body_at: int, gyro_noise: np.ndarray, gyro_at: int,
-    field: np.ndarray, cell: float, discs: np.ndarray, boxes: np.ndarray,
-    people: np.ndarray, velocities: np.ndarray, wanted: np.ndarray, keep_off: np.ndarray, accel: float,
+    state: np.ndarray, draws: np.ndarray, row: int, field: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
+    people: np.ndarray, motion: np.ndarray,
 ) -> tuple[int, int, float]:
-    """One step of `dt` s. Returns the kind of a contact that begins now (else HELD or NO_CONTACT), the
-    gyro's raw reading, and the body's ground speed (m/s, forward > 0).
+    """One step of state[STEP] s. Returns the kind of a contact that begins now (else HELD or NO_CONTACT),
+    the gyro's raw reading, and the body's ground speed (m/s, forward > 0).
 
-    `body_noise[body_at:body_at + 2]` and `gyro_noise[gyro_at:gyro_at + 2]` are this step's
-    standard-normal draws of the body's and the gyro's streams; `people`, `velocities`, `wanted`
-    and `keep_off` are the crowd's (see `raycast.advance_discs`).
+    `draws[row]` holds this step's standard-normal draws (columns SLIP_L_DRAW...); `field`, `discs`
+    and `boxes` are the floor's (`raycast`); `people` (x, y, radius) and `motion` the crowd's
+    (`people.Crowd`: velocity, wanted velocity, keep-off distance, see `raycast.advance_discs`).
     """
-    speed, turn = _wheels(state, body_noise, body_at)
-    contact = _move(state, dt, speed, turn, field, cell, discs, boxes, people)
+    speed, turn = _wheels(state, draws[row, SLIP_L_DRAW], draws[row, SLIP_R_DRAW])
+    contact = _move(state, speed, turn, field, discs, boxes, people)
+    dt = state[STEP]
     if people.shape[0]:
-        raycast.advance_discs(people, velocities, wanted, people[:, 2], dt, accel, field, cell, discs, boxes,
-                              state[X], state[Y], keep_off)
-    raw = gyro_reading(state, turn, state[BIAS_WALK], gyro_noise, gyro_at)
+        raycast.advance_discs(people, motion[:, 0:2], motion[:, 2:4], people[:, 2], dt, state[ACCEL], field,
+                              state[CELL], discs, boxes, state[X], state[Y], motion[:, 4])
+    raw = gyro_reading(state, turn, state[BIAS_WALK], draws[row, BIAS_DRAW], draws[row, GYRO_DRAW])
     state[ENERGY] = min(state[CAPACITY], max(0.0, state[ENERGY] - state[WATTS] * dt / 3600.0))
     return contact, raw, speed

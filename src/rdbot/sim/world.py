@@ -30,6 +30,8 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
+import numpy as np
+
 from rdbot.base.hal import Outputs, Readings, WheelDrive, trusted_readings
 from rdbot.geometry import Detection, Pose
 from rdbot.sim import physics, raycast
@@ -41,6 +43,7 @@ from rdbot.sim.sensors import Camera, CameraParams, Gyro, GyroParams, MarkerLike
 
 SONAR_NAMES = ("left", "right", "front", "back")
 _BLANK_LCD = (" " * 16, " " * 16)
+_DRAW_STEPS = 512  # steps of noise drawn at a time (the same draws, in the same order, as one by one)
 
 
 @dataclass(frozen=True, slots=True)
@@ -138,15 +141,20 @@ class World:
         self._servo_target = 0.0
         self.servo_deg = 0.0
         self.lcd = _BLANK_LCD
-        self._gyro_raw = physics.gyro_reading(state, 0.0, 0.0, *self._gyro_noise.reserve(2))
+        draws, at = self._gyro_noise.reserve(2)
+        self._gyro_raw = physics.gyro_reading(state, 0.0, 0.0, draws[at], draws[at + 1])
+        self._draws = np.zeros((0, physics.DRAWS))  # the coming steps' draws, one row a step
+        self._draw_row = 0
         self._ranges = self._sonars.sample(floor, *self._pose(), self._crowd.discs)
         self._next_sonar = params.sonar.period_s
         self._frame_period = 1.0 / params.camera.rate_hz
         self._next_frame = 0.0
         self._detections: list[Detection] = []
         self._applied: Outputs | None = None
-        self._floor_arrays = (floor.field.distances, floor.field.cell_m, floor.discs, floor.boxes)
-        physics.track(state, x, y, *self._floor_arrays, self._crowd.discs)
+        self._scene = (floor.field.distances, floor.discs, floor.boxes)
+        state[physics.CELL], state[physics.ACCEL] = floor.field.cell_m, params.crowd.accel_mps2
+        physics.track(state, x, y, floor.field.distances, floor.field.cell_m, floor.discs, floor.boxes,
+                      self._crowd.discs)
 
     def _pose(self) -> tuple[float, float, float]:
         state = self._state
@@ -186,18 +194,22 @@ class World:
         if outputs is not None and outputs is not self._applied:
             self.apply(outputs)
             self._applied = outputs
+        state = self._state
         if dt != self._dt:
-            self._dt = dt
+            self._dt = state[physics.STEP] = dt
             self._wheels.prepare(dt)
             self._gyro.prepare(dt)
-        crowd, floor, state, now = self._crowd, self.floor, self._state, self.now
+        crowd, floor, now = self._crowd, self.floor, self.now
         if now >= crowd.next_think_s:
             crowd.think(now, (*self._pose(), self._speed))
         if self.plugged_in and not self.at_dock:
             self.unplug()  # driven out of the cable's reach: the plug comes out
+        row = self._draw_row
+        if row == len(self._draws):
+            self._draws, row = self._next_draws(), 0
+        self._draw_row = row + 1
         contact, self._gyro_raw, self._speed = physics.advance(
-            state, dt, *self._body_noise.reserve(2), *self._gyro_noise.reserve(2), *self._floor_arrays,
-            crowd.discs, crowd.velocities, crowd.wanted, crowd.keep_off, crowd.params.accel_mps2,
+            state, self._draws, row, *self._scene, crowd.discs, crowd.motion
         )
         if contact >= 0:
             self.collisions.append(Collision(now, float(state[physics.X]), float(state[physics.Y]),
@@ -211,6 +223,13 @@ class World:
         if now >= self._next_frame:
             self._next_frame += self._frame_period
             self._detections += self._camera.see(floor, *self._pose(), crowd.discs)
+
+    def _next_draws(self) -> np.ndarray:
+        """The next _DRAW_STEPS steps' noise: each row the body's two draws, then the gyro's two."""
+        body, body_at = self._body_noise.reserve(2 * _DRAW_STEPS)
+        gyro, gyro_at = self._gyro_noise.reserve(2 * _DRAW_STEPS)
+        return np.hstack((body[body_at : body_at + 2 * _DRAW_STEPS].reshape(_DRAW_STEPS, 2),
+                          gyro[gyro_at : gyro_at + 2 * _DRAW_STEPS].reshape(_DRAW_STEPS, 2)))
 
     def _move_servo(self, dt: float) -> None:
         reach = self.params.servo_dps * dt
