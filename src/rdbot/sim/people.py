@@ -32,11 +32,9 @@ import numpy as np
 
 from rdbot.nav.planner import NoPath, astar
 from rdbot.nav.waypoints import waypoints
-from rdbot.sim import raycast
+from rdbot.sim import foresight, raycast
 from rdbot.sim.floor import Floor
 from rdbot.sim.noise import NoiseStream
-
-_LOOK_AHEAD = (0.125, 0.25, 0.5, 0.75, 1.0)  # shares of `reach_s` at which people check their gap
 
 
 class Activity(enum.Enum):
@@ -353,19 +351,8 @@ class Crowd:
                    robot: tuple[float, float, float, float]) -> float:
         """The least gap to the robot's body over the next `reach_s`, the robot keeping its velocity and
         the person going from `velocity` to `wanted` at their bounded acceleration, as they walk."""
-        (vx, vy), (ux, uy) = velocity, wanted
-        rx, ry, rvx, rvy = robot
-        change = math.hypot(ux - vx, uy - vy)
-        settle = change / self.params.accel_mps2  # seconds until the person walks at `wanted`
-        half_a = 0.5 * self.params.accel_mps2 / change if change > 0 else 0.0
-        gap = math.inf
-        for share in _LOOK_AHEAD:
-            t = share * self.params.reach_s
-            speeding = min(t, settle)
-            px = x + vx * speeding + half_a * (ux - vx) * speeding * speeding + ux * (t - speeding)
-            py = y + vy * speeding + half_a * (uy - vy) * speeding * speeding + uy * (t - speeding)
-            gap = min(gap, math.hypot(px - rx - rvx * t, py - ry - rvy * t))
-        return gap - self._touch_m
+        p = self.params
+        return foresight.gap_ahead(x, y, *velocity, *wanted, *robot, p.accel_mps2, p.reach_s, self._touch_m)
 
     def _give_way(self, person: _Person, x: float, y: float, velocity: tuple[float, float],
                   walk: tuple[float, float], robot: tuple[float, float, float, float]) -> tuple[float, float]:
@@ -375,33 +362,14 @@ class Crowd:
         wx, wy = walk
         pace = max(person.speed, p.side_speed_mps)
         rx, ry, rvx, rvy = robot
-        robot_heading = math.atan2(rvy, rvx)
         if wx or wy:
             heading = math.atan2(wy, wx)
         else:  # standing: their way is out of its path, sideways
             right = rvx * (y - ry) - rvy * (x - rx) >= 0
-            heading = robot_heading + (math.pi / 2 if right else -math.pi / 2)
-        best, best_score = (0.0, 0.0), -math.inf
-        for ux, uy in self._choices(heading, robot_heading, pace, walk):
-            gap = self._gap_ahead(x, y, velocity, (ux, uy), robot)
-            along = (ux * math.cos(heading) + uy * math.sin(heading)) / pace  # -1 .. 1: how much its own way
-            score = 10.0 + along if gap >= p.personal_m else gap  # any safe choice beats every unsafe one
-            if score <= best_score:
-                continue
-            if (ux or uy) and self.floor.clearance(x + 0.3 * ux, y + 0.3 * uy) < p.radius_m + 0.02:
-                continue  # a wall or an obstacle that way
-            best, best_score = (ux, uy), score
-        return best
-
-    @staticmethod
-    def _choices(heading: float, robot_heading: float, pace: float, walk: tuple[float, float]
-                 ) -> list[tuple[float, float]]:
-        """Its own walk, slower, standing still; at its pace and half of it, twelve directions around its
-        own and the four of the robot's way (along it both ways, and square to it: a corridor's)."""
-        wx, wy = walk
-        out = [walk, (0.5 * wx, 0.5 * wy), (0.0, 0.0)]
-        around = [heading + k * math.pi / 6 for k in range(12)]
-        for angle in around + [robot_heading + k * math.pi / 2 for k in range(4)]:
-            for speed in (pace, 0.5 * pace):
-                out.append((speed * math.cos(angle), speed * math.sin(angle)))
-        return out
+            heading = math.atan2(rvy, rvx) + (math.pi / 2 if right else -math.pi / 2)
+        floor = self.floor
+        return foresight.give_way(
+            x, y, *velocity, wx, wy, heading, pace, rx, ry, rvx, rvy, p.accel_mps2, p.reach_s, self._touch_m,
+            p.personal_m, p.radius_m + 0.02, floor.field.distances, floor.field.cell_m, floor.discs,
+            floor.boxes,
+        )
