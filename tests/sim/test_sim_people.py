@@ -124,3 +124,23 @@ def test_people_keep_out_of_the_way_of_a_robot_driving_down_a_busy_corridor():
         blocked += run.summary()["obstacle_events"]
     assert blocked >= 4  # some still stood in its way, and its front stop had to act
     assert np.mean(np.array(gaps) < 0.05) < 0.02  # rarely within 5 cm of its body (blockers it drove up to)
+
+
+def test_walkers_skipping_the_floor_lookup_make_exactly_the_moves_of_measuring_every_step(hall):
+    """A walker's known clearance lets most steps skip the field; it must never change a move, even for
+    people walking straight at a wall (they are stopped, and slide along it) or wandering."""
+    from rdbot.sim import raycast
+
+    at_walls = [Pedestrian(3.0, 3.0 + 0.5 * k, route=((3.0 + 9.0 * math.cos(a), 3.0 + 9.0 * math.sin(a)),))
+                for k, a in enumerate((0.1, 1.9, 3.5, 4.9))]
+    worlds = [World(hall, Pose(1.0, 1.1, 0.0), seed=5, people=2, pedestrians=at_walls) for _ in range(2)]
+    skipping, measuring = worlds
+    for world in worlds:
+        world.drive(WheelDrive(0, brake=True), WheelDrive(0, brake=True))
+    for _ in range(round(12 / STEP)):
+        measuring._crowd.motion[:, raycast.ROOM] = -math.inf  # forget the clearance: measure every move
+        skipping.step(STEP)
+        measuring.step(STEP)
+        assert skipping.people == measuring.people
+    for person in skipping.people[:4]:  # they got to the walls of the hall (x and y in 0.2..6.2)
+        assert min(person.x - 0.2, 6.2 - person.x, person.y - 0.2, 6.2 - person.y) < person.radius_m + 0.05

@@ -139,8 +139,9 @@ class _Person:
 
 class Crowd:
     """Every person in the world: `think` chooses where each wants to go; `discs` (x, y, radius) and
-    `motion` (velocity, wanted velocity, how near each comes to the robot's centre: views `velocities`,
-    `wanted`, `keep_off`) are the arrays `physics.advance` moves them with."""
+    `motion` (columns `raycast.VX`...: velocity, wanted velocity, how near each comes to the robot's
+    centre, clearance known; views `velocities`, `wanted`, `keep_off`) are the arrays
+    `physics.advance` moves them with."""
 
     def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
         self.floor = floor
@@ -150,7 +151,7 @@ class Crowd:
         self._noise = noise
         self._people: list[_Person] = []
         self.discs = np.zeros((0, 3))
-        self.motion = np.zeros((0, 5))
+        self.motion = np.zeros((0, raycast.MOTION_COLUMNS))
         self.next_think_s = 0.0  # when everyone looks around again
         self._blocked, self._free = self._walk_grid()
 
@@ -177,22 +178,24 @@ class Crowd:
             )
         self._people.append(_Person(plan))
         self.discs = np.vstack([self.discs, [plan.x, plan.y, self.params.radius_m]])
-        self.motion = np.vstack([self.motion, [0.0, 0.0, 0.0, 0.0, self._keep_off_m]])
+        row = np.zeros((1, raycast.MOTION_COLUMNS))
+        row[0, raycast.KEEP_OFF], row[0, raycast.ROOM] = self._keep_off_m, -math.inf
+        self.motion = np.vstack([self.motion, row])
 
     @property
     def velocities(self) -> np.ndarray:
         """Everyone's velocity, m/s (a view of `motion`)."""
-        return self.motion[:, 0:2]
+        return self.motion[:, raycast.VX : raycast.VY + 1]
 
     @property
     def wanted(self) -> np.ndarray:
         """The velocity each wants, m/s (a view of `motion`)."""
-        return self.motion[:, 2:4]
+        return self.motion[:, raycast.WANT_X : raycast.WANT_Y + 1]
 
     @property
     def keep_off(self) -> np.ndarray:
         """How near each comes to the robot's centre, m (a view of `motion`)."""
-        return self.motion[:, 4]
+        return self.motion[:, raycast.KEEP_OFF]
 
     def populate(self, count: int, avoid: tuple[float, float], keep_away_m: float = 1.5) -> None:
         """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""

@@ -136,14 +136,14 @@ def advance(
 
     `draws[row]` holds this step's standard-normal draws (columns SLIP_L_DRAW...); `field`, `discs`
     and `boxes` are the floor's (`raycast`); `people` (x, y, radius) and `motion` the crowd's
-    (`people.Crowd`: velocity, wanted velocity, keep-off distance, see `raycast.advance_discs`).
+    (`people.Crowd`; columns `raycast.VX`..., see `raycast.advance_discs`).
     """
     speed, turn = _wheels(state, draws[row, SLIP_L_DRAW], draws[row, SLIP_R_DRAW])
     contact = _move(state, speed, turn, field, discs, boxes, people)
     dt = state[STEP]
     if people.shape[0]:
-        raycast.advance_discs(people, motion[:, 0:2], motion[:, 2:4], people[:, 2], dt, state[ACCEL], field,
-                              state[CELL], discs, boxes, state[X], state[Y], motion[:, 4])
+        raycast.advance_discs(people, motion, dt, state[ACCEL], field, state[CELL], discs, boxes, state[X],
+                              state[Y])
     raw = gyro_reading(state, turn, state[BIAS_WALK], draws[row, BIAS_DRAW], draws[row, GYRO_DRAW])
     state[ENERGY] = min(state[CAPACITY], max(0.0, state[ENERGY] - state[WATTS] * dt / 3600.0))
     return contact, raw, speed

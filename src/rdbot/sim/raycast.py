@@ -196,50 +196,65 @@ def clearances(
     return out
 
 
+# Columns of the walkers' motion array (`people.Crowd.motion`, one row a walker).
+VX, VY = 0, 1  # velocity, m/s
+WANT_X, WANT_Y = 2, 3  # the velocity the walker wants, m/s
+KEEP_OFF = 4  # the least distance kept to the robot's centre, m
+ROOM = 5  # a lower bound on the walker's clearance to walls and obstacles, m (-inf: not known yet)
+MOTION_COLUMNS = 6
+_LIPSCHITZ = math.sqrt(2.0)  # the bilinear wall field changes at most this much per metre moved
+
+
 @numba.njit(cache=True)
 def advance_discs(
-    pos: np.ndarray, vel: np.ndarray, wanted: np.ndarray, radius: np.ndarray, dt: float, accel: float,
-    field: np.ndarray, cell: float, discs: np.ndarray, boxes: np.ndarray, keep_x: float, keep_y: float,
-    keep_off: np.ndarray,
+    pos: np.ndarray, motion: np.ndarray, dt: float, accel: float, field: np.ndarray, cell: float,
+    discs: np.ndarray, boxes: np.ndarray, keep_x: float, keep_y: float,
 ) -> None:
-    """Move walkers one step toward their wanted velocity, never into walls, obstacles, or the keep-off disc.
+    """Move walkers (rows of `pos`: x, y, radius) one step toward their wanted velocity, never into
+    walls, obstacles, or the keep-off disc round (keep_x, keep_y), the robot.
 
     Velocity changes at most `accel · dt` per step (no teleporting); a blocked move tries sliding
     along x or y alone, and stops the walker if both are blocked. Walker k never comes closer than
-    keep_off[k] to (keep_x, keep_y) (the robot), unless it is already that close and moving away.
+    motion[k, KEEP_OFF] to the robot, unless it is already that close and moving away. The scene is
+    only measured when motion[k, ROOM], the clearance known less what the walker has moved since,
+    no longer proves a move free: the same moves, without a field lookup on most steps.
     """
     no_people = np.zeros((0, 3))
     limit = accel * dt
     for k in range(pos.shape[0]):
-        dvx = wanted[k, 0] - vel[k, 0]
-        dvy = wanted[k, 1] - vel[k, 1]
+        dvx = motion[k, WANT_X] - motion[k, VX]
+        dvy = motion[k, WANT_Y] - motion[k, VY]
         dv = math.hypot(dvx, dvy)
         if dv > limit:
             dvx *= limit / dv
             dvy *= limit / dv
-        vel[k, 0] += dvx
-        vel[k, 1] += dvy
-        x, y = pos[k, 0], pos[k, 1]
+        motion[k, VX] += dvx
+        motion[k, VY] += dvy
+        x, y, radius = pos[k, 0], pos[k, 1], pos[k, 2]
         was = math.hypot(x - keep_x, y - keep_y)
         moved = False
         for attempt in range(3):
-            nx = x + vel[k, 0] * dt if attempt != 2 else x
-            ny = y + vel[k, 1] * dt if attempt != 1 else y
-            if _scene_sdf(field, cell, nx, ny, discs, boxes, no_people) < radius[k]:
-                continue
+            nx = x + motion[k, VX] * dt if attempt != 2 else x
+            ny = y + motion[k, VY] * dt if attempt != 1 else y
+            room = motion[k, ROOM] - _LIPSCHITZ * math.hypot(nx - x, ny - y)
+            if room < radius:  # not proved free: measure
+                room = _scene_sdf(field, cell, nx, ny, discs, boxes, no_people)
+                if room < radius:
+                    continue
             gap = math.hypot(nx - keep_x, ny - keep_y)
-            if gap < keep_off[k] and gap <= was:
+            if gap < motion[k, KEEP_OFF] and gap <= was:
                 continue
             if attempt == 1:
-                vel[k, 1] = 0.0
+                motion[k, VY] = 0.0
             elif attempt == 2:
-                vel[k, 0] = 0.0
+                motion[k, VX] = 0.0
             pos[k, 0], pos[k, 1] = nx, ny
+            motion[k, ROOM] = room
             moved = True
             break
         if not moved:
-            vel[k, 0] = 0.0
-            vel[k, 1] = 0.0
+            motion[k, VX] = 0.0
+            motion[k, VY] = 0.0
 
 
 @numba.njit(cache=True)
