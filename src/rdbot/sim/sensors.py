@@ -205,16 +205,10 @@ class Camera:
         if not self._ids:
             return []
         p = self.params
-        dx = self._xy[:, 0] - x
-        dy = self._xy[:, 1] - y
-        ranges = np.hypot(dx, dy)
-        bearings = np.remainder(np.arctan2(dy, dx) - theta + math.pi, math.tau) - math.pi
-        candidates = np.flatnonzero(
-            (ranges >= p.min_range_m) & (ranges <= p.max_range_m)
-            & (np.abs(bearings) <= math.radians(p.fov_deg) / 2)
-        )
+        in_view, ranges, bearings = _in_view(self._xy, x, y, theta, p.min_range_m, p.max_range_m,
+                                             math.radians(p.fov_deg) / 2)
         seen = []
-        for k in candidates[np.argsort(ranges[candidates])].tolist():
+        for k in in_view.tolist():
             facing = self._facing[k]
             sight = theta + bearings[k]
             if facing is not None and abs(wrap_angle(facing - sight - math.pi)) >= self._max_view:
@@ -237,3 +231,24 @@ class Camera:
         if facing is not None:
             yaw = wrap_angle(facing - theta - math.pi + math.radians(p.yaw_noise_deg) * self._noise.normal())
         return Detection(marker_id, float(noisy_range), float(wrap_angle(noisy_bearing)), yaw)
+
+
+@numba.njit(cache=True)
+def _in_view(
+    xy: np.ndarray, x: float, y: float, theta: float, min_range: float, max_range: float, half_fov: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The points (rows of `xy`) within range of (x, y) and `half_fov` of heading θ, nearest first;
+    and every point's range and bearing (in [-π, π), from the heading)."""
+    count = xy.shape[0]
+    ranges, bearings = np.empty(count), np.empty(count)
+    inside = np.empty(count, np.int64)
+    found = 0
+    for k in range(count):
+        dx, dy = xy[k, 0] - x, xy[k, 1] - y
+        ranges[k] = math.hypot(dx, dy)
+        bearings[k] = (math.atan2(dy, dx) - theta + math.pi) % (2.0 * math.pi) - math.pi
+        if min_range <= ranges[k] <= max_range and abs(bearings[k]) <= half_fov:
+            inside[found] = k
+            found += 1
+    picked = inside[:found]
+    return picked[np.argsort(ranges[picked])], ranges, bearings

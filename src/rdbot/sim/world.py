@@ -9,8 +9,9 @@
   the body, the people, the sensors and the battery by `dt` (0 < dt <= `max_step_s`, 10 ms):
   the people choose where to go (10 Hz), then `physics.advance` moves everything in one
   compiled call; the rangers and the camera sample at their own rates.
-- `readings()`: the base's sensor sample now (`rdbot.base.hal.Readings`). Rangers refresh at
-  20 Hz and hold their value between refreshes; the gyro is sampled every step.
+- `readings()`: the base's sensor sample now (`rdbot.base.hal.Readings`). Rangers and the
+  battery gauge refresh at 20 Hz and hold their value between refreshes; the gyro is sampled
+  every step.
 - `take_detections()`: camera detections of the frames taken since the last call (a few Hz).
 - `truth`: the true pose; `distance_m`: the true path length; `people`: snapshots of everyone.
 - `collisions`: one `Collision` per contact episode of the robot's disc with a wall, an obstacle
@@ -146,6 +147,7 @@ class World:
         self._draws = np.zeros((0, physics.DRAWS))  # the coming steps' draws, one row a step
         self._draw_row = 0
         self._ranges = self._sonars.sample(floor, *self._pose(), self._crowd.discs)
+        self._gauge = round(self._battery.percent)  # the battery gauge, read with the rangers
         self._next_sonar = params.sonar.period_s
         self._frame_period = 1.0 / params.camera.rate_hz
         self._next_frame = 0.0
@@ -220,6 +222,7 @@ class World:
         if now >= self._next_sonar:
             self._next_sonar += self.params.sonar.period_s
             self._ranges = self._sonars.sample(floor, *self._pose(), crowd.discs)
+            self._gauge = round(self._battery.percent)
         if now >= self._next_frame:
             self._next_frame += self._frame_period
             self._detections += self._camera.see(floor, *self._pose(), crowd.discs)
@@ -243,8 +246,7 @@ class World:
     def readings(self) -> Readings:
         """What the base's sensors read now."""
         left, right, front, back = self._ranges
-        battery = round(self._battery.percent)
-        return trusted_readings(left, right, front, back, self._gyro_raw, self.button, battery)
+        return trusted_readings(left, right, front, back, self._gyro_raw, self.button, self._gauge)
 
     @property
     def ranges_cm(self) -> tuple[int, int, int, int]:
