@@ -42,9 +42,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the console script; returns the process exit status."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    if not hasattr(args, "run"):
-        parser.print_help()
-        return 0
+    if not hasattr(args, "run"):  # no command: say what there is, and fail like any usage error
+        parser.print_help(sys.stderr)
+        print("\nrdbot: error: give a command, for example `rdbot sim`", file=sys.stderr)
+        return 2
     try:
         return int(args.run(args) or 0)
     except CliError as exc:

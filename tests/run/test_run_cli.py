@@ -197,3 +197,10 @@ def test_unknown_rooms_are_listed_in_the_site_order(capsys):
 
     line = refused(capsys, ["scenario", "run", "--orders", "F-999"], "--orders", "F-999")
     assert line.endswith(", ".join(resolve_site("floor-f").rooms))
+
+
+def test_no_command_shows_the_commands_and_fails_as_a_usage_error(capsys):
+    assert main([]) == 2
+    err = capsys.readouterr().err
+    assert "sim " in err and "scenario" in err  # the list of commands
+    assert err.rstrip().endswith("rdbot: error: give a command, for example `rdbot sim`")
