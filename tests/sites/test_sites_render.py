@@ -35,6 +35,24 @@ def test_a_path_is_drawn_in_red(site_folder):
     assert _has_colour(with_path, PATH_RED) > 100
 
 
+def test_a_path_leaves_the_labels_it_crosses_readable():
+    from rdbot.sites.render import _rooms
+
+    site = demo_site()
+    label = next(room for room in _rooms(site) if room.name == "F-034")
+    across = [(label.x - 2.0, label.y), (label.x + 2.0, label.y)]  # straight through the room's name
+    plain, crossed = (np.asarray(render_site(site, 60, path=path)) for path in ((), across))  # big letters
+    scale = plain.shape[1] / site.width_m
+    top = plain.shape[0] - site.height_m * scale  # the header strip above the plan
+    rows = slice(round(top + (label.y - 0.6) * scale), round(top + (label.y + 0.6) * scale))
+    cols = slice(round((label.x - 1.0) * scale), round((label.x + 1.0) * scale))
+    window = (rows, cols)
+    letters = np.all(plain[window] == label.text, axis=2)  # the strokes' cores, not their blended edges
+    assert letters.sum() > 20  # the name is there
+    assert _has_colour(Image.fromarray(crossed[window]), PATH_RED) > 20  # and the path passes over it
+    assert np.array_equal(crossed[window][letters], plain[window][letters])  # every letter still shows
+
+
 def test_cli_renders_a_site_with_a_planned_path(tmp_path, capsys):
     out = tmp_path / "floor.png"
     assert main(["map", "render", "floor-f", "-o", str(out), "--path", "F-024:kitchen", "--scale", "8"]) == 0

@@ -54,15 +54,15 @@ def render_site(
     size = max(9, round(0.45 * scale))
     font = ImageFont.load_default(size=size)
     small = ImageFont.load_default(size=max(8, round(size * 0.8)))
+    if len(path) >= 2:  # under the labels, which stay readable where it passes
+        points = [(x * scale, y * scale) for x, y in path]
+        draw.line(points, fill=_PATH, width=max(2, round(0.12 * scale)))
+        for x, y in (points[0], points[-1]):  # rings, so the marker and its id show through
+            r = max(4, round(0.3 * scale))
+            draw.ellipse((x - r, y - r, x + r, y + r), outline=_PATH, width=max(2, round(0.08 * scale)))
     for room in rooms:
         at = (room.x * scale, room.y * scale)
         draw.text(at, room.name, fill=room.text, font=room.font(font, small), anchor="mm")
-    if len(path) >= 2:
-        points = [(x * scale, y * scale) for x, y in path]
-        draw.line(points, fill=_PATH, width=max(2, round(0.12 * scale)))
-        for x, y in (points[0], points[-1]):
-            r = max(3, round(0.2 * scale))
-            draw.ellipse((x - r, y - r, x + r, y + r), fill=_PATH)
     room_doors = {m for room in site.rooms.values() for m in room.marker_ids}
     for marker in site.markers.values():
         if marker.id in site.home_markers:
