@@ -334,6 +334,17 @@ def test_openapi_and_docs_are_served(client):
     assert client.get("/docs").status_code == 200
 
 
+def test_the_schema_documents_a_bad_request_as_the_400_problem_the_api_sends(client):
+    schema = client.get("/openapi.json").json()
+    responses = [op["responses"] for ops in schema["paths"].values() for op in ops.values()]
+    assert all("422" not in r for r in responses)
+    order = schema["paths"]["/orders"]["post"]["responses"]["400"]
+    assert order["content"]["application/json"]["schema"]["$ref"] == "#/components/schemas/Problem"
+    login(client)
+    refused = client.post("/orders", json={"room": 5})  # what a bad request really gets
+    assert refused.status_code == 400 and refused.json()["ok"] is False and "room" in refused.json()["msg"]
+
+
 def test_pages_carry_security_headers(client):
     page = client.get("/")
     assert page.status_code == 200 and "text/html" in page.headers["content-type"]

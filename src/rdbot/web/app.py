@@ -151,6 +151,7 @@ def create_app(
         swagger_ui_parameters={"validatorUrl": None},  # the public validator is not reachable offline
     )
     _add_error_handlers(app)
+    _document_errors_as_sent(app)
     _add_auth_routes(app, ctx)
     _add_robot_routes(app, ctx)
     _add_socket_route(app, ctx)
@@ -190,6 +191,26 @@ def _add_error_handlers(app: FastAPI) -> None:
     app.add_exception_handler(CommandError, command_error)
     app.add_exception_handler(RequestValidationError, validation_error)
     app.add_exception_handler(StarletteHTTPException, http_error)
+
+
+def _document_errors_as_sent(app: FastAPI) -> None:
+    """The OpenAPI schema lists a bad request as what the API sends (400, a `Problem`), not FastAPI's 422."""
+    generate = app.openapi
+
+    def openapi() -> dict[str, Any]:
+        if app.openapi_schema is None:
+            schema = generate()
+            for operations in schema.get("paths", {}).values():
+                for operation in operations.values():
+                    responses = operation.get("responses", {})
+                    if responses.pop("422", None) is not None and "400" not in responses:
+                        responses["400"] = {"description": "Bad Request", "content": {
+                            "application/json": {"schema": {"$ref": "#/components/schemas/Problem"}}}}
+            for unused in ("HTTPValidationError", "ValidationError"):
+                schema.get("components", {}).get("schemas", {}).pop(unused, None)
+        return app.openapi_schema
+
+    app.openapi = openapi  # type: ignore[method-assign]
 
 
 def _describe_validation(exc: RequestValidationError) -> str:
