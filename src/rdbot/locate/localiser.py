@@ -40,6 +40,12 @@ class LocaliserConfig:
     # A restarted brain resumes from the last saved estimate; the robot may have moved meanwhile.
     restart_position_m: float = 0.5
     restart_heading: float = math.radians(5.0)
+    # Gyro bias learning: the base calibrates its gyro once, at start, and hides what the bias wanders
+    # since behind its 1 deg/s dead band - except while it turns, when it adds it to the yaw.
+    turn_hold_s: float = 0.5  # the base counts as turning until this long after its reading last moved
+    bias_learn_rate: float = 0.3  # share of the bias a window of heading corrections shows, taken in
+    bias_min_turn_s: float = 20.0  # a window of corrections teaches the bias only after this much turning
+    bias_bound: float = math.radians(2.0)  # radians per second, either way
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,7 +99,10 @@ class Localiser:
     The first IMU reading only sets the reference; each later reading turns θ by its delta
     (positive clockwise, so θ increases). Each odometry delta advances the position along the
     heading midway through the packet's turn (x += d·cos θ, y += d·sin θ). The start pose counts
-    as an id-only fix made at `now` (default: the first update's time).
+    as an id-only fix made at `now` (default: the first update's time). The gyro bias the base's
+    start-up calibration left (or that wandered since) shows only while it turns; heading corrections
+    (measured marker yaws, wall matching) teach it and it is taken off each turning packet. It starts
+    at 0, a restarted brain's too (the saved pose does not carry it).
     """
 
     def __init__(
@@ -110,6 +119,11 @@ class Localiser:
         self._now = 0.0 if now is None else now
         self._scale = 1.0
         self._driven = (0.0, 0.0)  # the odometry's displacement since the last fix, metres
+        self._bias = 0.0  # the gyro's residual bias while the base turns, radians per second
+        self._packet_at: float | None = None  # the last telemetry packet's time
+        self._moved_at: float | None = None  # when the IMU reading last changed
+        self._turning_s = 0.0  # turning time since the last bias learning step
+        self._corrected = 0.0  # heading corrections since the last bias learning step, radians
 
     @property
     def pose(self) -> Pose:
@@ -133,6 +147,11 @@ class Localiser:
         """True metres per metre the base reports, learnt from marker fixes (1.0 until then)."""
         return self._scale
 
+    @property
+    def gyro_bias_dps(self) -> float:
+        """The residual gyro bias learnt from heading corrections, degrees per second (0 until then)."""
+        return math.degrees(self._bias)
+
     @classmethod
     def resumed(cls, saved: SavedPose, config: LocaliserConfig | None = None) -> Localiser:
         """A localiser starting from a saved estimate, its errors grown by the restart allowances."""
@@ -148,9 +167,15 @@ class Localiser:
         return SavedPose(self._pose, sigma.position_m, sigma.heading)
 
     def update(self, imu_deg: int, delta_cm: int, now: float) -> Pose:
-        """Apply one telemetry packet's IMU angle (int16 degrees) and odometry delta (cm)."""
+        """Apply one telemetry packet's IMU angle (int16 degrees) and odometry delta (cm).
+
+        While the base turns, the learnt gyro bias is taken off the packet's turn.
+        """
         turn = 0.0 if self._imu is None else math.radians(imu_delta_deg(self._imu, imu_deg))
         self._imu = imu_deg
+        turning_s = self._turning(turn, now)
+        self._turning_s += turning_s
+        turn -= self._bias * turning_s
         distance = delta_cm / 100.0 * self._scale
         mid = self._pose.theta + turn / 2.0
         self._pose = Pose(
@@ -168,8 +193,12 @@ class Localiser:
         return self._pose
 
     def shift(self, dx: float, dy: float, dtheta: float = 0.0) -> Pose:
-        """Move the estimate by (dx, dy) metres and turn it by `dtheta` (a wall-matching correction)."""
+        """Move the estimate by (dx, dy) metres and turn it by `dtheta` (a wall-matching correction).
+
+        A heading correction counts toward the gyro bias learning.
+        """
         self._pose = Pose(self._pose.x + dx, self._pose.y + dy, wrap_angle(self._pose.theta + dtheta))
+        self._learn_bias(dtheta)
         return self._pose
 
     def recalibrate(
@@ -201,12 +230,43 @@ class Localiser:
             gain = _gain(sigma_heading, c.measured_heading)
             theta = wrap_angle(theta + gain * wrap_angle(measured - theta))
             sigma_heading *= math.sqrt(1.0 - gain)
+            self._learn_bias(wrap_angle(theta - before.theta))
         x, y = sighted_position(detection, marker, theta)
         gain = _gain(prior.position_m, c.measured_position_m + detection.range_m * sigma_heading)
         self._pose = Pose(before.x + gain * (x - before.x), before.y + gain * (y - before.y), theta)
         self._learn_scale(x - before.x, y - before.y)
         self._fix(prior.position_m * math.sqrt(1.0 - gain), sigma_heading, when)
         return Recalibration(detection.marker_id, RecalKind.RANGE_BEARING, before, self._pose)
+
+    def _turning(self, turn: float, now: float) -> float:
+        """Seconds of this packet during which the base's rate was past its dead band, as far as it shows.
+
+        The reading moves in whole degrees: a base steering at a few degrees per second changes it
+        only every few packets, so the base counts as turning until `turn_hold_s` after a change.
+        """
+        previous = now if self._packet_at is None else self._packet_at
+        self._packet_at = now
+        if turn:
+            self._moved_at = now
+        hold = self._config.turn_hold_s
+        if self._moved_at is None or now - self._moved_at >= hold:
+            return 0.0
+        return min(now - previous, hold)
+
+    def _learn_bias(self, correction: float) -> None:
+        """Heading corrections, per second turned since the last learning step, are bias left in the turns.
+
+        The base adds its residual bias r to the yaw whenever it turns, so the corrections of a window
+        sum to -(r - learnt) times its turning time; a share of that is taken into the learnt bias.
+        """
+        self._corrected += correction
+        c = self._config
+        if self._turning_s < c.bias_min_turn_s:
+            return
+        bias = self._bias - c.bias_learn_rate * self._corrected / self._turning_s
+        self._bias = max(-c.bias_bound, min(c.bias_bound, bias))
+        self._turning_s = 0.0
+        self._corrected = 0.0
 
     def _learn_scale(self, dx: float, dy: float) -> None:
         """A measured fix's along-track error, per metre driven since the last fix, corrects the scale.
