@@ -1,6 +1,6 @@
 """Simulator benchmark: simulated seconds per wall second for the base controller + world on floor-f.
 
-Run: `python bench/sim.py [--seconds 120] [--people 6] [--seed 1] [--repeat 3]`.
+Run: `python bench/sim.py [--seconds 120] [--people 6] [--seed 1] [--repeat 5]`.
 Prints, measured in the same run on one core (nothing here is parallel), as simulated seconds per
 CPU second of this process (process_time), the best of `--repeat` runs, so other load on a shared
 machine counts as little as it can:
@@ -145,7 +145,7 @@ def main() -> None:
     parser.add_argument("--seconds", type=float, default=120.0, help="simulated seconds per run")
     parser.add_argument("--people", type=int, default=6)
     parser.add_argument("--seed", type=int, default=1)
-    parser.add_argument("--repeat", type=int, default=3, help="runs of each, the best one counts")
+    parser.add_argument("--repeat", type=int, default=5, help="runs of each, the best one counts")
     args = parser.parse_args()
     base_and_world(30.0, args.people, args.seed, 0.005)  # compiled code loaded, the walkers' planner warmed
     print(f"floor-f, {args.people} pedestrians, rangers 20 Hz, camera 4 Hz, {args.seconds:.0f} s per run, "

@@ -84,6 +84,14 @@ class Decoder(Generic[P]):
 
     def feed(self, chunk: bytes) -> list[P]:
         """The packets completed by this chunk (any bytes-like object, any length), in order."""
+        size = self._size
+        if len(chunk) == size and not self._pending and type(chunk) is bytes and chunk[0] == self._header:
+            packets: list[P] = []  # exactly one whole packet, as a live line mostly brings: no scan
+            if self._parse(chunk, 0, 1, packets.append) is None:
+                self._bytes += size
+                self._packets += 1
+                self._offset += size
+                return packets
         return self._scan(chunk, None)
 
     def feed_located(self, chunk: bytes) -> list[tuple[int, P]]:

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import enum
 import struct
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass, fields
 from typing import ClassVar, TypeVar
 
@@ -237,8 +237,10 @@ class Telemetry:
 
 _ACTIONS = tuple(Action)
 _EVENTS = tuple(Event)
-_iter_commands = struct.Struct("<xBi").iter_unpack
-_iter_fields = struct.Struct("<xBBBBhBBbBx").iter_unpack
+_COMMAND_FIELDS = struct.Struct("<xBi")
+_TELEMETRY_FIELDS = struct.Struct("<xBBBBhBBbBx")
+_iter_commands = _COMMAND_FIELDS.iter_unpack
+_iter_fields = _TELEMETRY_FIELDS.iter_unpack
 _iter_pairs = _TELEMETRY_PAIRS.iter_unpack
 
 
@@ -280,9 +282,15 @@ def _parse_commands(buf: bytes, start: int, count: int, append: Callable[[Comman
 def _parse_telemetries(
     buf: bytes, start: int, count: int, append: Callable[[Telemetry], None]
 ) -> _Reject | None:
-    data = buf[start : start + count * TELEMETRY_SIZE]
+    if count == 1:  # one packet, as a live line mostly brings: no slice, no iterators
+        rows: Iterable[tuple[tuple[int, ...], tuple[int, ...]]] = (
+            (_TELEMETRY_PAIRS.unpack_from(buf, start), _TELEMETRY_FIELDS.unpack_from(buf, start)),
+        )
+    else:
+        data = buf[start : start + count * TELEMETRY_SIZE]
+        rows = zip(_iter_pairs(data), _iter_fields(data), strict=True)
     pairs, events = _CRC8_PAIRS, _EVENTS
-    for (p0, p1, p2, p3, p4, p5), fields_ in zip(_iter_pairs(data), _iter_fields(data), strict=True):
+    for (p0, p1, p2, p3, p4, p5), fields_ in rows:
         # A CRC over the data followed by its own CRC is 0 (init 0, no final xor).
         if pairs[pairs[pairs[pairs[pairs[pairs[p0] << 8 ^ p1] << 8 ^ p2] << 8 ^ p3] << 8 ^ p4] << 8 ^ p5]:
             return _Reject.CRC
