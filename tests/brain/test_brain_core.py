@@ -243,7 +243,7 @@ def _pose_records(loop, since=0.0):
     return [(t, r) for t, out in loop.outputs if t > since for r in out.records if r.kind == "pose"]
 
 
-def test_the_pose_is_saved_at_most_once_a_second_while_it_changes_and_at_each_state_change():
+def test_the_pose_is_saved_at_most_once_a_second_while_it_changes_and_at_once_on_a_state_change_or_pivot():
     loop = Loop()
     loop.run(5.0, [ORDER], until=lambda: loop.state == "WAITING_LOADING")
     standing = loop.t
@@ -253,8 +253,11 @@ def test_the_pose_is_saved_at_most_once_a_second_while_it_changes_and_at_each_st
     leaving = loop.t
     assert [t for t, _ in _pose_records(loop, leaving - 0.01)] == [leaving]  # the state changed
     loop.run(10.0)
-    times = [t for t, _ in _pose_records(loop, leaving)]
-    assert len(times) >= 8
+    saved = [t for t, _ in _pose_records(loop, leaving)]
+    assert len(saved) >= 8
+    pivots = {t for t, c in loop.commands(leaving) if c.action in (Action.LEFT, Action.RIGHT)}
+    assert pivots and pivots <= set(saved)  # a pivot is saved at once, facing where it ends (see below)
+    times = [t for t in saved if t not in pivots]
     assert all(b - a >= 1.0 - 1e-9 for a, b in zip(times, times[1:], strict=False))
     _, last = _pose_records(loop)[-1]
     snap = loop.core.snapshot()
@@ -278,4 +281,24 @@ def test_a_restarted_brain_starts_from_the_saved_pose_with_its_uncertainty_grown
     assert math.hypot(snap["x"] - where.x, snap["y"] - where.y) < 0.5  # not the home marker
     assert math.hypot(snap["x"] - site.markers[29].x, snap["y"] - site.markers[29].y) > 1.0
     assert snap["uncertainty_m"] == pytest.approx(saved.position_m + 0.5, abs=0.05)
+    assert second.run(90.0, until=lambda: second.state == "WAITING_DELIVERY")
+
+
+def test_a_brain_that_dies_mid_pivot_leaves_its_successor_facing_where_the_base_ends_the_turn():
+    site = corridor_site()
+    mission = MissionMachine(site.room_markers)
+    first = Loop(site, mission=mission)
+    first.run(5.0, [ORDER], until=lambda: first.state == "WAITING_LOADING")
+    first.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: first.state == "GOING_TO_ROOM")
+    pivots = (Action.LEFT, Action.RIGHT)
+    assert first.run(2.0, until=lambda: any(c.action in pivots for _, c in first.commands(first.t - 0.01)))
+    first.run(0.1)  # the brain hangs here, early in the about-turn that leaves the kitchen
+    _, record = _pose_records(first)[-1]
+    first.base.advance(3.0)  # the base finishes the turn on its own
+    where = first.base.pose
+    second = Loop(site, restored=mission.saved(), last_pose=SavedPose.from_data(record.data))
+    second.base = KinematicBase(where)
+    second.run(0.05)
+    heading = math.radians(second.core.snapshot()["angle"])
+    assert abs(math.degrees(math.remainder(heading - where.theta, math.tau))) < 5.0
     assert second.run(90.0, until=lambda: second.state == "WAITING_DELIVERY")

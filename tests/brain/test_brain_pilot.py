@@ -182,24 +182,40 @@ def test_long_segments_are_cut_so_the_robot_aims_close_ahead():
     assert pilot.path[-1] == (site.markers[24].pose.x, site.markers[24].pose.y)
 
 
-def test_an_obstacle_that_made_the_robot_evade_is_planned_around_while_remembered():
+def _lanes(pilot):
+    """The rows (rounded metres) the path takes beside the island."""
+    return {round(y) for x, y in pilot.path if 4.5 < x < 7.5}
+
+
+def _evade_in_the_upper_lane(placed=True):
+    """Meet an obstacle in the upper lane, wait, evade (pivot, no room ahead): the pilot and its t, lanes."""
     site = corridor_site(island=True)
     pilot = Pilot(site.grid(), CONFIG)
-    goal = site.markers[24].pose
-    pilot.go_to(24, goal, 0.0)
+    pilot.go_to(24, site.markers[24].pose, 0.0)
     blocked = Ranges(left=0.5, right=0.3, front=0.15, back=2.0)
     here = Pose(3.5, 0.6, 0.0)  # in the upper lane (y down: above the island), facing +x
-    pilot.step(here, Ranges(0.5, 0.3, 2.0, 2.0), 0.2)
-    lanes = {round(y) for _, y in pilot.path if 4.5 < _ < 7.5}
+    pilot.step(here, Ranges(0.5, 0.3, 2.0, 2.0), 0.2, placed=placed)
+    lanes = _lanes(pilot)
     assert pilot.obstacle(blocked, 0.3)
     t = 0.4
     while t < 6.0:
-        pilot.step(here, blocked, t)
+        pilot.step(here, blocked, t, placed=placed)
         t = round(t + 0.2, 6)
     turned = Pose(3.5, 0.6, -math.pi / 2)  # the pivot toward the freer (left) side, then no room ahead
-    step = pilot.step(turned, Ranges(0.3, 0.3, 0.25, 2.0), t)
+    step = pilot.step(turned, Ranges(0.3, 0.3, 0.25, 2.0), t, placed=placed)
     assert NavEvent.PLANNED in [n.event for n in step.notices]
-    other = {round(y) for x, y in pilot.path if 4.5 < x < 7.5}
+    return pilot, t, lanes
+
+
+def test_an_obstacle_that_made_the_robot_evade_is_planned_around_while_remembered():
+    pilot, t, lanes = _evade_in_the_upper_lane()
+    other = _lanes(pilot)
     assert other and other.isdisjoint(lanes)  # the replan takes the other lane
-    pilot.step(here, Ranges(0.5, 0.3, 2.0, 2.0), t + CONFIG.obstacle_memory_s + 1.0)  # a replan is due
-    assert {round(y) for x, y in pilot.path if 4.5 < x < 7.5} == lanes  # forgotten: the short way again
+    later = t + CONFIG.obstacle_memory_s + 1.0  # a replan is due
+    pilot.step(Pose(3.5, 0.6, 0.0), Ranges(0.5, 0.3, 2.0, 2.0), later)
+    assert _lanes(pilot) == lanes  # forgotten: the short way again
+
+
+def test_an_obstacle_met_before_a_resumed_brain_sees_a_marker_is_not_remembered():
+    pilot, _, lanes = _evade_in_the_upper_lane(placed=False)  # the pose may be off by what the base did alone
+    assert _lanes(pilot) == lanes  # no mark where the obstacle only might be: the way stays open

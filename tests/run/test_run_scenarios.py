@@ -201,6 +201,27 @@ def test_the_brain_killed_mid_corridor_resumes_from_its_saved_pose(tmp_path):
     _assert_store_complete(sim, delivered=1)
 
 
+def test_a_brain_hung_mid_turn_is_resumed_facing_the_right_way_and_takes_the_short_way(tmp_path):
+    # The supervisor's panic reset as `rdbot brain` does it: the loop stops ticking while the base
+    # finishes the about-turn it was told to make at the kitchen, then a new brain resumes from the
+    # store. Resumed with the heading of before the turn, it drove into the wall, marked the corridor
+    # to F-030 as blocked, and went round the whole floor (65 m instead of 11).
+    sim = _simulate(tmp_path, seed=0, orders=("F-030",))
+    watch = scenario.Scenario(sim)
+    assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
+    sim.run_for(0.5)
+    sim.hang_brain(4.0)
+    sim.step()
+    heading_error = math.degrees(math.radians(sim.service.core.snapshot()["angle"]) - sim.world.truth.theta)
+    assert abs(math.remainder(heading_error, 360.0)) < 15.0
+    result = watch.run()
+    assert result["delivered"] == 1, result["deliveries"]
+    assert result["collisions"] == 0, result["collision_log"]
+    assert result["distance_m"] < 20.0, "there and back, not round the floor"
+    assert sim.brain_restarts == 1
+    _assert_store_complete(sim, delivered=1)
+
+
 def test_parked_trolleys_are_seeded_and_clear_of_home():
     from rdbot.run.lockstep import parked_trolleys
 

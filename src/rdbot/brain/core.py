@@ -12,7 +12,7 @@ import math
 import secrets
 from collections import deque
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 from rdbot.brain.api import SYSTEM, Actor, Message, Record, Request, Role
@@ -33,6 +33,8 @@ from rdbot.sites.model import Site
 _RECENT_ALERTS = 20
 _SAVE_MOVED_M = 0.01  # the saved pose is rewritten only once the estimate has moved this far...
 _SAVE_TURNED = math.radians(1.0)  # ...or turned this much
+_PIVOTS = {Action.RIGHT: 1.0, Action.LEFT: -1.0}  # the way each pivot turns θ
+_HALTS = frozenset({Action.FWD, Action.BACK, Action.STOP, Action.UNLOCK})  # each ends a pivot on the base
 
 
 @dataclass(frozen=True, slots=True)
@@ -99,6 +101,8 @@ class BrainCore:
         self._stall_told = False  # staff hear of the first stall of each leg
         self._saved: tuple[Pose, MissionState] | None = None  # the pose last saved, and the state then
         self._next_save = 0.0
+        self._pivot_to: tuple[float, float] | None = None  # a pivot under way: (heading it ends at, its way)
+        self._save_now = False
         self._walls = WallMatcher(site.walls(), site.meters_per_pixel)
         self._grid = site.grid()
         self._pilot = Pilot(self._grid, self._config)
@@ -146,6 +150,7 @@ class BrainCore:
         if now >= self._next_step:
             self._next_step = max(self._next_step + self._config.nav_step_s, now)
             self._nav_step(now)
+        self._track_pivot(fx.commands)
         self._save_pose(now)
         if now >= self._next_push:
             period = self._config.pose_push_s if self._pilot.moving else self._config.idle_push_s
@@ -275,18 +280,42 @@ class BrainCore:
         text = f"no valid telemetry from the base for {now - heard:.1f} s: no motion until it is back"
         self._alert(text, "telemetry_lost")
 
+    def _track_pivot(self, commands: Sequence[Command]) -> None:
+        """Follow the pivot the base is carrying out: it ends it on its own, brain or no brain."""
+        theta = self._localiser.pose.theta
+        for command in commands:
+            way = _PIVOTS.get(command.action)
+            if way is not None:
+                self._pivot_to = (wrap_angle(theta + way * math.radians(command.arg)), way)
+                self._save_now = True
+            elif command.action in _HALTS:
+                self._pivot_to = None
+        if self._pivot_to is not None:
+            heading, way = self._pivot_to
+            rest = wrap_angle(heading - theta)
+            if abs(rest) < math.pi / 2 and way * rest <= 0.0:  # turned as far (or further: the wheels' lag)
+                self._pivot_to = None
+
     def _save_pose(self, now: float) -> None:
-        """A "pose" record at most every `pose_save_s` while the estimate changes, and on a state change."""
-        pose, state = self._localiser.pose, self._mission.state
-        if self._saved is not None:
+        """A "pose" record at most every `pose_save_s` while the estimate changes, at once on a state change.
+
+        While a pivot runs, the pose saved faces where the pivot ends (saved at once when it is sent):
+        a brain that hangs or dies mid-turn leaves the base to finish it, and a successor starting from
+        the heading of before the turn would be off by all of it (90° at the kitchen's first pivot).
+        """
+        estimate, state = self._localiser.pose, self._mission.state
+        pose = estimate if self._pivot_to is None else Pose(estimate.x, estimate.y, self._pivot_to[0])
+        if self._saved is not None and not self._save_now:
             last, last_state = self._saved
             turned = abs(wrap_angle(pose.theta - last.theta))
             moved = pose.distance_to(last) >= _SAVE_MOVED_M or turned >= _SAVE_TURNED
             if state == last_state and (now < self._next_save or not moved):
                 return
         self._saved = (pose, state)
+        self._save_now = False
         self._next_save = now + self._config.pose_save_s
-        self._fx.records.append(Record("pose", self._localiser.saved().as_data(), now))
+        saved = replace(self._localiser.saved(), pose=pose)
+        self._fx.records.append(Record("pose", saved.as_data(), now))
 
     # -- navigation ----------------------------------------------------------------------------------
 
@@ -294,7 +323,7 @@ class BrainCore:
         if self._lost:
             self._fx.commands.append(STOP if self._pilot.moving else HEARTBEAT)
             return
-        step = self._pilot.step(self._localiser.pose, self._ranges, now)
+        step = self._pilot.step(self._localiser.pose, self._ranges, now, placed=self._localiser.confirmed)
         self._fx.commands.append(step.command)
         self._fx.commands += self._repeats.due()
         self._on_notices(step.notices, now)

@@ -193,19 +193,23 @@ class Pilot:
         """The robot is held in place while driving: the guard waits, backs off and evades; False if not."""
         return self._phase is PilotPhase.DRIVING and self._guard.stalled(now)
 
-    def step(self, pose: Pose, ranges: Ranges, now: float) -> PilotStep:
-        """One navigation step (every `nav_step_s`): exactly one command for the base."""
+    def step(self, pose: Pose, ranges: Ranges, now: float, *, placed: bool = True) -> PilotStep:
+        """One navigation step (every `nav_step_s`): exactly one command for the base.
+
+        `placed`: whether `pose` can place on the map an obstacle met now (False for a resumed brain
+        until its first marker: the robot moved while no brain watched).
+        """
         if self._phase in _STANDING:
             if self._phase is PilotPhase.UNCONFIRMED and self._confirmed(now):
                 return self._arrive(now)
             return PilotStep(HEARTBEAT)
         if self._phase is PilotPhase.DRIVING:
-            return self._drive(pose, ranges, now)
+            return self._drive(pose, ranges, now, placed)
         if self._phase is PilotPhase.NO_PATH:
             if now < self._replan_at:
                 return PilotStep(HEARTBEAT)
             self._phase = PilotPhase.DRIVING
-            return self._drive(pose, ranges, now)
+            return self._drive(pose, ranges, now, placed)
         if self._confirmed(now):
             return self._arrive(now)
         if self._phase is PilotPhase.ALIGNING:
@@ -214,11 +218,11 @@ class Pilot:
 
     # -- driving ---------------------------------------------------------------------------------------
 
-    def _drive(self, pose: Pose, ranges: Ranges, now: float) -> PilotStep:
+    def _drive(self, pose: Pose, ranges: Ranges, now: float, placed: bool) -> PilotStep:
         notices: tuple[NavNotice, ...] = ()
         if self._guard.active:
             guarded = self._guard.step(ranges, pose.theta, self._to_goal(pose), now)
-            if any(n.event is NavEvent.EVADING for n in guarded.notices):
+            if placed and any(n.event is NavEvent.EVADING for n in guarded.notices):
                 self._remember(pose, 0.0 if self._guard.for_stall else ranges.front, now)
             if guarded.command is not None:
                 return PilotStep(guarded.command, guarded.notices)
@@ -281,7 +285,13 @@ class Pilot:
         return self._corners(last, start, goal)
 
     def _remember(self, pose: Pose, front_m: float, now: float) -> None:
-        """Mark the obstacle that made the robot evade, so that the replan looks for another way."""
+        """Mark the obstacle that made the robot evade, so that the replan looks for another way.
+
+        Only while the pose can place it (see `step`): a mark put where the robot merely believes it
+        met something can close the corridor it truly has to take (a resumed brain 96° off met a
+        wall, marked the open corridor to the room and drove round the floor). Unmarked, the obstacle
+        met again counts toward the guard's hold like any other.
+        """
         c = self._config
         reach = front_m + c.obstacle_mark_m
         x, y = pose.x + reach * math.cos(pose.theta), pose.y + reach * math.sin(pose.theta)

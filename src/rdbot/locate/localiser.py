@@ -124,6 +124,7 @@ class Localiser:
         self._moved_at: float | None = None  # when the IMU reading last changed
         self._turning_s = 0.0  # turning time since the last bias learning step
         self._corrected = 0.0  # heading corrections since the last bias learning step, radians
+        self._confirmed = True  # False from a resume until the first marker fix
 
     @property
     def pose(self) -> Pose:
@@ -143,6 +144,11 @@ class Localiser:
         return Uncertainty(position, heading, self._since_fix_m)
 
     @property
+    def confirmed(self) -> bool:
+        """False from `resumed` until the first marker fix: the robot may have moved while unwatched."""
+        return self._confirmed
+
+    @property
     def odometry_scale(self) -> float:
         """True metres per metre the base reports, learnt from marker fixes (1.0 until then)."""
         return self._scale
@@ -159,6 +165,7 @@ class Localiser:
         c = localiser._config
         localiser._sigma_fix_m = saved.position_m + c.restart_position_m
         localiser._sigma_fix_heading = saved.heading + c.restart_heading
+        localiser._confirmed = False
         return localiser
 
     def saved(self) -> SavedPose:
@@ -286,6 +293,7 @@ class Localiser:
         self._scale = max(low, min(high, self._scale * (1.0 + c.scale_learn_rate * error)))
 
     def _fix(self, position_m: float, heading: float, now: float) -> None:
+        self._confirmed = True
         self._driven = (0.0, 0.0)
         self._sigma_fix_m = position_m
         self._sigma_fix_heading = heading

@@ -110,6 +110,21 @@ class Simulation:
             self.service.subscribe(listener)
         self.brain_restarts += 1
 
+    def hang_brain(self, seconds: float) -> None:
+        """The brain's loop hangs for `seconds`, then is killed and replaced (`restart_brain`).
+
+        Meanwhile the base, the world and the wire go on: the base carries out its last command
+        until its own watchdog stops it, and what it sends meanwhile is lost (the line drops what a
+        stopped reader leaves unread), as are the camera's detections. Requests wait for the new
+        brain, as a dashboard retries.
+        """
+        end = self.now + seconds
+        while self.now < end:
+            self._step_world()
+            self.brain_link.read()
+            self.world.take_detections()
+        self.restart_brain()
+
     def _hear(self, message: Message) -> None:
         self.messages.append((self.now, message))
         if self.people is not None:
@@ -119,16 +134,19 @@ class Simulation:
 
     def step(self) -> None:
         """Advance everything by one step."""
-        dt = self.options.step_s
-        step_base(self.base, self.world, self.base_link, dt)
-        self.now = self.world.now
-        self._hands(self.now)
+        self._step_world()
         telemetry = self.brain_link.read()
         detections = self.world.take_detections()
         if telemetry or detections or self._pending or self.now >= self._next_brain:
             requests, self._pending[:] = tuple(self._pending), []
             self.service.tick(telemetry, detections, requests)
             self._next_brain = self.now + self.options.brain_period_s
+
+    def _step_world(self) -> None:
+        """The base, the world and the ward's hands, one step on."""
+        step_base(self.base, self.world, self.base_link, self.options.step_s)
+        self.now = self.world.now
+        self._hands(self.now)
 
     def run_for(self, seconds: float, *, until: Callable[[], bool] | None = None) -> bool:
         """Step for `seconds` of simulated time, or until `until()` holds; True if it did."""
