@@ -243,7 +243,7 @@ def _pose_records(loop, since=0.0):
     return [(t, r) for t, out in loop.outputs if t > since for r in out.records if r.kind == "pose"]
 
 
-def test_the_pose_is_saved_at_most_once_a_second_while_it_changes_and_at_once_on_a_state_change_or_pivot():
+def test_the_pose_is_saved_at_most_once_a_second_while_it_changes_and_at_once_when_a_leg_or_a_move_starts():
     loop = Loop()
     loop.run(5.0, [ORDER], until=lambda: loop.state == "WAITING_LOADING")
     standing = loop.t
@@ -255,13 +255,18 @@ def test_the_pose_is_saved_at_most_once_a_second_while_it_changes_and_at_once_on
     loop.run(10.0)
     saved = [t for t, _ in _pose_records(loop, leaving)]
     assert len(saved) >= 8
-    pivots = {t for t, c in loop.commands(leaving) if c.action in (Action.LEFT, Action.RIGHT)}
-    assert pivots and pivots <= set(saved)  # a pivot is saved at once, facing where it ends (see below)
-    times = [t for t in saved if t not in pivots]
+    starts, last = set(), None  # a pivot or a drive setting off: saved at once, as where it ends (below)
+    for t, c in loop.commands(leaving):
+        if c.action in (Action.LEFT, Action.RIGHT) or (c.action is Action.FWD and last is not Action.FWD):
+            starts.add(t)
+        if c.action is not Action.HEARTBEAT:
+            last = c.action
+    assert starts and starts <= set(saved)
+    times = [t for t in saved if t not in starts]
     assert all(b - a >= 1.0 - 1e-9 for a, b in zip(times, times[1:], strict=False))
     _, last = _pose_records(loop)[-1]
-    snap = loop.core.snapshot()
-    assert (last.data["x"], last.data["y"]) == pytest.approx((snap["x"], snap["y"]), abs=0.5)
+    loop.base.advance(3.0)  # were the brain to stop now, the base would drive on until its watchdog
+    assert (last.data["x"], last.data["y"]) == pytest.approx((loop.base.pose.x, loop.base.pose.y), abs=0.5)
 
 
 def test_a_restarted_brain_starts_from_the_saved_pose_with_its_uncertainty_grown():
@@ -273,6 +278,7 @@ def test_a_restarted_brain_starts_from_the_saved_pose_with_its_uncertainty_grown
     first.run(6.0)
     _, record = _pose_records(first)[-1]
     saved = SavedPose.from_data(record.data)
+    first.base.advance(3.0)  # the brain is gone: the base drives on until its watchdog stops it
     where = first.base.pose
     second = Loop(site, restored=mission.saved(), last_pose=saved)
     second.base = KinematicBase(where)

@@ -16,6 +16,8 @@ class BrainConfig:
     nav_step_s: float = 0.2  # one navigation step, and one command to the base, per period
     replan_s: float = 2.0  # replan the path this often while driving
     command_gap_s: float = 0.5  # never more than this between two commands (the base watchdog is 3 s)
+    base_watchdog_s: float = 3.0  # the base stops on its own this long after the last command (SPEC §2)
+    telemetry_period_s: float = 0.05  # the base sends a packet this often, in its own time (SPEC §1)
     command_repeats: int = 3  # hatch, unlock and LCD commands go out this many times (steps apart)
     telemetry_loss_s: float = 1.0  # no valid telemetry this long: alert, stop commanding motion
     pose_push_s: float = 0.2  # robot_pos while moving (at least 5 a second)

@@ -34,7 +34,8 @@ _RECENT_ALERTS = 20
 _SAVE_MOVED_M = 0.01  # the saved pose is rewritten only once the estimate has moved this far...
 _SAVE_TURNED = math.radians(1.0)  # ...or turned this much
 _PIVOTS = {Action.RIGHT: 1.0, Action.LEFT: -1.0}  # the way each pivot turns θ
-_HALTS = frozenset({Action.FWD, Action.BACK, Action.STOP, Action.UNLOCK})  # each ends a pivot on the base
+_MOTIONS = frozenset({*_PIVOTS, Action.FWD, Action.BACK, Action.STOP, Action.UNLOCK})  # each ends the last
+_CRUISE_SMOOTHING = 0.1  # weight of each packet in the running odometry per packet of a drive
 
 
 @dataclass(frozen=True, slots=True)
@@ -102,6 +103,8 @@ class BrainCore:
         self._saved: tuple[Pose, MissionState] | None = None  # the pose last saved, and the state then
         self._next_save = 0.0
         self._pivot_to: tuple[float, float] | None = None  # a pivot under way: (heading it ends at, its way)
+        self._driving = False  # FWD was the last motion sent: the base drives on until its watchdog
+        self._cruise_m = 0.0  # metres per telemetry packet while driving forward (the base's own time)
         self._save_now = False
         self._walls = WallMatcher(site.walls(), site.meters_per_pixel)
         self._grid = site.grid()
@@ -150,7 +153,7 @@ class BrainCore:
         if now >= self._next_step:
             self._next_step = max(self._next_step + self._config.nav_step_s, now)
             self._nav_step(now)
-        self._track_pivot(fx.commands)
+        self._track_motion(fx.commands)
         self._save_pose(now)
         if now >= self._next_push:
             period = self._config.pose_push_s if self._pilot.moving else self._config.idle_push_s
@@ -193,6 +196,8 @@ class BrainCore:
         self._heard_at = now
         self._ranges = Ranges.from_telemetry(packet)
         pose = self._localiser.update(packet.imu_deg, packet.delta_cm, now)
+        if self._driving:
+            self._cruise_m += _CRUISE_SMOOTHING * (packet.delta_cm / 100.0 - self._cruise_m)
         turn = 0 if previous is None else imu_delta_deg(previous.imu_deg, packet.imu_deg)
         stall = self._stalls.observe(self._ranges, turn, packet.delta_cm / 100.0, pose, now)
         if stall is not None:
@@ -280,16 +285,19 @@ class BrainCore:
         text = f"no valid telemetry from the base for {now - heard:.1f} s: no motion until it is back"
         self._alert(text, "telemetry_lost")
 
-    def _track_pivot(self, commands: Sequence[Command]) -> None:
-        """Follow the pivot the base is carrying out: it ends it on its own, brain or no brain."""
+    def _track_motion(self, commands: Sequence[Command]) -> None:
+        """Follow what the base is carrying out, which it ends on its own, brain or no brain."""
         theta = self._localiser.pose.theta
         for command in commands:
+            if command.action not in _MOTIONS:
+                continue  # HEARTBEAT, the LCD, the hatch: the base carries on
             way = _PIVOTS.get(command.action)
+            driving = command.action is Action.FWD
+            self._save_now |= way is not None or (driving and not self._driving)
+            self._driving = driving
+            self._pivot_to = None
             if way is not None:
                 self._pivot_to = (wrap_angle(theta + way * math.radians(command.arg)), way)
-                self._save_now = True
-            elif command.action in _HALTS:
-                self._pivot_to = None
         if self._pivot_to is not None:
             heading, way = self._pivot_to
             rest = wrap_angle(heading - theta)
@@ -299,12 +307,12 @@ class BrainCore:
     def _save_pose(self, now: float) -> None:
         """A "pose" record at most every `pose_save_s` while the estimate changes, at once on a state change.
 
-        While a pivot runs, the pose saved faces where the pivot ends (saved at once when it is sent):
-        a brain that hangs or dies mid-turn leaves the base to finish it, and a successor starting from
-        the heading of before the turn would be off by all of it (90° at the kitchen's first pivot).
+        The pose saved is where the base leaves the robot if no command follows (saved at once when a
+        pivot or a drive starts): a brain that hangs or dies leaves the base to finish a pivot and to
+        drive on until its watchdog, and a successor starting from the pose of before would be off by
+        all of it (90° at the kitchen's first pivot, a metre along a corridor).
         """
-        estimate, state = self._localiser.pose, self._mission.state
-        pose = estimate if self._pivot_to is None else Pose(estimate.x, estimate.y, self._pivot_to[0])
+        pose, state = self._left_at(), self._mission.state
         if self._saved is not None and not self._save_now:
             last, last_state = self._saved
             turned = abs(wrap_angle(pose.theta - last.theta))
@@ -316,6 +324,18 @@ class BrainCore:
         self._next_save = now + self._config.pose_save_s
         saved = replace(self._localiser.saved(), pose=pose)
         self._fx.records.append(Record("pose", saved.as_data(), now))
+
+    def _left_at(self) -> Pose:
+        """Where the base leaves the robot on its own: a pivot at its end, a drive at its watchdog or before
+        what is ahead (the odometry per packet, in the base's own time, the same whatever the clocks)."""
+        pose, c = self._localiser.pose, self._config
+        if self._pivot_to is not None:
+            return Pose(pose.x, pose.y, self._pivot_to[0])
+        if not self._driving:
+            return pose
+        coast = self._cruise_m * c.base_watchdog_s / c.telemetry_period_s
+        reach = max(0.0, min(coast, self._ranges.front - c.obstacle_m))
+        return Pose(pose.x + reach * math.cos(pose.theta), pose.y + reach * math.sin(pose.theta), pose.theta)
 
     # -- navigation ----------------------------------------------------------------------------------
 
