@@ -203,9 +203,7 @@ def test_detections_recalibrate_report_the_correction_and_unknown_ids():
 def test_restart_resumes_with_the_given_start_pose():
     site = corridor_site()
     mission = MissionMachine(site.room_markers)
-    first = Loop(site, mission=mission)
-    first.run(5.0, [ORDER], until=lambda: first.state == "WAITING_LOADING")
-    first.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: first.state == "GOING_TO_ROOM")
+    first = _loaded_and_leaving(site, mission)
     first.run(10.0)
     saved = mission.saved()
     where = first.base.pose
@@ -237,6 +235,14 @@ def test_a_truncated_or_corrupted_packet_is_dropped_and_counted():
     snap = loop.core.snapshot()
     assert snap["telemetry"]["crc_failures"] == 1
     assert snap["telemetry"]["packets"] == 1
+
+
+def _loaded_and_leaving(site, mission):
+    """A brain on `mission` that took ORDER, was loaded, and has just set off for the room."""
+    loop = Loop(site, mission=mission)
+    loop.run(5.0, [ORDER], until=lambda: loop.state == "WAITING_LOADING")
+    loop.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: loop.state == "GOING_TO_ROOM")
+    return loop
 
 
 def _pose_records(loop, since=0.0):
@@ -272,9 +278,7 @@ def test_the_pose_is_saved_at_most_once_a_second_while_it_changes_and_at_once_wh
 def test_a_restarted_brain_starts_from_the_saved_pose_with_its_uncertainty_grown():
     site = corridor_site()
     mission = MissionMachine(site.room_markers)
-    first = Loop(site, mission=mission)
-    first.run(5.0, [ORDER], until=lambda: first.state == "WAITING_LOADING")
-    first.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: first.state == "GOING_TO_ROOM")
+    first = _loaded_and_leaving(site, mission)
     first.run(6.0)
     _, record = _pose_records(first)[-1]
     saved = SavedPose.from_data(record.data)
@@ -293,9 +297,7 @@ def test_a_restarted_brain_starts_from_the_saved_pose_with_its_uncertainty_grown
 def test_a_brain_that_dies_mid_pivot_leaves_its_successor_facing_where_the_base_ends_the_turn():
     site = corridor_site()
     mission = MissionMachine(site.room_markers)
-    first = Loop(site, mission=mission)
-    first.run(5.0, [ORDER], until=lambda: first.state == "WAITING_LOADING")
-    first.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: first.state == "GOING_TO_ROOM")
+    first = _loaded_and_leaving(site, mission)
     pivots = (Action.LEFT, Action.RIGHT)
     assert first.run(2.0, until=lambda: any(c.action in pivots for _, c in first.commands(first.t - 0.01)))
     first.run(0.1)  # the brain hangs here, early in the about-turn that leaves the kitchen
