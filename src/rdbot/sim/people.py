@@ -140,7 +140,7 @@ class _Person:
 class Crowd:
     """Every person in the world: `think` chooses where each wants to go; `discs` (x, y, radius) and
     `motion` (columns `raycast.VX`...: velocity, wanted velocity, how near each comes to the robot's
-    centre, clearance known; views `velocities`, `wanted`, `keep_off`) are the arrays
+    centre, clearance known; views `velocities`, `wanted`) are the arrays
     `physics.advance` moves them with."""
 
     def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
@@ -191,11 +191,6 @@ class Crowd:
     def wanted(self) -> np.ndarray:
         """The velocity each wants, m/s (a view of `motion`)."""
         return self.motion[:, raycast.WANT_X : raycast.WANT_Y + 1]
-
-    @property
-    def keep_off(self) -> np.ndarray:
-        """How near each comes to the robot's centre, m (a view of `motion`)."""
-        return self.motion[:, raycast.KEEP_OFF]
 
     def populate(self, count: int, avoid: tuple[float, float], keep_away_m: float = 1.5) -> None:
         """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""
