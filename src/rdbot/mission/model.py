@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import enum
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -176,3 +176,43 @@ class SavedMission:
             keypad_locked=bool(mission.get("keypad_locked", False)),
             returning_tray=mission.get("returning_tray"),
         )
+
+    def check(self, rooms: Mapping[str, tuple[int, ...]]) -> None:
+        """ValueError if this contradicts itself (state vs. its order) or names a room `rooms` lacks."""
+        expected = _ORDER_STATES.get(self.state)
+        current = self.current
+        if expected is None and current is not None:
+            raise ValueError(f"a saved {self.state} mission has no current order, got order {current.id!r}")
+        if expected is not None and (current is None or current.status is not expected):
+            found = f"order {current.id!r} {current.status}" if current else "no order"
+            raise ValueError(f"a saved {self.state} mission needs its order {expected}, got {found}")
+        for order in (*self.queue, *([current] if current else [])):
+            if order.room not in rooms:
+                raise ValueError(
+                    f"saved order {order.id!r} is for room {order.room!r}, which this site does not have:"
+                    " restore the site's room or cancel the order in the store"
+                )
+
+
+_ORDER_STATES = {
+    MissionState.GOING_TO_KITCHEN: OrderStatus.ACTIVE,
+    MissionState.WAITING_LOADING: OrderStatus.ACTIVE,
+    MissionState.GOING_TO_ROOM: OrderStatus.LOADED,
+    MissionState.WAITING_DELIVERY: OrderStatus.LOADED,
+}
+
+
+def site_rooms_checked(site_rooms: Mapping[str, int | Sequence[int]]) -> dict[str, tuple[int, ...]]:
+    """Room name → its marker ids (the first is driven to); ValueError naming a bad room or marker."""
+    if not site_rooms:
+        raise ValueError("site_rooms must name at least one room, e.g. {'F-024': 24}")
+    rooms: dict[str, tuple[int, ...]] = {}
+    for room, markers in site_rooms.items():
+        ids = (markers,) if isinstance(markers, int) else tuple(markers)
+        if not isinstance(room, str) or not room or not ids:
+            raise ValueError(f"site_rooms: each room needs a name and a marker id, got {room!r}: {markers!r}")
+        for marker in ids:
+            if isinstance(marker, bool) or not isinstance(marker, int) or not 0 <= marker <= 249:
+                raise ValueError(f"site_rooms: room {room!r} has marker {marker!r}; marker ids are 0..249")
+        rooms[room] = ids
+    return rooms
