@@ -31,8 +31,8 @@ from starlette.responses import JSONResponse
 from starlette.routing import Route
 from websockets.asyncio.server import broadcast, serve
 
-from rdbot.brain.api import Message
 from rdbot.geometry import Detection
+from rdbot.vocab import Message
 from rdbot.web.accounts import ScryptParams, open_accounts
 from rdbot.web.app import create_app
 from rdbot.web.service import MarkerInfo, RoomInfo, SiteMap, SubmitResult

@@ -6,13 +6,13 @@ import math
 import pytest
 from brain_world import KinematicBase, camera, corridor_site
 
-from rdbot.brain.api import Actor, Request, Role
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Detection, Pose
 from rdbot.locate import SavedPose
 from rdbot.mission import MissionMachine
 from rdbot.protocol import Action, Command, Telemetry
+from rdbot.vocab import Actor, Request, Role
 
 NURSE = Actor(Role.STAFF, "nurse")
 PATIENT = Actor(Role.PATIENT, "patient", room="F-024")

@@ -8,12 +8,12 @@ import re
 from brain_world import KinematicBase, corridor_site
 from test_brain_core import NURSE, ORDER, Loop
 
-from rdbot.brain.api import Request
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.safety import Ranges
 from rdbot.brain.stall import StallDetector
 from rdbot.geometry import Pose
 from rdbot.protocol import Action, Command
+from rdbot.vocab import Request
 
 FWD = Command(Action.FWD)
 HELD = Ranges(left=0.6, right=0.9, front=1.20, back=1.40)

@@ -5,9 +5,9 @@ from __future__ import annotations
 import itertools
 from collections.abc import Iterable
 
-from rdbot.brain.api import SYSTEM, Actor, Request, Role
 from rdbot.mission import MissionConfig, MissionMachine, MissionState, Outcome
 from rdbot.protocol import Action
+from rdbot.vocab import SYSTEM, Actor, Request, Role
 
 ROOMS = {"F-024": 24, "F-025": 25, "F-034": (34, 134)}
 STAFF = Actor(Role.STAFF, "infirmier")

@@ -84,7 +84,7 @@ def test_cancel_then_the_next_order_starts_from_the_kitchen(robot):
 @pytest.mark.parametrize(
     ("fields", "reason"),
     [
-        ({}, "order_cancelled: id must be a non-empty text of at most 64 characters, got None"),
+        ({}, "order_cancelled: `id` must be 1-40 letters, digits, '.', '_' or '-', got None"),
         ({"id": ["A1"]}, "got ['A1']"),
         ({"id": "ZZ"}, "order_cancelled refused: there is no order 'ZZ'"),
     ],

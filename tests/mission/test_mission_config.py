@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from rdbot.brain.api import SYSTEM, Request
 from rdbot.mission import MissionConfig, MissionMachine
+from rdbot.vocab import SYSTEM, Request
 
 
 def test_the_defaults_are_the_spec_figures():

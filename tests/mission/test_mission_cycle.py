@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from mission_support import PATIENT_24, STAFF, S, actions, audit_events, commands, lcd
 
-from rdbot.brain.api import SYSTEM
 from rdbot.protocol import Action
+from rdbot.vocab import SYSTEM
 
 
 def test_the_full_delivery_cycle(robot):

@@ -9,9 +9,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from mission_support import PATIENT_24, PATIENT_25, STAFF, Robot, S
 
-from rdbot.brain.api import SYSTEM
 from rdbot.mission import OrderStatus
 from rdbot.store import Store
+from rdbot.vocab import SYSTEM
 
 ACTORS = st.sampled_from([STAFF, SYSTEM, PATIENT_24, PATIENT_25])
 IDS = st.sampled_from(["A1", "A2", "A3", "A4", "A5", "A6", "A7", "", 7, None])

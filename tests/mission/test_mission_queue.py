@@ -5,8 +5,8 @@ from __future__ import annotations
 import pytest
 from mission_support import PATIENT_24, STAFF, Robot, S, actions
 
-from rdbot.brain.api import SYSTEM, Request
 from rdbot.mission import MissionConfig
+from rdbot.vocab import SYSTEM, Request
 
 
 def test_orders_arriving_while_busy_wait_in_order_of_arrival(robot):
@@ -63,9 +63,9 @@ def test_orders_are_queued_while_charging_and_start_once_charged(robot):
     [
         ({}, "new_order needs field 'order': an object with 'id' and 'room'"),
         ({"order": "A1"}, "new_order needs field 'order'"),
-        ({"order": {"room": "F-024"}}, "new_order: order.id must be a non-empty text"),
-        ({"order": {"id": "", "room": "F-024"}}, "new_order: order.id must be a non-empty text"),
-        ({"order": {"id": "x" * 65, "room": "F-024"}}, "at most 64 characters"),
+        ({"order": {"room": "F-024"}}, "new_order: `id` must be 1-40 letters"),
+        ({"order": {"id": "", "room": "F-024"}}, "new_order: `id` must be 1-40 letters"),
+        ({"order": {"id": "x" * 65, "room": "F-024"}}, "must be 1-40 letters"),
         ({"order": {"id": None, "room": "F-024"}}, "got None"),
         ({"order": {"id": "A9"}}, "new_order: unknown room None; this site's rooms are F-024, F-025, F-034"),
         ({"order": {"id": "A9", "room": "F-099"}}, "unknown room 'F-099'"),
@@ -103,7 +103,7 @@ def test_patients_cannot_order_load_cancel_or_unlock(robot):
         ("unlock_keypad", {}),
     ]:
         outcome = robot.do(action, PATIENT_24, **fields)
-        assert outcome.error == f"{action} refused: only staff may do this; a patient may use the keypad"
+        assert outcome.error == f"{action} refused: not allowed for a patient: only staff may do this; a patient may use the keypad"
         assert outcome.messages[0].room == "F-024"  # told to that patient only
     assert robot.m.state is S.WAITING_LOADING
 

@@ -5,9 +5,9 @@ from __future__ import annotations
 import pytest
 from mission_support import ROOMS, STAFF, Robot, S, actions, commands, lcd
 
-from rdbot.brain.api import SYSTEM, Request
 from rdbot.mission import MissionConfig, MissionMachine, MissionState
 from rdbot.protocol import Action
+from rdbot.vocab import SYSTEM, Request
 
 
 def _right_code(r: Robot):

@@ -12,7 +12,6 @@ import math
 import numpy as np
 import pytest
 
-from rdbot.brain.api import Request
 from rdbot.protocol import LinkFaults
 from rdbot.run import scenario
 from rdbot.run.lockstep import NURSE, SimOptions, Simulation
@@ -20,6 +19,7 @@ from rdbot.sim.floor import Box
 from rdbot.sim.robot import BatteryParams
 from rdbot.sim.world import WorldParams
 from rdbot.sites import demo_site
+from rdbot.vocab import Request
 
 SITE = demo_site()
 

@@ -11,9 +11,9 @@ from __future__ import annotations
 import json
 import sys
 
-from rdbot.brain.api import SYSTEM, Actor, Request, Role
 from rdbot.mission import MissionMachine, MissionState, Outcome
 from rdbot.store import Store
+from rdbot.vocab import SYSTEM, Actor, Request, Role
 
 ROOMS = {"F-024": 24, "F-025": 25}
 STAFF = Actor(Role.STAFF, "admin")

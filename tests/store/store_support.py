@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import itertools
 
-from rdbot.brain.api import Actor, Request, Role
 from rdbot.mission import MissionMachine, MissionState, Outcome
 from rdbot.store import Store
+from rdbot.vocab import Actor, Request, Role
 
 ROOMS = {"F-024": 24, "F-025": 25}
 STAFF = Actor(Role.STAFF, "admin")

@@ -7,10 +7,10 @@ import sqlite3
 
 import pytest
 
-from rdbot.brain.api import Record
 from rdbot.geometry import Pose
 from rdbot.locate import SavedPose
 from rdbot.store import Store, StoreError
+from rdbot.vocab import Record
 
 
 def _pose(x: float, y: float, theta: float = 0.5, position_m: float = 0.3) -> Record:

@@ -9,9 +9,9 @@ from datetime import datetime
 import pytest
 from store_support import S, Shell
 
-from rdbot.brain.api import Record
 from rdbot.mission import OrderStatus
 from rdbot.store import SCHEMA_VERSION, Store, StoreError
+from rdbot.vocab import Record
 
 
 def _deliver(shell: Shell, order_id: str = "A1", room: str = "F-024") -> None:

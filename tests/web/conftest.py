@@ -23,13 +23,13 @@ import pytest
 import uvicorn
 from fastapi.testclient import TestClient
 
-from rdbot.brain.api import Message, Request
 from rdbot.geometry import Detection
 from rdbot.mission import MissionMachine, Outcome
 from rdbot.protocol import Action
 from rdbot.run.lockstep import SimOptions, Simulation
 from rdbot.run.simserve import pace
 from rdbot.sites import demo_site
+from rdbot.vocab import Message, Request
 from rdbot.web.accounts import ScryptParams, open_accounts
 from rdbot.web.app import create_app
 from rdbot.web.service import MarkerInfo, RoomInfo, SiteMap, SubmitResult

@@ -7,8 +7,8 @@ import stat
 import pytest
 from conftest import FAST_KDF, ROOMS
 
-from rdbot.brain.api import Actor, Role
 from rdbot.cli import main
+from rdbot.vocab import Actor, Role
 from rdbot.web.accounts import AccountError, ScryptParams, default_pin, open_accounts
 from rdbot.web.sessions import LoginLimiter, Sessions
 

@@ -15,7 +15,6 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 from typing import Any
 
-from rdbot.brain.api import SYSTEM, Actor, Message, Record, Request, Role
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.pilot import Pilot
@@ -29,6 +28,7 @@ from rdbot.locate.walls import WallMatcher
 from rdbot.mission import AuditEvent, MissionConfig, MissionMachine, MissionState, Outcome, SavedMission
 from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, Event, Telemetry
 from rdbot.sites.model import Site
+from rdbot.vocab import SYSTEM, Actor, Message, Record, Request, Role
 
 _RECENT_ALERTS = 20
 _SAVE_MOVED_M = 0.01  # the saved pose is rewritten only once the estimate has moved this far...

@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from typing import Any
 
-from rdbot.brain.api import SYSTEM, Actor, Message, Record, Request, Role
 from rdbot.mission.model import AuditEvent, MissionState, Order
 from rdbot.mission.outcome import Outcome
 from rdbot.protocol import Action, Command
+from rdbot.vocab import SYSTEM, Actor, Message, Record, Request, Role
 
 
 class AuditIds:
@@ -99,7 +98,3 @@ def refusal(req: Request, reason: str, action: str) -> Outcome:
     message = Message(action, {"request": req.action, "msg": reason}, room=room, staff_only=room is None)
     return Outcome(messages=(message,), error=reason)
 
-
-def shown(names: Sequence[str], limit: int = 12) -> str:
-    """At most `limit` names, comma-separated, "..." when there are more."""
-    return ", ".join(names[:limit]) + (", ..." if len(names) > limit else "")

@@ -6,21 +6,10 @@ import enum
 import secrets
 from dataclasses import dataclass
 
-KEYS = frozenset("0123456789ABCD*#")
-
 
 def draw_code(digits: int) -> str:
     """A delivery code of `digits` decimal digits, zero-padded, from a cryptographic generator."""
     return f"{secrets.randbelow(10**digits):0{digits}d}"
-
-
-def parse_key(raw: object) -> str:
-    """One keypad key as a one-character string; digits may come as integers 0-9 (JSON)."""
-    if isinstance(raw, int) and not isinstance(raw, bool) and 0 <= raw <= 9:
-        return str(raw)
-    if isinstance(raw, str) and raw.upper() in KEYS and len(raw) == 1:
-        return raw.upper()
-    raise ValueError(f"keypad: field 'key' must be one of 0-9, A-D, * or #, got {raw!r}")
 
 
 class Press(enum.Enum):
@@ -75,7 +64,7 @@ class Keypad:
         return self.locked_until is not None and now >= self.locked_until
 
     def press(self, key: str, now: float) -> KeyResult:
-        """Apply one key already checked by `parse_key`."""
+        """Apply one key already checked by `rdbot.vocab.keypad_key`."""
         if self.locked:
             return self._result(Press.REFUSED)
         if key.isdigit():

@@ -9,7 +9,6 @@ from dataclasses import replace
 from functools import partial
 from typing import Any
 
-from rdbot.brain.api import SYSTEM, Actor
 from rdbot.mission.config import MissionConfig
 from rdbot.mission.effects import AuditIds, Effects
 from rdbot.mission.keypad import Keypad, draw_code
@@ -26,6 +25,7 @@ from rdbot.mission.outcome import NOTHING, Outcome
 from rdbot.mission.requests import Requests
 from rdbot.mission.table import LCD_BATTERY_LOW, LCD_ENTER_CODE, LCD_OF, Effect, Trigger, transition
 from rdbot.protocol import BATTERY_UNKNOWN, Action
+from rdbot.vocab import SYSTEM, Actor
 
 _S = MissionState
 

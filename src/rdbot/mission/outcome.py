@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from rdbot.brain.api import Message, Record
 from rdbot.protocol import Command
+from rdbot.vocab import Message, Record
 
 
 @dataclass(frozen=True, slots=True)

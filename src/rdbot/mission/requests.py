@@ -6,18 +6,17 @@ from collections import deque
 from collections.abc import Callable, Mapping
 from dataclasses import replace
 
-from rdbot.brain.api import Actor, Request, Role
+from rdbot import vocab
 from rdbot.mission.config import MissionConfig
-from rdbot.mission.effects import Effects, refusal, shown
-from rdbot.mission.keypad import Keypad, Press, parse_key
+from rdbot.mission.effects import Effects, refusal
+from rdbot.mission.keypad import Keypad, Press
 from rdbot.mission.model import AuditEvent, MissionState, Order, OrderStatus
 from rdbot.mission.outcome import Outcome
 from rdbot.mission.table import LCD_CODE_WRONG, LCD_ENTER_CODE, LCD_STARS, Trigger
 from rdbot.protocol import Action
+from rdbot.vocab import Actor, Request, RequestKind, Role, VocabError
 
 _S = MissionState
-_STAFF_ROLES = frozenset({Role.STAFF, Role.SYSTEM})
-_MAX_ID_LENGTH = 64
 
 
 class Refused(Exception):
@@ -54,25 +53,23 @@ class Requests:
         handler = REQUESTS.get(req.action)
         try:
             if handler is None:
-                raise Refused(f"unknown action {req.action!r}: expected one of {sorted(REQUESTS)}")
+                raise Refused(f"unknown action {req.action!r}: expected one of {sorted(map(str, REQUESTS))}")
             if not isinstance(req.fields, Mapping):
                 raise Refused(f"{req.action}: the request's fields must be an object, got {req.fields!r}")
+            vocab.role_may(req.actor.role, RequestKind(req.action))
             handler(self, req)
         except Refused as refused:
             return refusal(req, str(refused), refused.action)
+        except VocabError as refused:
+            return refusal(req, str(refused), "error")
         return self._finish()
 
     def _new_order(self, req: Request) -> None:
-        _require_staff(req)
         order = req.fields.get("order")
         if not isinstance(order, Mapping):
             raise Refused("new_order needs field 'order': an object with 'id' and 'room'")
-        order_id = _order_id(order.get("id"), "new_order: order.id")
-        room = order.get("room")
-        if not isinstance(room, str) or room not in self._rooms:
-            raise Refused(
-                f"new_order: unknown room {room!r}; this site's rooms are {shown(sorted(self._rooms))}"
-            )
+        order_id = vocab.order_id(order.get("id"), "new_order")
+        room = vocab.room_name(order.get("room"), self._rooms, "new_order")
         if order_id in self._known:
             raise Refused(f"new_order: order id {order_id!r} is already used; give each order a new id")
         busy = self._state is not _S.MISSION_IDLE
@@ -100,11 +97,10 @@ class Requests:
             self._start(new)
 
     def _kitchen_loaded(self, req: Request) -> None:
-        _require_staff(req)
         current = self._current
         if self._state is not _S.WAITING_LOADING or current is None:
             raise Refused(f"kitchen_loaded refused: the robot is {self._state}, not WAITING_LOADING")
-        if "id" in req.fields and _order_id(req.fields["id"], "kitchen_loaded: id") != current.id:
+        if "id" in req.fields and vocab.order_id(req.fields["id"], "kitchen_loaded") != current.id:
             raise Refused(
                 f"kitchen_loaded refused: the robot is waiting for order {current.id!r},"
                 f" not {req.fields['id']!r}"
@@ -121,8 +117,7 @@ class Requests:
         self._fire(Trigger.KITCHEN_LOADED)
 
     def _order_cancelled(self, req: Request) -> None:
-        _require_staff(req)
-        order_id = _order_id(req.fields.get("id"), "order_cancelled: id")
+        order_id = vocab.order_id(req.fields.get("id"), "order_cancelled")
         why = req.fields.get("reason")
         reason = f"cancelled by {req.actor.name}" + (f": {why}" if isinstance(why, str) and why else "")
         if self._current is not None and self._current.id == order_id:
@@ -144,10 +139,7 @@ class Requests:
         self._fx.audit(AuditEvent.CANCELLED, queued, req.actor, detail=reason)
 
     def _keypad_key(self, req: Request) -> None:
-        try:
-            key = parse_key(req.fields.get("key"))
-        except ValueError as exc:
-            raise Refused(str(exc)) from None
+        key = vocab.keypad_key(req.fields.get("key"))
         current, keypad = self._current, self._keypad
         if self._state is not _S.WAITING_DELIVERY or current is None or keypad is None:
             raise Refused(f"keypad refused: no delivery is waiting for a code (the robot is {self._state})")
@@ -184,29 +176,15 @@ class Requests:
                 self._fx.command(Action.LCD_MSG, LCD_ENTER_CODE)
 
     def _unlock_keypad_request(self, req: Request) -> None:
-        _require_staff(req)
         if self._keypad is None or not self._keypad.locked:
             raise Refused("unlock_keypad refused: the keypad is not locked")
         self._unlock_keypad(req.actor, f"unlocked by {req.actor.name}")
 
 
-REQUESTS: dict[str, Callable[[Requests, Request], None]] = {
-    "new_order": Requests._new_order,
-    "kitchen_loaded": Requests._kitchen_loaded,
-    "order_cancelled": Requests._order_cancelled,
-    "keypad": Requests._keypad_key,
-    "unlock_keypad": Requests._unlock_keypad_request,
+REQUESTS: dict[RequestKind, Callable[[Requests, Request], None]] = {
+    RequestKind.NEW_ORDER: Requests._new_order,
+    RequestKind.KITCHEN_LOADED: Requests._kitchen_loaded,
+    RequestKind.ORDER_CANCELLED: Requests._order_cancelled,
+    RequestKind.KEYPAD: Requests._keypad_key,
+    RequestKind.UNLOCK_KEYPAD: Requests._unlock_keypad_request,
 }
-
-
-def _require_staff(req: Request) -> None:
-    if req.actor.role not in _STAFF_ROLES:
-        raise Refused(f"{req.action} refused: only staff may do this; a patient may use the keypad")
-
-
-def _order_id(raw: object, what: str) -> str:
-    if isinstance(raw, int) and not isinstance(raw, bool):
-        raw = str(raw)
-    if not isinstance(raw, str) or not raw.strip() or len(raw) > _MAX_ID_LENGTH:
-        raise Refused(f"{what} must be a non-empty text of at most {_MAX_ID_LENGTH} characters, got {raw!r}")
-    return raw

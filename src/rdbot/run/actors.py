@@ -17,9 +17,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rdbot.brain.api import Actor, Message, Request, Role
 from rdbot.geometry import Pose
 from rdbot.sim.world import World
+from rdbot.vocab import Actor, Message, Request, Role
 
 Submit = Callable[[Request], None]
 

@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 
 from rdbot.base.controller import BaseConfig, BaseController
-from rdbot.brain.api import Actor, Message, Request, Role
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Pose
 from rdbot.protocol import LinkFaults, memory_pair
@@ -33,6 +32,7 @@ from rdbot.sim.hardware import step_base
 from rdbot.sim.world import World, WorldParams
 from rdbot.sites import Site
 from rdbot.store import Store
+from rdbot.vocab import Actor, Message, Request, Role
 
 NURSE = Actor(Role.STAFF, "infirmier")
 

@@ -9,8 +9,8 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from rdbot.brain.api import Message
 from rdbot.run.lockstep import SimOptions, Simulation
+from rdbot.vocab import Message
 
 _CLOSED = {"delivered", "cancelled", "failed"}
 _AT_REST = {"MISSION_IDLE", "NEEDS_CHARGE"}

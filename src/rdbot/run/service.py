@@ -14,12 +14,12 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping, Sequence
 from typing import Any
 
-from rdbot.brain.api import Message, Request
 from rdbot.brain.core import BrainCore, BrainOutput
 from rdbot.geometry import Detection
 from rdbot.protocol import Link
 from rdbot.sites import Site
 from rdbot.store import Store
+from rdbot.vocab import Message, Request
 from rdbot.web.service import Listener, MarkerInfo, RoomInfo, SiteMap, SubmitResult
 
 

@@ -13,9 +13,9 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from rdbot.brain.api import Record
 from rdbot.locate import SavedPose
 from rdbot.mission import Order, SavedMission
+from rdbot.vocab import Record
 
 SCHEMA_VERSION = 1
 ORDER_COLUMNS = tuple(f.name for f in fields(Order))

@@ -31,9 +31,9 @@ from starlette.exceptions import HTTPException as StarletteHTTPException
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 from starlette.websockets import WebSocketDisconnect
 
-from rdbot.brain.api import Actor, Role
 from rdbot.geometry import Detection
 from rdbot.sites.spelling import room_spelling
+from rdbot.vocab import Actor, Role
 from rdbot.web.accounts import Accounts
 from rdbot.web.commands import CommandError, parse_command
 from rdbot.web.hub import Client, Hub, encode

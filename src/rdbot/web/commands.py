@@ -2,35 +2,13 @@
 
 from __future__ import annotations
 
-import enum
-import re
 import secrets
 from collections.abc import Mapping, Sequence
 from typing import Any
 
-from rdbot.brain.api import Actor, Request, Role
-
-KEYPAD_KEYS = "0123456789ABCD*#"
-_ORDER_ID_RE = re.compile(r"[A-Za-z0-9._-]{1,40}")
-
-
-class Command(enum.StrEnum):
-    """What a dashboard may ask of the robot (SPEC §5 names)."""
-
-    NEW_ORDER = "new_order"
-    KITCHEN_LOADED = "kitchen_loaded"
-    ORDER_CANCELLED = "order_cancelled"
-    KEYPAD = "keypad"
-    UNLOCK_KEYPAD = "unlock_keypad"
-
-
-_ALLOWED: Mapping[Command, frozenset[Role]] = {
-    Command.NEW_ORDER: frozenset({Role.STAFF}),
-    Command.KITCHEN_LOADED: frozenset({Role.STAFF}),
-    Command.ORDER_CANCELLED: frozenset({Role.STAFF}),
-    Command.UNLOCK_KEYPAD: frozenset({Role.STAFF}),
-    Command.KEYPAD: frozenset({Role.STAFF, Role.PATIENT}),
-}
+from rdbot import vocab
+from rdbot.vocab import Actor, Request
+from rdbot.vocab import RequestKind as Command  # what a dashboard may ask of the robot (SPEC §5 names)
 
 
 class CommandError(ValueError):
@@ -61,8 +39,10 @@ def parse_command(
     except ValueError:
         expected = ", ".join(c.value for c in Command)
         raise CommandError(f"unknown action {name!r}; expected one of: {expected}") from None
-    if actor.role not in _ALLOWED[command]:
-        raise CommandError(f"{command.value}: not allowed for a {actor.role.value}", status=403)
+    try:
+        vocab.role_may(actor.role, command)
+    except vocab.VocabError as exc:
+        raise CommandError(str(exc), status=403) from None
     if command is Command.NEW_ORDER:
         order = payload.get("order", payload)
         if not isinstance(order, Mapping):
@@ -73,25 +53,24 @@ def parse_command(
     if command is Command.KEYPAD:
         if not simulation:
             raise CommandError("keypad: the virtual keypad exists only in simulation", status=403)
-        key = payload.get("key")
-        if not isinstance(key, str) or len(key) != 1 or key not in KEYPAD_KEYS:
-            raise CommandError(f"keypad: `key` must be one of {' '.join(KEYPAD_KEYS)}, got {key!r}")
-        return Request(command.value, actor, {"key": key})
+        return Request(command.value, actor, {"key": _checked(vocab.keypad_key, payload.get("key"))})
     return Request(command.value, actor, {})
 
 
 def order_id(value: Any, what: str) -> str:
-    """`value` as an order id (1-40 letters, digits, '.', '_', '-'; integers accepted)."""
-    if isinstance(value, int) and not isinstance(value, bool):
-        value = str(value)
-    if not isinstance(value, str) or not _ORDER_ID_RE.fullmatch(value):
-        raise CommandError(f"{what}: `id` must be 1-40 letters, digits, '.', '_' or '-', got {value!r}")
-    return value
+    """`value` as an order id (`rdbot.vocab.order_id`: 1-40 letters, digits, '.', '_', '-')."""
+    return _checked(vocab.order_id, value, what)
 
 
 def _order_fields(order: Mapping[str, Any], rooms: Sequence[str]) -> dict[str, str]:
-    room = order.get("room")
-    if not isinstance(room, str) or room not in rooms:
-        raise CommandError(f"new_order: unknown room {room!r}; the rooms are {', '.join(rooms)}")
+    room = _checked(vocab.room_name, order.get("room"), rooms, "new_order")
     raw_id = order.get("id")
     return {"id": new_order_id() if raw_id in (None, "") else order_id(raw_id, "new_order"), "room": room}
+
+
+def _checked(validator: Any, *args: Any) -> Any:
+    """`validator(*args)`, its VocabError a CommandError (400)."""
+    try:
+        return validator(*args)
+    except vocab.VocabError as exc:
+        raise CommandError(str(exc)) from None

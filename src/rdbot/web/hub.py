@@ -8,7 +8,7 @@ import threading
 from collections.abc import Mapping
 from typing import Any
 
-from rdbot.brain.api import Actor, Message
+from rdbot.vocab import Actor, Message
 
 MAX_PENDING = 512
 TOO_SLOW = 1013  # WebSocket close code: try again later

@@ -37,8 +37,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from rdbot.brain.api import Message, Request
 from rdbot.geometry import Detection
+from rdbot.vocab import Message, Request
 
 
 @dataclass(frozen=True, slots=True)

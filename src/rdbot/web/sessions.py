@@ -7,7 +7,7 @@ from collections import deque
 from collections.abc import Iterable
 from dataclasses import dataclass
 
-from rdbot.brain.api import Actor
+from rdbot.vocab import Actor
 
 _SWEEP_ABOVE = 4096  # keys remembered before the expired ones are swept out
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping
 from typing import Any
 
-from rdbot.brain.api import Actor, Role
+from rdbot.vocab import Actor, Role
 from rdbot.web.service import SiteMap
 
 _PATIENT_ORDER_KEYS = ("id", "room", "status", "code", "created_at", "updated_at", "reason")
