@@ -23,7 +23,7 @@ from pathfinding.finder.a_star import AStarFinder
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
-from rdbot.nav import MAX_PATH, astar, waypoints
+from rdbot.nav import MAX_PATH, GridCache, astar, waypoints
 from rdbot.sites import demo_site
 
 Cell = tuple[int, int]
@@ -101,6 +101,7 @@ def queries(blocked: np.ndarray, edges: tuple, count: int, seed: int) -> list[tu
 def peers(blocked: np.ndarray, edges: tuple) -> dict[str, Planner]:
     """Each planner as `plan(start, goal) -> cells`, its set-up (graph building) done here, untimed."""
     weights = np.where(blocked, np.inf, 1.0).astype(np.float32)
+    cache = GridCache()  # what the brain's pilot keeps: landmarks from the second query on
     pf_grid = Grid(matrix=(~blocked).astype(int).tolist())
     pf_finder = AStarFinder(diagonal_movement=DiagonalMovement.only_when_no_obstacle)
     cols = blocked.shape[1]
@@ -125,7 +126,7 @@ def peers(blocked: np.ndarray, edges: tuple) -> dict[str, Planner]:
         return [tuple(cell) for cell in path.tolist()]
 
     return {
-        "rdbot.nav.astar": lambda start, goal: astar(blocked, start, goal),
+        "rdbot.nav.astar": lambda start, goal: astar(blocked, start, goal, cache),
         "pyastar2d (C++, cuts corners)": pyastar2d_plan,
         "python-pathfinding": pathfinding_plan,
         "networkx.astar_path": networkx_plan,

@@ -69,7 +69,7 @@ class Request:
     fields: Mapping[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
-        if not isinstance(self.action, RequestKind) and self.action in RequestKind._value2member_map_:
+        if isinstance(self.action, str) and self.action in RequestKind._value2member_map_:
             object.__setattr__(self, "action", RequestKind(self.action))
 
 

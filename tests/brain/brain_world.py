@@ -18,7 +18,7 @@ import numpy as np
 from rdbot.geometry import Detection, Pose, wrap_angle
 from rdbot.nav.grid import CoarseGrid
 from rdbot.protocol import Action, Command, Event, Telemetry
-from rdbot.sites.model import Marker, Room, Site, calibrated_pose, preload
+from rdbot.sites.model import Marker, Room, Site, calibrated_pose
 
 MPP = 0.05  # metres per pixel of the test floor
 WIDTH_M, HEIGHT_M = 12.0, 3.0
@@ -58,9 +58,10 @@ def corridor_site(*, wall: bool = False, island: bool = False, brain: dict | Non
         rooms={"F-024": Room("F-024", 24, "0024")},
         kitchen_marker=29,
         home_markers=frozenset({29, 0}),
+        wall_raster=walls,
+        coarse_grid=CoarseGrid.from_walls(walls, MPP, 0.2, 0.2),
         brain_settings=brain or {},
     )
-    preload(site, walls, CoarseGrid.from_walls(walls, MPP, 0.2, 0.2))
     return site
 
 

@@ -155,6 +155,7 @@ def test_bad_requests_get_an_error_and_change_nothing():
         Request("new_order", NURSE, {"order": {"id": "o9", "room": "nowhere"}}),
         Request("kitchen_loaded", NURSE),  # out of state
         Request("fly", NURSE),
+        Request(["not", "hashable"], NURSE),  # type: ignore[arg-type]
         Request("new_order", PATIENT, {"order": {"id": "o8", "room": "F-024"}}),
         "not a request",
     ]
@@ -164,7 +165,7 @@ def test_bad_requests_get_an_error_and_change_nothing():
     assert len(out.errors) == len(bad)
     errors = loop.messages("error", since)
     assert len(errors) == len(bad)
-    assert [m for _, m in errors if m.visible_to(PATIENT)][0].data["msg"] == out.errors[3]
+    assert [m for _, m in errors if m.visible_to(PATIENT)][0].data["msg"] == out.errors[4]
     assert loop.state == "MISSION_IDLE"
     loop.run(1.0)
     assert loop.commands(since)  # the tick went on commanding the base
@@ -198,6 +199,14 @@ def test_detections_recalibrate_report_the_correction_and_unknown_ids():
     expected = (marker.x, marker.y, math.degrees(marker.theta))
     assert (snap["x"], snap["y"], snap["angle"]) == pytest.approx(expected)
     assert any(m.action == "robot_pos" for m in out.messages)
+
+
+def test_a_fault_in_the_mission_surfaces_instead_of_becoming_a_refusal():
+    site = corridor_site()
+    broken = MissionMachine(site.room_markers, code_source=lambda: "not digits")
+    loop = Loop(site, mission=broken)
+    with pytest.raises(ValueError, match="code_source must return 6 decimal digits"):
+        loop.run(0.05, [ORDER])
 
 
 def test_restart_resumes_with_the_given_start_pose():

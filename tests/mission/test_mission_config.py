@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import pytest
 
+from rdbot.chance import Seeded
 from rdbot.mission import MissionConfig, MissionMachine
 from rdbot.vocab import SYSTEM, Request
 
@@ -61,3 +62,14 @@ def test_a_code_source_giving_bad_codes_is_a_programming_error():
     machine = MissionMachine({"F-024": 24}, code_source=lambda: "12ab56")
     with pytest.raises(ValueError, match="code_source must return 6 decimal digits, got '12ab56'"):
         machine.request(Request("new_order", SYSTEM, {"order": {"id": "A1", "room": "F-024"}}), 0.0)
+
+
+def test_codes_and_audit_ids_come_from_the_chance_the_machine_is_given():
+    def first_code_and_audit_id(seed):
+        machine = MissionMachine({"F-024": 24}, chance=Seeded(seed))
+        outcome = machine.request(Request("new_order", SYSTEM, {"order": {"id": "A1", "room": "F-024"}}), 0.0)
+        code = next(m.data["code"] for m in outcome.messages if m.action == "order_code")
+        return code, next(r.data["id"] for r in outcome.records if r.kind == "audit")
+
+    assert first_code_and_audit_id(7) == first_code_and_audit_id(7)
+    assert first_code_and_audit_id(7) != first_code_and_audit_id(8)

@@ -103,7 +103,10 @@ def test_patients_cannot_order_load_cancel_or_unlock(robot):
         ("unlock_keypad", {}),
     ]:
         outcome = robot.do(action, PATIENT_24, **fields)
-        assert outcome.error == f"{action} refused: not allowed for a patient: only staff may do this; a patient may use the keypad"
+        assert outcome.error == (
+            f"{action} refused: not allowed for a patient:"
+            " only staff may do this; a patient may use the keypad"
+        )
         assert outcome.messages[0].room == "F-024"  # told to that patient only
     assert robot.m.state is S.WAITING_LOADING
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from scipy.sparse import lil_matrix
 from scipy.sparse.csgraph import dijkstra
 
-from rdbot.nav import NoPath, astar
+from rdbot.nav import GridCache, NoPath, astar
 from rdbot.nav.planner import MAX_CELLS
 
 
@@ -82,15 +82,16 @@ def test_path_cost_equals_independent_dijkstra_and_path_is_legal(case):
 def test_repeated_queries_on_one_grid_stay_optimal(case, others):
     # From the second query on an identical grid the planner adds landmark distances to its heuristic.
     blocked, start, goal = case
+    cache = GridCache()
     rows, cols = blocked.shape
     goals = [goal] + [(r % rows, c % cols) for r, c in others if not blocked[r % rows, c % cols]]
     for target in goals:
         best = dijkstra_cost(blocked, start, target)
         if math.isinf(best):
             with pytest.raises(NoPath):
-                astar(blocked, start, target)
+                astar(blocked, start, target, cache)
         else:
-            assert abs(legal_cost(astar(blocked.copy(), start, target), blocked) - best) <= 1e-9
+            assert abs(legal_cost(astar(blocked.copy(), start, target, cache), blocked) - best) <= 1e-9
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -98,14 +99,16 @@ def test_optimal_on_larger_random_maps(seed):
     rng = np.random.default_rng(seed)
     blocked = rng.random((40, 55)) < 0.3
     free = np.argwhere(~blocked)
+    cache = GridCache()
     for _ in range(4):
         start, goal = (tuple(int(v) for v in free[i]) for i in rng.integers(0, len(free), 2))
         best = dijkstra_cost(blocked, start, goal)
         if math.isinf(best):
             with pytest.raises(NoPath):
-                astar(blocked, start, goal)
+                astar(blocked, start, goal, cache)
         else:
-            assert abs(legal_cost(astar(blocked, start, goal), blocked) - best) <= 1e-9
+            assert abs(legal_cost(astar(blocked, start, goal, cache), blocked) - best) <= 1e-9
+    assert cache.lookup(blocked) is not None  # the later queries ran with landmarks
 
 
 def test_open_floor_path_is_straight_and_diagonal_as_short_as_octile():

@@ -9,7 +9,6 @@ base's watchdog stays fed; the pilot's motion, STOP or HEARTBEAT. See docs/brain
 from __future__ import annotations
 
 import math
-import secrets
 from collections import deque
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -21,6 +20,7 @@ from rdbot.brain.pilot import Pilot
 from rdbot.brain.repeats import Repeater
 from rdbot.brain.safety import HEARTBEAT, OPEN_RANGES, STOP, Ranges
 from rdbot.brain.stall import Stall, StallDetector
+from rdbot.chance import OS_CHANCE, Chance
 from rdbot.geometry import Detection, Pose, wrap_angle
 from rdbot.locate import Localiser, Recalibration, RecalKind, SavedPose
 from rdbot.locate.localiser import imu_delta_deg
@@ -87,11 +87,12 @@ class BrainCore:
         restored: SavedMission | None = None,
         start: Pose | None = None,
         last_pose: SavedPose | None = None,
+        chance: Chance = OS_CHANCE,
     ) -> None:
         self._site = site
         self._config = config or BrainConfig.from_settings(site.brain_settings)
         self._home = _mission_config(site).home_marker
-        self._mission = mission or MissionMachine(site.room_markers, _mission_config(site))
+        self._mission = mission or MissionMachine(site.room_markers, _mission_config(site), chance=chance)
         self._restored = restored
         self._markers = site.markers
         if start is None and last_pose is not None:
@@ -123,7 +124,7 @@ class BrainCore:
         self._alerts: deque[dict[str, Any]] = deque(maxlen=_RECENT_ALERTS)
         self._repeats = Repeater(self._config.command_repeats)
         self._fx = _Collect()
-        self._run = secrets.token_hex(4)  # audit ids stay unique across restarts
+        self._run = chance.token_hex(4)  # audit ids stay unique across restarts
         self._audit_seq = 0
 
     # -- the tick ------------------------------------------------------------------------------------
@@ -254,12 +255,7 @@ class BrainCore:
         if request.action == "hello":
             self._fx.messages += self._hello()
             return
-        try:
-            outcome = self._mission.request(request, now)
-        except Exception as exc:  # the tick must survive any request; the text says what went wrong
-            self._refuse(f"request {request.action!r} could not be handled: {exc}", request.actor)
-            return
-        self._apply(outcome)
+        self._apply(self._mission.request(request, now))  # bad input is refused there, as an Outcome
 
     def _on_detection(self, detection: Detection, now: float) -> None:
         try:

@@ -20,7 +20,7 @@ from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.safety import HEARTBEAT, STOP, GuardPhase, ObstacleGuard, Ranges
 from rdbot.geometry import Pose, wrap_angle
-from rdbot.nav import FollowerConfig, NoPath, PathFollower, astar, waypoints
+from rdbot.nav import FollowerConfig, GridCache, NoPath, PathFollower, astar, waypoints
 from rdbot.nav.grid import inflate
 from rdbot.protocol import Action, Command
 
@@ -92,6 +92,7 @@ class Pilot:
         self, grid: GridLike, config: BrainConfig | None = None, follower: FollowerLike | None = None
     ) -> None:
         self._grid = grid
+        self._plans = GridCache()  # landmarks of the grids planned on again
         self._config = c = config or BrainConfig()
         margins = (c.clearance_m, c.clearance_m / 2)  # widest first: the path keeps to corridor middles
         wide = [inflate(grid.walls, (grid.robot_radius_m + m) / grid.cell_size_m) for m in margins]
@@ -299,7 +300,7 @@ class Pilot:
         self._marks.append((now + c.obstacle_memory_s, cells))
 
     def _corners(self, blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
-        return waypoints(astar(blocked, start, goal), blocked, smooth=self._config.smooth_path)
+        return waypoints(astar(blocked, start, goal, self._plans), blocked, smooth=self._config.smooth_path)
 
     def _to_goal(self, pose: Pose) -> float:
         return pose.distance_to(self._goal) if self._goal is not None else 0.0

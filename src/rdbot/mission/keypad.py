@@ -1,15 +1,17 @@
-"""The delivery code and the 4×4 keypad: codes from `secrets`, digits, `*` validates, `#` clears, lockout."""
+"""The delivery code and the 4×4 keypad: codes drawn by chance, digits, `*` validates, `#` clears, lockout."""
 
 from __future__ import annotations
 
 import enum
-import secrets
+import hmac
 from dataclasses import dataclass
 
+from rdbot.chance import OS_CHANCE, Chance
 
-def draw_code(digits: int) -> str:
-    """A delivery code of `digits` decimal digits, zero-padded, from a cryptographic generator."""
-    return f"{secrets.randbelow(10**digits):0{digits}d}"
+
+def draw_code(digits: int, chance: Chance = OS_CHANCE) -> str:
+    """A delivery code of `digits` decimal digits, zero-padded, drawn from `chance` (the OS's by default)."""
+    return f"{chance.randbelow(10**digits):0{digits}d}"
 
 
 class Press(enum.Enum):
@@ -78,7 +80,7 @@ class Keypad:
         if key != "*" or not self._entry:
             return self._result(Press.IGNORED)
         entry, self._entry = self._entry, ""
-        if secrets.compare_digest(entry, self._code):
+        if hmac.compare_digest(entry, self._code):
             return self._result(Press.RIGHT)
         self.failures += 1
         if self.failures >= self._attempts:

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import secrets
 from collections import deque
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from functools import partial
 from typing import Any
 
+from rdbot.chance import OS_CHANCE, Chance
 from rdbot.mission.config import MissionConfig
 from rdbot.mission.effects import AuditIds, Effects
 from rdbot.mission.keypad import Keypad, draw_code
@@ -35,7 +35,8 @@ class MissionMachine(Requests):
 
     `site_rooms` maps a room name ("F-024") to its marker id, or to several (a room with two
     doors: the first is driven to, any of them confirms arrival). `code_source` draws a delivery
-    code (default: `secrets`, `config.code_digits` digits). Motion is not commanded here:
+    code (default: `config.code_digits` digits from `chance`, which also draws the run's audit id
+    prefix; the OS's cryptographic generator unless the shell gives another). Motion is not commanded here:
     `destination` says where the pilot should drive now (None: hold still).
 
     The state changes only in `_fire`, by a row of `rdbot.mission.table.TRANSITIONS`; the input
@@ -47,10 +48,11 @@ class MissionMachine(Requests):
         site_rooms: Mapping[str, int | Sequence[int]],
         config: MissionConfig | None = None,
         code_source: Callable[[], str] | None = None,
+        chance: Chance = OS_CHANCE,
     ) -> None:
         self._config = config or MissionConfig()
         self._rooms = site_rooms_checked(site_rooms)
-        self._draw = code_source or partial(draw_code, self._config.code_digits)
+        self._draw = code_source or partial(draw_code, self._config.code_digits, chance)
         self._state = _S.MISSION_IDLE
         self._current: Order | None = None
         self._queue: deque[Order] = deque()
@@ -61,7 +63,7 @@ class MissionMachine(Requests):
         self._battery: int | None = None
         self._leg_since: float | None = None
         self._reassert_at = 0.0  # when the door's hatch command is next sent again
-        self._ids = AuditIds(secrets.token_hex(4))
+        self._ids = AuditIds(chance.token_hex(4))
         self._fx = Effects(0.0, self._ids)
         self._last_row = self.saved().mission_row()
 

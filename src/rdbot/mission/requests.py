@@ -50,7 +50,7 @@ class Requests:
     def request(self, req: Request, now: float) -> Outcome:
         """A staff or patient action: new_order, kitchen_loaded, order_cancelled, keypad, unlock_keypad."""
         self._fx = self._effects(now)
-        handler = REQUESTS.get(req.action)
+        handler = REQUESTS.get(req.action) if isinstance(req.action, str) else None
         try:
             if handler is None:
                 raise Refused(f"unknown action {req.action!r}: expected one of {sorted(map(str, REQUESTS))}")

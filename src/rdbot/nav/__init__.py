@@ -11,6 +11,7 @@ __all__ = [
     "MAX_PATH",
     "FollowerConfig",
     "PathFollower",
+    "GridCache",
     "NoPath",
     "PathTooLong",
     "astar",
@@ -21,6 +22,7 @@ __all__ = [
 lazy_exports(__name__, {
     "follower": ("FollowerConfig", "PathFollower"),
     "grid": ("MAX_GRID_CELLS", "CoarseGrid"),
+    "landmarks": ("GridCache",),
     "mapbin": ("MapFormatError", "read_map", "write_map"),
     "planner": ("NoPath", "astar"),
     "waypoints": ("MAX_PATH", "PathTooLong", "waypoints"),

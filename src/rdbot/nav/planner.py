@@ -79,19 +79,20 @@ def _free_cell(name: str, cell: Cell, blocked: np.ndarray) -> Cell:
     )
 
 
-def astar(blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
+def astar(blocked: np.ndarray, start: Cell, goal: Cell, cache: GridCache | None = None) -> list[Cell]:
     """An optimal (row, col) cell path from start to goal inclusive, or NoPath saying why.
 
     A start or goal inside a wall is first moved to the nearest free cell within 5 cells
     (Euclidean distance; ties go to the smaller row, then the smaller column); the path then
-    begins or ends at that cell. From the second query on the same grid, landmark distances
-    (built once, about 50 ms of CPU at 50,000 cells) make the search faster; results are the same.
+    begins or ends at that cell. With a `cache` (the caller's `GridCache`, one per planning
+    client), from the second query on the same grid landmark distances (built once, about 50 ms
+    of CPU at 50,000 cells) make the search faster; results are the same with or without one.
     """
     grid = check_grid(blocked)
     start = _free_cell("start", _cell("start", start, grid.shape), grid)
     goal = _free_cell("goal", _cell("goal", goal, grid.shape), grid)
     work = _workspace(grid.shape)
-    known = _PREPARED.lookup(grid)
+    known = cache.lookup(grid) if cache is not None else None
     if known is None:
         free, landmarks = padded_free(grid, work.free), NO_LANDMARKS
     else:
@@ -108,9 +109,6 @@ def astar(blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
         )
     rows, cols = np.divmod(path, width)
     return list(zip((rows - 1).tolist(), (cols - 1).tolist(), strict=True))
-
-
-_PREPARED = GridCache()
 
 
 @dataclass(slots=True)

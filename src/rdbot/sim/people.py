@@ -30,6 +30,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from rdbot.nav.landmarks import GridCache
 from rdbot.nav.planner import NoPath, astar
 from rdbot.nav.waypoints import waypoints
 from rdbot.sim import foresight, raycast
@@ -154,6 +155,7 @@ class Crowd:
         self.motion = np.zeros((0, raycast.MOTION_COLUMNS))
         self.next_think_s = 0.0  # when everyone looks around again
         self._blocked, self._free = self._walk_grid()
+        self._plans = GridCache()
 
     def _walk_grid(self) -> tuple[np.ndarray, np.ndarray]:
         g = self.params.grid_m
@@ -230,7 +232,7 @@ class Crowd:
         for _ in range(5):
             goal = self._random_place()
             try:
-                cells = astar(self._blocked, self._cell(x, y), self._cell(*goal))
+                cells = astar(self._blocked, self._cell(x, y), self._cell(*goal), self._plans)
             except NoPath:
                 continue
             person.route = [((c + 0.5) * g, (r + 0.5) * g) for r, c in waypoints(cells, self._blocked, True)]

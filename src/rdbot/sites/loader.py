@@ -16,7 +16,7 @@ from rdbot.nav.grid import CELL_SIZE_M, ROBOT_RADIUS_M, CoarseGrid
 from rdbot.nav.mapbin import MapFormatError, read_map
 from rdbot.sites.fields import Problems, SiteError, read_toml
 from rdbot.sites.floorplan import cache_dir, generated_map
-from rdbot.sites.model import Marker, Room, Site, calibrated_pose, preload
+from rdbot.sites.model import Marker, Room, Site, calibrated_pose
 
 SHIPPED = Path(__file__).resolve().parent
 """The folder of the sites shipped with the package, one sub-folder holding a site.toml each."""
@@ -86,13 +86,14 @@ def load_site(path: str | Path) -> Site:
         rooms=rooms,
         kitchen_marker=kitchen,
         home_markers=frozenset({kitchen, alias}),
+        wall_raster=walls,
+        coarse_grid=grid,
         base_settings=settings["base"],
         brain_settings=settings["brain"],
         mission_settings=settings["mission"],
         sim_settings=settings["sim"],
         geometry_path=geometry_path,
     )
-    preload(site, walls, grid)
     return site
 
 

@@ -11,7 +11,6 @@ import numpy as np
 
 from rdbot.geometry import Pose, wrap_angle
 from rdbot.nav.grid import CoarseGrid
-from rdbot.nav.mapbin import read_map
 
 KITCHEN = "kitchen"
 """The place name of the site's kitchen marker (see `Site.place`)."""
@@ -75,8 +74,10 @@ class Site:
     Sites compare and hash by identity: one object per loaded file, usable as a cache key.
 
     `map_path` is the map.bin; for a site described by a geometry file (`geometry_path`), it is
-    the generated map in the cache. The settings tables are the file's [base], [brain], [mission]
-    and [sim] tables as parsed; each part validates its own keys.
+    the generated map in the cache. The loader reads it and hands the site its `wall_raster`
+    (read-only) and the `coarse_grid` built from it: a Site never reads a file. The settings
+    tables are the file's [base], [brain], [mission] and [sim] tables as parsed; each part
+    validates its own keys.
     """
 
     name: str
@@ -90,28 +91,24 @@ class Site:
     rooms: dict[str, Room]
     kitchen_marker: int
     home_markers: frozenset[int]
+    wall_raster: np.ndarray
+    coarse_grid: CoarseGrid
     base_settings: dict[str, Any] = field(default_factory=dict)
     brain_settings: dict[str, Any] = field(default_factory=dict)
     mission_settings: dict[str, Any] = field(default_factory=dict)
     sim_settings: dict[str, Any] = field(default_factory=dict)
     geometry_path: Path | None = None
-    _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        self.wall_raster.flags.writeable = False
 
     def walls(self) -> np.ndarray:
-        """The fine wall raster (bool, True = wall, row 0 at the top), read once and kept (read-only)."""
-        if "walls" not in self._cache:
-            walls = read_map(self.map_path)
-            walls.flags.writeable = False
-            self._cache["walls"] = walls
-        return self._cache["walls"]
+        """The fine wall raster (bool, True = wall, row 0 at the top), read-only."""
+        return self.wall_raster
 
     def grid(self) -> CoarseGrid:
-        """The coarse grid the planner uses, built once and kept."""
-        if "grid" not in self._cache:
-            self._cache["grid"] = CoarseGrid.from_walls(
-                self.walls(), self.meters_per_pixel, self.cell_size_m, self.robot_radius_m
-            )
-        return self._cache["grid"]
+        """The coarse grid the planner uses."""
+        return self.coarse_grid
 
     @property
     def width_m(self) -> float:
@@ -145,8 +142,3 @@ class Site:
             f"({', '.join(map(str, sorted(self.markers)))})"
         )
 
-
-def preload(site: Site, walls: np.ndarray, grid: CoarseGrid) -> None:
-    """Hand `site` the walls and grid its loader already built while validating it."""
-    walls.flags.writeable = False
-    site._cache.update(walls=walls, grid=grid)
