@@ -283,12 +283,46 @@ def browser_type_launch_args(browser_type_launch_args):
     return {**browser_type_launch_args, "executable_path": CHROMIUM, "args": CHROME_ARGS}
 
 
+class RealServer:
+    """`app` on a real uvicorn at 127.0.0.1 in a thread, with `beside` (a coroutine) running on its loop.
+
+    uvicorn binds its own free port (port 0): a socket handed to it ready-made loses TCP_NODELAY.
+    """
+
+    def __init__(self, app: Any, beside: Callable[[], Any] | None = None, **config: Any):
+        config = {"log_level": "warning", "ws": "websockets-sansio", **config}
+        self._server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, **config))
+        self._beside = beside
+        self._thread = threading.Thread(target=asyncio.run, args=(self._main(),), daemon=True)
+        self.port = 0
+        self.url = ""
+
+    async def _main(self) -> None:
+        beside = asyncio.create_task(self._beside()) if self._beside else None
+        try:
+            await self._server.serve()
+        finally:
+            if beside is not None:
+                beside.cancel()
+
+    def __enter__(self) -> RealServer:
+        self._thread.start()
+        deadline = time.monotonic() + 30
+        while not self._server.started:
+            assert time.monotonic() < deadline, "uvicorn did not start"
+            time.sleep(0.02)
+        self.port = self._server.servers[0].sockets[0].getsockname()[1]
+        self.url = f"http://127.0.0.1:{self.port}"
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._server.should_exit = True
+        self._thread.join(timeout=10)
+
+
 class LiveSim:
     """`rdbot sim` in a thread: the issue-6 lock-step Simulation (world, base, brain, store) paced
-    `speed` times faster than the wall clock, and the app on a real uvicorn at 127.0.0.1.
-
-    uvicorn binds its own free port: a socket handed to it ready-made loses TCP_NODELAY.
-    """
+    `speed` times faster than the wall clock, and the app on a real uvicorn at 127.0.0.1."""
 
     def __init__(self, data_dir: Path, speed: float):
         self.site = demo_site()
@@ -298,35 +332,19 @@ class LiveSim:
         app = create_app(
             self.sim.service, open_accounts(data_dir, self.site.rooms, FAST_KDF), status_period_s=0.5
         )
-        config = uvicorn.Config(app, host="127.0.0.1", port=0, log_level="warning", ws="websockets-sansio")
-        self._server = uvicorn.Server(config)
-        self._speed = speed
-        self._thread = threading.Thread(target=asyncio.run, args=(self._main(),), daemon=True)
+        self._server = RealServer(app, beside=lambda: pace(self.sim, speed))
         self.url = ""
-
-    async def _main(self) -> None:
-        stepping = asyncio.create_task(pace(self.sim, self._speed))
-        try:
-            await self._server.serve()
-        finally:
-            stepping.cancel()
 
     def order_row(self, room: str) -> dict[str, Any]:
         """The newest order of `room`, as the store holds it (code included while open)."""
         return dict(self.sim.service.orders(room)[0])
 
     def __enter__(self) -> LiveSim:
-        self._thread.start()
-        deadline = time.monotonic() + 30
-        while not self._server.started:
-            assert time.monotonic() < deadline, "uvicorn did not start"
-            time.sleep(0.02)
-        self.url = f"http://127.0.0.1:{self._server.servers[0].sockets[0].getsockname()[1]}"
+        self.url = self._server.__enter__().url
         return self
 
     def __exit__(self, *exc: object) -> None:
-        self._server.should_exit = True
-        self._thread.join(timeout=10)
+        self._server.__exit__(*exc)
         self.sim.close()
 
 

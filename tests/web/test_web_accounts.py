@@ -185,3 +185,17 @@ def test_the_limiter_counts_failures_in_a_sliding_window():
     assert limiter.retry_after(["staff:admin"], 10.0) is None
     assert limiter.retry_after(["client:a"], 10.0) == pytest.approx(290.0)
     assert limiter.retry_after(keys, 300.0) is None  # the first failure left the window
+
+
+def test_the_limiter_counts_an_attempt_when_reserved_and_takes_it_back_on_release():
+    limiter = LoginLimiter(max_failures=2, window_s=300)
+    keys = ["client:a", "room:F-024"]
+    assert limiter.reserve(keys, 1.0) is None and limiter.reserve(keys, 2.0) is None
+    assert limiter.reserve(keys, 3.0) == pytest.approx(298.0)  # refused, and not counted
+    limiter.release(keys, 2.0)  # the second was right (or never checked)
+    assert limiter.reserve(keys, 4.0) is None
+    assert limiter.retry_after(["client:a"], 5.0) == pytest.approx(296.0)
+    limiter.release(keys, 1.0)
+    limiter.release(keys, 4.0)
+    limiter.release(keys, 4.0)  # nothing left to take back: no error
+    assert limiter.retry_after(keys, 5.0) is None

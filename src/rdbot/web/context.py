@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import asyncio
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
@@ -9,6 +10,7 @@ from typing import Any
 from rdbot.brain.api import Actor
 from rdbot.web.accounts import Accounts
 from rdbot.web.hub import Hub
+from rdbot.web.limits import HASH_SLOTS
 from rdbot.web.service import RobotService
 from rdbot.web.sessions import LoginLimiter, Session, Sessions
 from rdbot.web.views import is_staff, status_for
@@ -27,6 +29,7 @@ class WebContext:
     status_period_s: float
     hub: Hub = field(default_factory=Hub)
     map_png: bytes | None = None
+    hash_slots: asyncio.Semaphore = field(default_factory=lambda: asyncio.Semaphore(HASH_SLOTS))
 
     def session(self, token: str | None) -> Session | None:
         """The live session of `token` (None for none, unknown or expired)."""

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import secrets
 from collections import deque
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from rdbot.brain.api import Actor
@@ -52,7 +53,9 @@ class LoginLimiter:
 
     Keys are strings such as "client:10.0.0.7" and "staff:admin". Once a key has failed
     `max_failures` times in the window, log-ins for it are refused until the oldest failure leaves
-    the window; a successful log-in clears the account's failures (not the client's).
+    the window; a successful log-in clears the account's failures (not the client's). The web
+    counts each attempt before checking it (`reserve`) and takes the count back on success
+    (`release`), so parallel attempts cannot pass while earlier ones are still being checked.
     """
 
     def __init__(self, max_failures: int = 5, window_s: float = 300.0):
@@ -68,6 +71,27 @@ class LoginLimiter:
             if len(times) >= self._max:
                 waits.append(times[-self._max] + self._window_s - now)
         return max(waits) if waits else None
+
+    def reserve(self, keys: Sequence[str], now: float) -> float | None:
+        """Count an attempt as failed before it is checked, or say how long to wait (nothing counted).
+
+        A burst of parallel attempts is thus counted as it arrives, not when each check ends: the
+        sixth of a burst is refused before its hash runs. `release` takes the count back.
+        """
+        wait = self.retry_after(keys, now)
+        if wait is None:
+            self.failed(keys, now)
+        return wait
+
+    def release(self, keys: Sequence[str], at: float) -> None:
+        """Take back the attempt `reserve(keys, at)` counted (it succeeded, or was never checked)."""
+        for key in keys:
+            times = self._failures.get(key)
+            if times is not None:
+                with contextlib.suppress(ValueError):
+                    times.remove(at)
+                if not times:
+                    del self._failures[key]
 
     def failed(self, keys: Iterable[str], now: float) -> None:
         """Count one failed log-in against every key."""

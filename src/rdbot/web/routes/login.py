@@ -4,7 +4,6 @@ from typing import Annotated, Any
 
 from fastapi import Depends, FastAPI, Query
 from fastapi import Request as HttpRequest
-from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import JSONResponse
 from fastapi.security import HTTPAuthorizationCredentials
 
@@ -12,7 +11,7 @@ from rdbot.brain.api import Actor, Role
 from rdbot.sites.spelling import room_spelling
 from rdbot.web.auth import COOKIE, auth_dependencies, bearer_scheme, same_origin, token_of
 from rdbot.web.context import WebContext
-from rdbot.web.limits import client_key, rate_check, record_attempt
+from rdbot.web.limits import checked_secret, client_key
 from rdbot.web.problems import PROBLEMS, ApiError
 from rdbot.web.views import is_staff
 
@@ -125,10 +124,7 @@ async def _check_staff(
         raise ApiError(400, "staff log-in needs the fields `user` and `pass`")
     account_key = "staff:" + user
     keys = [client_key(request), account_key]
-    rate_check(ctx, keys)
-    # scrypt takes 0.1-0.3 s: off the event loop, which also carries the robot's serial line
-    ok = await run_in_threadpool(ctx.accounts.verify_staff, user, password)
-    record_attempt(ctx, keys, account_key, ok)
+    ok = await checked_secret(ctx, keys, account_key, ctx.accounts.verify_staff, user, password)
     return Actor(Role.STAFF, user), ok
 
 
@@ -141,7 +137,5 @@ async def _check_patient(
     room = room_spelling(ctx.accounts.rooms, room)
     account_key = "room:" + room
     keys = [client_key(request), account_key]
-    rate_check(ctx, keys)
-    ok = await run_in_threadpool(ctx.accounts.verify_patient, room, pin)
-    record_attempt(ctx, keys, account_key, ok)
+    ok = await checked_secret(ctx, keys, account_key, ctx.accounts.verify_patient, room, pin)
     return Actor(Role.PATIENT, f"patient {room}", room), ok

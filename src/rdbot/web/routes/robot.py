@@ -13,7 +13,7 @@ from rdbot.geometry import Detection
 from rdbot.web.auth import auth_dependencies, bearer_scheme, token_of
 from rdbot.web.commands import parse_command
 from rdbot.web.context import WebContext
-from rdbot.web.limits import client_key, rate_check
+from rdbot.web.limits import camera_key, rate_check
 from rdbot.web.problems import PROBLEMS, ApiError
 from rdbot.web.service import SubmitResult
 from rdbot.web.views import is_staff, orders_for
@@ -110,16 +110,20 @@ def add_robot_routes(app: FastAPI, ctx: WebContext) -> None:
 
 
 def _camera_or_staff(ctx: WebContext, request: HttpRequest, token: str | None) -> Actor:
+    """Staff, or the camera by its token; a wrong token counts against this client only."""
+    refusal = "GET /aruco: log in as staff, or send the camera token (`rdbot users camera-token`)"
     session = ctx.session(token)
-    if session is not None and is_staff(session.actor):
-        return session.actor
-    keys = [client_key(request), "camera"]
+    if session is not None:
+        if is_staff(session.actor):
+            return session.actor
+        raise ApiError(401, refusal)  # a patient's session: not a guess at the camera token
+    keys = [camera_key(request)]
     rate_check(ctx, keys)
     if token and ctx.accounts.verify_camera(token):
         return Actor(Role.SYSTEM, "camera")
     if token:
         ctx.limiter.failed(keys, ctx.clock())
-    raise ApiError(401, "GET /aruco: log in as staff, or send the camera token (`rdbot users camera-token`)")
+    raise ApiError(401, refusal)
 
 
 def _accepted(result: SubmitResult) -> SubmitResult:
