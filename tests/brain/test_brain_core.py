@@ -171,18 +171,6 @@ def test_bad_requests_get_an_error_and_change_nothing():
     assert loop.commands(since)  # the tick went on commanding the base
 
 
-def test_hello_gets_the_map_and_the_robot():
-    loop = Loop()
-    loop.run(0.05, [Request("hello", PATIENT)])
-    _, out = loop.outputs[-1]
-    actions = [m.action for m in out.messages]
-    assert {"map_info", "robot_status", "robot_pos"} <= set(actions)
-    info = next(m for m in out.messages if m.action == "map_info")
-    assert info.visible_to(PATIENT)
-    assert info.data["width_m"] == pytest.approx(12.0)
-    assert {m["id"] for m in info.data["markers"]} == {24, 29, 201}
-
-
 def test_detections_recalibrate_report_the_correction_and_unknown_ids():
     loop = Loop(see=False)
     loop.run(0.5)

@@ -188,11 +188,6 @@ class BaseController:
         return self._centering.rule
 
     @property
-    def wheels_pwm(self) -> tuple[int, int]:
-        """The ramped signed PWM of the left and right wheels (negative backwards)."""
-        return self._left, self._right
-
-    @property
     def stats(self) -> BaseStats:
         """Command and safety counters since start."""
         return BaseStats(**self._counts)

@@ -252,9 +252,6 @@ class BrainCore:
         if not isinstance(request, Request):
             self._refuse(f"a request must be a Request value, got {type(request).__name__}", None)
             return
-        if request.action == "hello":
-            self._fx.messages += self._hello()
-            return
         self._apply(self._mission.request(request, now))  # bad input is refused there, as an Outcome
 
     def _on_detection(self, detection: Detection, now: float) -> None:
@@ -394,35 +391,6 @@ class BrainCore:
             "moving": self._pilot.moving,
         }
         return Message("robot_pos", data, room=order.room if order else None)
-
-    def _hello(self) -> tuple[Message, ...]:
-        markers = [
-            {"id": m_id, "x": m.x, "y": m.y, "facing_deg": math.degrees(m.facing)}
-            for m_id, m in sorted(self._markers.items())
-        ]
-        rows, cols = self._grid.shape
-        info = {
-            "site": self._site.name,
-            "width_m": self._site.width_m,
-            "height_m": self._site.height_m,
-            "cell_m": self._grid.cell_size_m,
-            "rows": rows,
-            "cols": cols,
-            "markers": markers,
-            "kitchen": self._site.kitchen_marker,
-            "home": self._home,
-        }
-        status = self._mission.status()
-        robot = {k: status[k] for k in ("state", "destination")} | {
-            "order_id": status["order"]["id"] if status["order"] else None,
-            "room": status["order"]["room"] if status["order"] else None,
-            "queue": [o["id"] for o in status["queue"]],
-        }
-        return (
-            Message("map_info", info, public=True),
-            Message("robot_status", robot, staff_only=True),
-            self._pose_message(),
-        )
 
     def _track_hatch(self, commands: Sequence[Command]) -> None:
         for command in commands:

@@ -140,11 +140,6 @@ class Pilot:
         return self._follower.remaining_m if self.path else None
 
     @property
-    def guarding(self) -> bool:
-        """Whether the obstacle guard has the base (waiting, evading or holding)."""
-        return self._guard.active
-
-    @property
     def guard_phase(self) -> GuardPhase:
         """What the obstacle guard is doing."""
         return self._guard.phase
