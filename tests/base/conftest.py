@@ -7,7 +7,7 @@ import dataclasses
 import pytest
 
 from rdbot.base import BaseConfig, BaseController, Outputs, Readings
-from rdbot.protocol import Action, Command, Telemetry
+from rdbot.protocol import Action, AnyTelemetry, CheckedTelemetry, Command, Form, Telemetry
 
 
 class Rig:
@@ -21,16 +21,16 @@ class Rig:
         self.readings = Readings(100, 100, 200, 200, 0, True, None)
         self.pending = b""
         self.outputs: Outputs | None = None
-        self.packets: list[tuple[int, Telemetry]] = []  # (ms, packet)
+        self.packets: list[tuple[int, AnyTelemetry]] = []  # (ms, packet), either form
         self.history: list[tuple[int, Outputs]] = []
 
     @property
     def now(self) -> float:
         return self.ms / 1000
 
-    def send(self, action: Action | int, arg: int = 0) -> None:
+    def send(self, action: Action | int, arg: int = 0, form: Form = Form.SEED) -> None:
         """Queue a command for the next tick."""
-        self.pending += Command(action, arg).to_bytes()
+        self.pending += Command(action, arg).to_bytes(form)
 
     def send_raw(self, data: bytes) -> None:
         self.pending += data
@@ -44,7 +44,8 @@ class Rig:
         self.outputs = self.controller.tick(self.now, received, self.readings)
         self.history.append((self.ms, self.outputs))
         if self.outputs.tx:
-            self.packets.append((self.ms, Telemetry.from_bytes(self.outputs.tx)))
+            kind = CheckedTelemetry if self.outputs.tx[0] == CheckedTelemetry.HEADER else Telemetry
+            self.packets.append((self.ms, kind.from_bytes(self.outputs.tx)))
         self.ms += self.step_ms
         return self.outputs
 

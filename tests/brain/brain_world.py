@@ -17,7 +17,7 @@ import numpy as np
 
 from rdbot.geometry import Detection, Pose, wrap_angle
 from rdbot.nav.grid import CoarseGrid
-from rdbot.protocol import Action, Command, Event, Telemetry
+from rdbot.protocol import Action, Command, Decoder, Event, Telemetry
 from rdbot.sites.model import Marker, Room, Site, calibrated_pose, preload
 
 MPP = 0.05  # metres per pixel of the test floor
@@ -92,9 +92,8 @@ class KinematicBase:
     _hatch_open: bool = False
 
     def obey(self, data: bytes) -> None:
-        """Act on zero or more 6-byte commands."""
-        for i in range(0, len(data), Command.SIZE):
-            command = Command.from_bytes(data[i : i + Command.SIZE])
+        """Act on zero or more whole commands, of either form."""
+        for command in Decoder(Command).feed(data):
             self.received.append(command)
             action, arg = command.action, command.arg
             if action is Action.FWD:

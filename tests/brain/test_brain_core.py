@@ -12,7 +12,7 @@ from rdbot.brain.core import BrainCore
 from rdbot.geometry import Detection, Pose
 from rdbot.locate import SavedPose
 from rdbot.mission import MissionMachine
-from rdbot.protocol import Action, Command, Telemetry
+from rdbot.protocol import Action, Command, Decoder, Telemetry
 
 NURSE = Actor(Role.STAFF, "nurse")
 PATIENT = Actor(Role.PATIENT, "patient", room="F-024")
@@ -51,9 +51,9 @@ class Loop:
 
     def commands(self, since=0.0):
         return [
-            (t, Command.from_bytes(out.command[i : i + 6]))
+            (t, command)
             for t, out in self.outputs if t > since
-            for i in range(0, len(out.command), 6)
+            for command in Decoder(Command).feed(out.command)
         ]
 
     def messages(self, action, since=0.0):

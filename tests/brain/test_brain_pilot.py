@@ -10,13 +10,15 @@ from rdbot.brain.events import NavEvent
 from rdbot.brain.pilot import Pilot, PilotPhase
 from rdbot.brain.safety import Ranges
 from rdbot.geometry import Pose
-from rdbot.protocol import Action, Command, Telemetry
+from rdbot.protocol import Action, Command
+from rdbot.protocol.sensed import TelemetryEdge
 
 CONFIG = BrainConfig()
 
 
 def _ranges(packet: bytes) -> Ranges:
-    return Ranges.from_telemetry(Telemetry.from_bytes(packet))
+    (sensed,) = TelemetryEdge().feed(packet)
+    return Ranges.of(sensed)
 
 
 def _run(pilot, base, start, seconds, see=None, until=None):

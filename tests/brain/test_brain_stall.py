@@ -19,7 +19,7 @@ FWD = Command(Action.FWD)
 HELD = Ranges(left=0.6, right=0.9, front=1.20, back=1.40)
 
 
-def _drive(detector, ranges_at, turn_at=lambda t: 0, seconds=4.0, speed=0.4, dt=0.05):
+def _drive(detector, ranges_at, turn_at=lambda t: 0.0, seconds=4.0, speed=0.4, dt=0.05):
     """Packets every `dt` under FWD, the estimate advancing by the odometry: the first stall, or None."""
     pose, t = Pose(2.0, 1.5, 0.0), 0.0
     while t < seconds:
@@ -58,7 +58,8 @@ def test_without_an_echo_ahead_or_behind_nothing_can_tell_so_nothing_is_claimed(
 def test_turning_or_not_driving_is_no_stall():
     turning = StallDetector(BrainConfig())
     turning.commanded(FWD)
-    assert _drive(turning, lambda t: HELD, turn_at=lambda t: 1 if round(t * 20) % 10 == 0 else 0) is None
+    one_degree_now_and_then = lambda t: math.radians(1) if round(t * 20) % 10 == 0 else 0.0  # noqa: E731
+    assert _drive(turning, lambda t: HELD, turn_at=one_degree_now_and_then) is None
     stopped = StallDetector(BrainConfig())
     stopped.commanded(FWD)
     stopped.commanded(Command(Action.STOP))

@@ -4,6 +4,7 @@ import dataclasses
 import math
 
 import pytest
+from wire_feed import feed
 
 from rdbot.geometry import Detection, Pose, wrap_angle
 from rdbot.locate import Localiser, LocaliserConfig
@@ -76,7 +77,7 @@ def _pivot(config: LocaliserConfig, bias_dps: float, kind: str, minutes: float =
         now = i * PACKET_S
         rate = _rate_dps(now)
         truth += math.radians(rate) * PACKET_S
-        loc.update(base.reading(rate), 0, now)
+        feed(loc, base.reading(rate), 0, now)
         if i >= packets // 2:
             worst = max(worst, abs(wrap_angle(loc.pose.theta - truth)))
         if i and i % 400 == 0:
@@ -116,7 +117,7 @@ def test_standing_still_the_learnt_bias_turns_nothing():
 
     def stand(seconds: float, since: float) -> float:
         for i in range(1, round(seconds / PACKET_S) + 1):
-            run.loc.update(reading, 0, since + i * PACKET_S)
+            feed(run.loc, reading, 0, since + i * PACKET_S)
         return run.loc.pose.theta
 
     heading = stand(1.0, 180.0)  # the base counts as turning for half a second after its last move

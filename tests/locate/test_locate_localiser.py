@@ -6,9 +6,11 @@ from dataclasses import dataclass
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from wire_feed import feed
 
 from rdbot.geometry import Detection, Pose
-from rdbot.locate import Localiser, LocaliserConfig, RecalKind, imu_delta_deg, solve_pose
+from rdbot.locate import Localiser, LocaliserConfig, RecalKind, solve_pose
+from rdbot.protocol.sensed import imu_delta_deg
 
 
 @dataclass(frozen=True, slots=True)
@@ -32,14 +34,14 @@ def _close(a: Pose, b: Pose) -> bool:
 
 def test_first_imu_reading_sets_the_reference_only():
     loc = Localiser(Pose(1.0, 2.0, 0.0))
-    loc.update(1234, 0, 0.0)
+    feed(loc, 1234, 0, 0.0)
     assert loc.pose == Pose(1.0, 2.0, 0.0)
 
 
 def test_clockwise_imu_turn_increases_theta():
     loc = Localiser(Pose(0.0, 0.0, 0.0))
-    loc.update(10, 0, 0.0)
-    loc.update(100, 0, 0.05)
+    feed(loc, 10, 0, 0.0)
+    feed(loc, 100, 0, 0.05)
     assert math.isclose(loc.pose.theta, math.radians(90))
 
 
@@ -53,24 +55,24 @@ def test_imu_delta_crosses_the_int16_wrap(previous, current, delta):
 
 def test_heading_survives_the_wrap_while_turning():
     loc = Localiser(Pose(0.0, 0.0, 0.0))
-    loc.update(32700, 0, 0.0)
-    loc.update(-32700, 0, 0.05)  # 136 degrees clockwise through the wrap
+    feed(loc, 32700, 0, 0.0)
+    feed(loc, -32700, 0, 0.05)  # 136 degrees clockwise through the wrap
     assert math.isclose(loc.pose.theta, math.radians(136))
 
 
 def test_odometry_advances_along_the_heading():
     loc = Localiser(Pose(1.0, 1.0, 0.0))
-    loc.update(0, 0, 0.0)
-    loc.update(0, 50, 0.05)  # 50 cm along +x
-    loc.update(90, 0, 0.10)  # turn to +y (clockwise, y down)
-    loc.update(90, -20, 0.15)  # 20 cm backwards
+    feed(loc, 0, 0, 0.0)
+    feed(loc, 0, 50, 0.05)  # 50 cm along +x
+    feed(loc, 90, 0, 0.10)  # turn to +y (clockwise, y down)
+    feed(loc, 90, -20, 0.15)  # 20 cm backwards
     assert _close(loc.pose, Pose(1.5, 0.8, math.pi / 2))
 
 
 def test_a_turn_and_a_move_in_one_packet_use_the_midway_heading():
     loc = Localiser(Pose(0.0, 0.0, 0.0))
-    loc.update(0, 0, 0.0)
-    loc.update(60, 100, 0.05)
+    feed(loc, 0, 0, 0.0)
+    feed(loc, 60, 100, 0.05)
     assert _close(loc.pose, Pose(math.cos(math.radians(30)), math.sin(math.radians(30)), math.radians(60)))
 
 
@@ -78,9 +80,9 @@ def test_a_turn_and_a_move_in_one_packet_use_the_midway_heading():
 @given(st.lists(st.integers(-128, 127), max_size=40))
 def test_straight_line_distance_is_the_sum_of_deltas(deltas):
     loc = Localiser(Pose(0.0, 0.0, 0.0))
-    loc.update(0, 0, 0.0)
+    feed(loc, 0, 0, 0.0)
     for i, d in enumerate(deltas):
-        loc.update(0, d, 0.05 * (i + 1))
+        feed(loc, 0, d, 0.05 * (i + 1))
     assert math.isclose(loc.pose.x, sum(deltas) / 100.0, abs_tol=1e-9)
     assert loc.pose.y == 0.0
     assert math.isclose(loc.uncertainty.since_fix_m, sum(abs(d) for d in deltas) / 100.0, abs_tol=1e-9)
@@ -153,9 +155,9 @@ def test_repeated_sightings_converge_on_the_marker_and_grow_more_certain():
 
 def test_after_a_long_drive_a_sighting_corrects_almost_wholly():
     loc = Localiser(Pose(4.0, 14.0, THETA))
-    loc.update(0, 0, 0.0)
+    feed(loc, 0, 0, 0.0)
     for i in range(20):
-        loc.update(0, 50, 0.1 * (i + 1))  # 10 m toward -y: dead reckoning says (4, 4), truth is (4.5, 4)
+        feed(loc, 0, 50, 0.1 * (i + 1))  # 10 m toward -y: dead reckoning says (4, 4), truth is (4.5, 4)
     loc.recalibrate(Detection(7, math.hypot(0.5, 2.0), math.atan2(-2.0, 0.5) - THETA, YAW), REGISTRY, 2.0)
     assert loc.pose.x - 4.0 > 0.9 * 0.5 and math.isclose(loc.pose.y, 4.0, abs_tol=1e-9)
 
@@ -188,10 +190,10 @@ def test_bad_detection_is_refused_naming_the_field(detection, field):
 
 def test_uncertainty_grows_with_distance_and_resets_on_a_fix():
     loc = Localiser(Pose(0.0, 3.0, 0.0))
-    loc.update(0, 0, 0.0)
+    feed(loc, 0, 0, 0.0)
     start = loc.uncertainty.position_m
     for i in range(20):
-        loc.update(0, 50, 0.1 * (i + 1))  # 10 m
+        feed(loc, 0, 50, 0.1 * (i + 1))  # 10 m
     grown = loc.uncertainty
     assert math.isclose(grown.position_m - start, 10.0 * 0.05)
     assert grown.heading > math.radians(5.0)  # drifted with time since the fix
@@ -207,14 +209,14 @@ def test_the_odometry_scale_is_learnt_from_fixes_after_straight_drives():
     # toward the marker of REGISTRY and back again; a sighting at each end tells the truth.
     exact = LocaliserConfig(measured_position_m=1e-9, measured_heading=1e-9)
     loc = Localiser(Pose(5.0, 20.0, -math.pi / 2), exact)
-    loc.update(0, 0, 0.0)
+    feed(loc, 0, 0, 0.0)
     far = Detection(7, 1.0 + 6.0 / 1.05, 0.0, 0.0)
     near = Detection(7, 1.0, 0.0, 0.0)
     loc.recalibrate(far, REGISTRY, 0.0)
     for leg in range(10):
         for delta in (10, -10):
             for _ in range(60):
-                loc.update(0, delta, leg)
+                feed(loc, 0, delta, leg)
             loc.recalibrate(near if delta > 0 else far, REGISTRY, leg)
     assert math.isclose(loc.odometry_scale, 1 / 1.05, rel_tol=0.01)
 
@@ -222,8 +224,8 @@ def test_the_odometry_scale_is_learnt_from_fixes_after_straight_drives():
 def test_turning_drives_teach_the_scale_nothing():
     exact = LocaliserConfig(measured_position_m=1e-9, measured_heading=1e-9)
     loc = Localiser(Pose(5.0, 3.0, -math.pi / 2), exact)
-    loc.update(0, 0, 0.0)
+    feed(loc, 0, 0, 0.0)
     for packet in range(80):  # a full circle and more: no straight line in it
-        loc.update(packet * 6, 10, packet * 0.05)
+        feed(loc, packet * 6, 10, packet * 0.05)
     loc.recalibrate(Detection(7, 1.0, 0.0, 0.0), REGISTRY, 5.0)
     assert loc.odometry_scale == 1.0

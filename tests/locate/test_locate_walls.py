@@ -6,6 +6,7 @@ import numpy as np
 
 from rdbot.geometry import Pose
 from rdbot.locate.walls import WallMatchConfig, WallMatcher
+from rdbot.protocol.sensed import NO_ECHO_M
 
 MPP = 0.01
 # A corridor running along x, its walls' faces at y = 1.0 and y = 2.8 (1.8 m wide).
@@ -16,11 +17,11 @@ CONFIG = WallMatchConfig(sensor_offset_m=0.2, gain=1.0)
 MATCHER = WallMatcher(WALLS, MPP, CONFIG)
 
 
-def _readings(true_y: float) -> tuple[int, int]:
-    """What the rangers of a robot facing +x at `true_y` read: left is -y, right is +y."""
+def _readings(true_y: float) -> tuple[float, float]:
+    """What the rangers of a robot facing +x at `true_y` read (whole cm, in metres): left is -y, right +y."""
     left = (true_y - 1.0) - 0.2
     right = (2.8 - true_y) - 0.2
-    return round(left * 100), round(right * 100)
+    return round(left * 100) / 100, round(right * 100) / 100
 
 
 def test_the_plan_distance_is_measured_to_the_first_wall_pixel():
@@ -45,15 +46,15 @@ def test_the_correction_is_across_the_robot_whichever_way_it_faces():
 
 def test_one_wall_alone_corrects_when_it_is_where_the_plan_puts_it():
     left, _ = _readings(true_y=1.8)
-    fix = MATCHER.correction(Pose(5.0, 1.9, 0.0), left, 200)
+    fix = MATCHER.correction(Pose(5.0, 1.9, 0.0), left, NO_ECHO_M)
     assert math.isclose(1.9 + fix.dy, 1.8, abs_tol=0.02)
 
 
 def test_readings_that_match_no_corridor_of_the_plan_change_nothing():
     # A person beside the robot makes the corridor look 40 cm narrower than planned.
     left, right = _readings(true_y=1.9)
-    assert MATCHER.correction(Pose(5.0, 1.9, 0.0), left, right - 40) is None
-    assert MATCHER.correction(Pose(5.0, 1.9, 0.0), 200, 200) is None
+    assert MATCHER.correction(Pose(5.0, 1.9, 0.0), left, right - 0.40) is None
+    assert MATCHER.correction(Pose(5.0, 1.9, 0.0), NO_ECHO_M, NO_ECHO_M) is None
 
 
 def test_the_default_gain_takes_off_a_fraction_per_packet_and_converges():
@@ -79,8 +80,9 @@ def test_a_wall_ahead_corrects_the_distance_driven_within_the_estimates_uncertai
     walls[:, 1500:] = True  # the corridor ends at x = 15 m
     matcher = WallMatcher(walls, MPP, WallMatchConfig(sensor_offset_m=0.2, along_gain=1.0))
     left, right = _readings(true_y=1.9)
-    front = round((15.0 - 14.0 - 0.2) * 100)  # truly 1.0 m from the end wall, the estimate says 1.5 m
+    front = 15.0 - 14.0 - 0.2  # truly 1.0 m from the end wall, the estimate says 1.5 m
     fix = matcher.correction(Pose(13.5, 1.9, 0.0), left, right, front, along_tolerance_m=0.6)
     assert math.isclose(13.5 + fix.dx, 14.0, abs_tol=0.02)
     assert matcher.correction(Pose(13.5, 1.9, 0.0), left, right, front, along_tolerance_m=0.3).dx == 0.0
-    assert matcher.correction(Pose(13.5, 1.9, 0.0), 200, 200, front, along_tolerance_m=0.6) is None
+    nothing_aside = (NO_ECHO_M, NO_ECHO_M)
+    assert matcher.correction(Pose(13.5, 1.9, 0.0), *nothing_aside, front, along_tolerance_m=0.6) is None

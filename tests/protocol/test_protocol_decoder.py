@@ -6,7 +6,18 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from rdbot.protocol import Action, Command, Decoder, DecoderStats, Event, ProtocolError, Telemetry, crc8
+from rdbot.protocol import (
+    Action,
+    CheckedTelemetry,
+    Command,
+    Decoder,
+    DecoderStats,
+    Event,
+    Form,
+    ProtocolError,
+    Telemetry,
+    crc8,
+)
 
 SETTINGS = settings(max_examples=60, deadline=None)
 
@@ -19,20 +30,40 @@ def random_telemetry(rng: random.Random) -> Telemetry:
     )
 
 
+def checked_twin(packet: Telemetry) -> CheckedTelemetry:
+    """The same readings in the checked form, the delta's byte read as an odometer."""
+    return CheckedTelemetry(packet.left, packet.right, packet.front, packet.back, packet.imu_deg,
+                            packet.button, packet.event, packet.delta_cm % 256, packet.battery)
+
+
 RNG = random.Random(20)
 PACKETS = [random_telemetry(RNG) for _ in range(6000)]  # 72 KB: more than one 64 KiB chunk
 STREAM = b"".join(p.to_bytes() for p in PACKETS)
 COMMANDS = [Command(Action(RNG.randrange(10)), RNG.randrange(-(2**31), 2**31)) for _ in range(500)]
 
 
+# Each direction's forms: header -> (size, the class whose from_bytes reads it).
+FORMS = {
+    Telemetry: {0xBB: (12, Telemetry), 0xBC: (12, CheckedTelemetry)},
+    Command: {0xAA: (6, Command), 0xAC: (7, Command)},
+}
+
+
 def reference_decode(data: bytes, kind: type) -> list:
-    """The decoder's rule, one byte at a time: at each header try a packet, else move one byte on."""
+    """The decoder's rule, one byte at a time: at either header try a packet, else move one byte on.
+
+    A header whose packet does not fit in what is left ends the stream (the decoder keeps it pending).
+    """
     out, i = [], 0
-    while i + kind.SIZE <= len(data):
-        if data[i] == kind.HEADER:
+    forms = FORMS[kind]
+    while i < len(data):
+        if data[i] in forms:
+            size, parser = forms[data[i]]
+            if i + size > len(data):
+                break
             try:
-                out.append(kind.from_bytes(data[i : i + kind.SIZE]))
-                i += kind.SIZE
+                out.append(parser.from_bytes(data[i : i + size]))
+                i += size
                 continue
             except ProtocolError:
                 pass
@@ -50,9 +81,11 @@ def feed_in_chunks(decoder: Decoder, data: bytes, sizes: list[int]) -> list:
     return out
 
 
-def assert_accounts_balance(decoder: Decoder, size: int) -> None:
+def assert_accounts_balance(decoder: Decoder, size: int, largest: int | None = None) -> None:
+    """Every byte is in a packet, dropped or pending (packets are `size` bytes, or up to `largest`)."""
     stats = decoder.stats
-    assert stats.packets * size + stats.dropped_bytes + decoder.pending == stats.bytes_in
+    rest = stats.dropped_bytes + decoder.pending
+    assert stats.packets * size + rest <= stats.bytes_in <= stats.packets * (largest or size) + rest
 
 
 @SETTINGS
@@ -156,12 +189,16 @@ def test_never_raises_and_follows_the_rule_on_any_bytes(data, sizes):
     for kind in (Telemetry, Command):
         decoder = Decoder(kind)
         assert feed_in_chunks(decoder, data, sizes) == reference_decode(data, kind)
-        assert_accounts_balance(decoder, kind.SIZE)
+        assert_accounts_balance(decoder, kind.SIZE, 7 if kind is Command else None)
 
 
 @SETTINGS
 @given(st.lists(st.one_of(st.binary(max_size=20), st.sampled_from([p.to_bytes() for p in PACKETS[:50]]),
-                          st.just(b"\xbb"), st.just(b"\xaa")), max_size=60),
+                          st.sampled_from([c.to_bytes(Form.CHECKED) for c in COMMANDS[:30]]),
+                          st.sampled_from([c.to_bytes() for c in COMMANDS[:30]]),
+                          st.sampled_from([checked_twin(p).to_bytes() for p in PACKETS[:30]]),
+                          st.just(b"\xbb"), st.just(b"\xaa"), st.just(b"\xac"), st.just(b"\xbc")),
+                 max_size=60),
        st.lists(st.integers(1, 40), min_size=1, max_size=5))
 def test_packets_mixed_with_junk_follow_the_rule(pieces, sizes):
     data = b"".join(pieces)

@@ -6,10 +6,13 @@ from importlib import resources
 import pytest
 
 import rdbot.protocol as wire
-from rdbot.protocol import Action, Command, Event, Telemetry
+from rdbot.protocol import Action, CheckedTelemetry, Command, Event, Form, Telemetry, odometer_step
 
 VECTORS = json.loads(resources.files("rdbot.protocol").joinpath("golden_vectors.json").read_text("utf-8"))
 TELEMETRY_FIELDS = ("left", "right", "front", "back", "imu_deg", "button", "event", "delta_cm", "battery")
+CHECKED_FIELDS = (*TELEMETRY_FIELDS[:7], "odometer_cm", "battery")
+KINDS = {"telemetry": Telemetry, "checked_telemetry": CheckedTelemetry, "command": Command}
+DECODERS = {"telemetry": Telemetry, "checked_telemetry": Telemetry, "command": Command}
 
 
 def crc_by_long_division(data: bytes) -> int:
@@ -24,6 +27,7 @@ def crc_by_long_division(data: bytes) -> int:
 def test_the_file_documents_its_format_and_has_enough_vectors():
     assert "CRC-8" in " ".join(VECTORS["_comment"])
     assert len(VECTORS["command"]) + len(VECTORS["telemetry"]) >= 30
+    assert len(VECTORS["checked_command"]) >= 14 and len(VECTORS["checked_telemetry"]) >= 10
 
 
 def test_every_action_and_event_and_every_edge_is_covered():
@@ -50,6 +54,50 @@ def test_command_vector_both_ways(vector):
     assert int.from_bytes(data[2:], "little", signed=True) == vector["arg"]
 
 
+def test_the_checked_forms_cover_every_action_and_the_odometer_wrap():
+    assert {v["action"] for v in VECTORS["checked_command"]} == {int(a) for a in Action}
+    odometers = {v["odometer_cm"] for v in VECTORS["checked_telemetry"]}
+    assert {0, 127, 128, 255} <= odometers
+    crcs = {bytes.fromhex(v["hex"])[6] for v in VECTORS["checked_command"]}
+    assert 0xAC in crcs  # a CRC byte that looks like a header must not restart the frame
+
+
+@pytest.mark.parametrize("vector", VECTORS["checked_command"], ids=lambda v: v["name"])
+def test_checked_command_vector_both_ways(vector):
+    data = bytes.fromhex(vector["hex"])
+    command = Command(Action(vector["action"]), vector["arg"])
+    assert Action(vector["action"]).name == vector["action_name"]
+    assert command.to_bytes(Form.CHECKED) == data
+    assert Command.from_bytes(data) == command
+    assert len(data) == 7 and data[0] == 0xAC and data[1] == vector["action"]
+    assert int.from_bytes(data[2:6], "little", signed=True) == vector["arg"]
+    assert crc_by_long_division(data[:6]) == data[6]
+    decoder = wire.Decoder(Command)
+    assert decoder.feed(data) == [command] and decoder.last_form is Form.CHECKED
+
+
+@pytest.mark.parametrize("vector", VECTORS["checked_telemetry"], ids=lambda v: v["name"])
+def test_checked_telemetry_vector_both_ways(vector):
+    data = bytes.fromhex(vector["hex"])
+    packet = CheckedTelemetry(*(vector[name] for name in CHECKED_FIELDS))
+    assert Event(vector["event"]).name == vector["event_name"]
+    assert packet.to_bytes() == data
+    assert CheckedTelemetry.from_bytes(data) == packet
+    assert data[0] == 0xBC and data[9] == vector["odometer_cm"]
+    assert crc_by_long_division(data[:11]) == data[11]
+    decoder = wire.Decoder(Telemetry)
+    assert decoder.feed(data) == [packet] and decoder.last_form is Form.CHECKED
+
+
+def test_the_odometer_difference_is_the_signed_distance_across_the_wrap():
+    assert odometer_step(0, 9) == 9 and odometer_step(9, 0) == -9
+    assert odometer_step(250, 3) == 9 and odometer_step(3, 250) == -9
+    assert odometer_step(0, 127) == 127 and odometer_step(0, 128) == -128
+    for previous in range(256):
+        for moved in range(-128, 128):
+            assert odometer_step(previous, (previous + moved) % 256) == moved
+
+
 @pytest.mark.parametrize("vector", VECTORS["telemetry"], ids=lambda v: v["name"])
 def test_telemetry_vector_both_ways(vector):
     data = bytes.fromhex(vector["hex"])
@@ -64,13 +112,12 @@ def test_telemetry_vector_both_ways(vector):
 
 @pytest.mark.parametrize("vector", VECTORS["invalid"], ids=lambda v: v["name"])
 def test_invalid_vector_is_rejected_with_its_error(vector):
-    kind = Telemetry if vector["packet"] == "telemetry" else Command
     with pytest.raises(getattr(wire, vector["error"])):
-        kind.from_bytes(bytes.fromhex(vector["hex"]))
+        KINDS[vector["packet"]].from_bytes(bytes.fromhex(vector["hex"]))
 
 
 @pytest.mark.parametrize("vector", VECTORS["invalid"], ids=lambda v: v["name"])
 def test_invalid_vector_is_dropped_by_the_decoder(vector):
-    kind = Telemetry if vector["packet"] == "telemetry" else Command
-    decoder = wire.Decoder(kind)
-    assert decoder.feed(bytes.fromhex(vector["hex"])) == []
+    decoder = wire.Decoder(DECODERS[vector["packet"]])
+    packets = decoder.feed(bytes.fromhex(vector["hex"]))
+    assert len(packets) == (1 if vector.get("decoder_accepts") else 0)

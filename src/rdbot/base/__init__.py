@@ -4,7 +4,6 @@ from rdbot.base.centering import CenteringRule, WallCentering, centering_rule
 from rdbot.base.config import BaseConfig
 from rdbot.base.controller import LCD_MESSAGES, BaseController, BaseMode, BaseStats
 from rdbot.base.hal import (
-    NO_ECHO_CM,
     BatteryGauge,
     Controller,
     Hardware,
@@ -22,6 +21,7 @@ from rdbot.base.hal import (
     run_once,
 )
 from rdbot.base.pins import Pinout
+from rdbot.protocol import NO_ECHO_CM  # the wire's constant, also what the base's drivers report
 
 __all__ = [
     "NO_ECHO_CM",

@@ -6,9 +6,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from rdbot.base.hal import NO_ECHO_CM
 from rdbot.base.pins import Pinout
 from rdbot.base.settings import from_settings
+from rdbot.protocol import NO_ECHO_CM
 
 
 def _check(ok: bool, name: str, expected: str, value: object) -> None:

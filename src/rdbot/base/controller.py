@@ -17,7 +17,10 @@ Decisions where SPEC §2 leaves room:
   delivery); motion commands are refused while it lasts. OPEN_SERVO is refused outside it: the
   command packet has no checksum, and a garbled STOP (5 -> 7) must never open the hatch in transit.
   A repeated UNLOCK (the brain re-sends it at the door) changes nothing.
-- The watchdog trips once per silence; any valid packet (HEARTBEAT included) re-arms it.
+- The watchdog trips once per silence; any valid packet (HEARTBEAT included) re-arms it; a checked
+  command whose CRC fails is dropped and counted and re-arms nothing.
+- Telemetry goes out in the form of the last valid command (docs/wire.md): 0xBC with the running
+  odometer after a checked (0xAC) command, else 0xBB with the per-packet delta (0xBB before any).
 - Calibration takes one gyro sample per tick; motion commands are refused until it is done.
 """
 
@@ -31,7 +34,16 @@ from dataclasses import dataclass
 from rdbot.base.centering import CenteringRule, WallCentering
 from rdbot.base.config import BaseConfig
 from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
-from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, DecoderStats, Event
+from rdbot.protocol import (
+    BATTERY_UNKNOWN,
+    ODOMETER_MODULUS,
+    Action,
+    Command,
+    Decoder,
+    DecoderStats,
+    Event,
+    Form,
+)
 from rdbot.protocol.packets import telemetry_bytes
 
 _EPS = 1e-9  # seconds: tolerance for comparing float times built by different sums
@@ -139,6 +151,8 @@ class BaseController:
         self._yaw = 0.0
         self._turn_dps = 0.0  # the gyro's rate past its dead band, clockwise > 0
         self._odometry_cm = 0.0  # estimated distance not yet reported
+        self._odometer = 0  # the running sum of reported cm, modulo 256 (the checked telemetry's byte 9)
+        self._checked = False  # the last valid command was checked: answer in the checked form
         self._events: deque[list] = deque()  # [event, packets left to carry it]
         self._counts = dict.fromkeys(("commands", "refused", "bad_arguments", "obstacle_stops",
                                       "watchdog_trips"), 0)
@@ -230,6 +244,7 @@ class BaseController:
             if commands:
                 self._last_packet_t = now
                 self._watchdog_tripped = False
+                self._checked = self._decoder.last_form is Form.CHECKED
                 for command in commands:
                     self._handlers[command.action](command)
 
@@ -430,11 +445,13 @@ class BaseController:
                 self._events.popleft()
         delta = max(-128, min(127, int(self._odometry_cm)))
         self._odometry_cm -= delta
+        self._odometer = (self._odometer + delta) % ODOMETER_MODULUS
         maximum = self._cfg.sensor_max_cm
         battery = readings.battery_pct
         return telemetry_bytes(
             min(readings.left_cm, maximum), min(readings.right_cm, maximum), front, back, _int16(self._yaw),
-            int(readings.button), event, delta, BATTERY_UNKNOWN if battery is None else battery,
+            int(readings.button), event, self._odometer if self._checked else delta,
+            BATTERY_UNKNOWN if battery is None else battery, checked=self._checked,
         )
 
     def _drive(self, current: int, target: int) -> WheelDrive:

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import Protocol
 
 from rdbot.protocol import Link
+from rdbot.unchecked import unchecked
 
-NO_ECHO_CM = 200  # what the ultrasonic driver reports when nothing answers (the sensor maximum)
 LCD_WIDTH = 16
 
 
@@ -43,21 +43,7 @@ class Readings:
             _check_int("battery_pct", self.battery_pct, 0, 100)
 
 
-class _TrustedReadings:
-    """Builds a `Readings` without its checks: the same slots, filled by plain stores, then re-classed."""
-
-    __slots__ = tuple(f.name for f in fields(Readings))
-
-    def __init__(self, left_cm: int, right_cm: int, front_cm: int, back_cm: int, gyro_z_raw: int,
-                 button: bool, battery_pct: int | None) -> None:
-        self.left_cm = left_cm
-        self.right_cm = right_cm
-        self.front_cm = front_cm
-        self.back_cm = back_cm
-        self.gyro_z_raw = gyro_z_raw
-        self.button = button
-        self.battery_pct = battery_pct
-        self.__class__ = Readings
+_new_readings = unchecked(Readings)
 
 
 def trusted_readings(left_cm: int, right_cm: int, front_cm: int, back_cm: int, gyro_z_raw: int,
@@ -66,7 +52,7 @@ def trusted_readings(left_cm: int, right_cm: int, front_cm: int, back_cm: int, g
 
     Drivers of real hardware build `Readings(...)`, which validates every field.
     """
-    return _TrustedReadings(left_cm, right_cm, front_cm, back_cm, gyro_z_raw, button, battery_pct)  # type: ignore[return-value]
+    return _new_readings(left_cm, right_cm, front_cm, back_cm, gyro_z_raw, button, battery_pct)
 
 
 @dataclass(frozen=True, slots=True)

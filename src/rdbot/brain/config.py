@@ -8,10 +8,12 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from rdbot.protocol import Form
+
 
 @dataclass(frozen=True, slots=True)
 class BrainConfig:
-    """Every period (s), distance (m) and angle (deg) the brain's behaviour depends on."""
+    """Every period (s), distance (m) and angle (deg) the brain's behaviour depends on, and its wire form."""
 
     nav_step_s: float = 0.2  # one navigation step, and one command to the base, per period
     replan_s: float = 2.0  # replan the path this often while driving
@@ -51,10 +53,21 @@ class BrainConfig:
     clearance_m: float = 0.4  # plan this far from walls beyond the robot's radius (else half, else none)
     waypoint_spacing_m: float = 1.0  # long path segments are cut into pieces of at most this length
     smooth_path: bool = True  # line-of-sight smoothing of the planned waypoints
+    wire: Form = Form.CHECKED  # the command form sent: "checked" (0xAC), or "seed" (0xAA) for an old base
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
+            if f.type == "Form":
+                forms = " or ".join(f'"{form}"' for form in Form)
+                try:
+                    object.__setattr__(self, f.name, Form(value))
+                except ValueError:
+                    raise ValueError(
+                        f"brain setting {f.name} must be {forms} (the base firmware's command form), "
+                        f"got {value!r}"
+                    ) from None
+                continue
             if f.type == "bool":
                 if not isinstance(value, bool):
                     raise ValueError(f"brain setting {f.name} must be true or false, got {value!r}")

@@ -24,10 +24,10 @@ from rdbot.brain.safety import HEARTBEAT, OPEN_RANGES, STOP, Ranges
 from rdbot.brain.stall import Stall, StallDetector
 from rdbot.geometry import Detection, Pose, wrap_angle
 from rdbot.locate import Localiser, Recalibration, RecalKind, SavedPose
-from rdbot.locate.localiser import imu_delta_deg
 from rdbot.locate.walls import WallMatcher
 from rdbot.mission import AuditEvent, MissionConfig, MissionMachine, MissionState, Outcome, SavedMission
-from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, Event, Telemetry
+from rdbot.protocol import Action, Command, Event, Form
+from rdbot.protocol.sensed import Sensed, TelemetryEdge
 from rdbot.sites.model import Site
 
 _RECENT_ALERTS = 20
@@ -36,13 +36,14 @@ _SAVE_TURNED = math.radians(1.0)  # ...or turned this much
 _PIVOTS = {Action.RIGHT: 1.0, Action.LEFT: -1.0}  # the way each pivot turns θ
 _MOTIONS = frozenset({*_PIVOTS, Action.FWD, Action.BACK, Action.STOP, Action.UNLOCK})  # each ends the last
 _CRUISE_SMOOTHING = 0.1  # weight of each packet in the running odometry per packet of a drive
+_STRAIGHT = math.radians(1.0)  # a packet turning at most this much (one IMU degree) goes straight
 
 
 @dataclass(frozen=True, slots=True)
 class BrainOutput:
     """One tick's effects: persist `records` first, then send `command` and `messages`."""
 
-    command: bytes  # zero or more 6-byte commands, in order
+    command: bytes  # zero or more commands, in order, in the site's wire form
     messages: tuple[Message, ...] = ()
     records: tuple[Record, ...] = ()
     errors: tuple[str, ...] = ()
@@ -64,8 +65,8 @@ class _Collect:
         if outcome.error:
             self.errors.append(outcome.error)
 
-    def output(self) -> BrainOutput:
-        command = b"".join(c.to_bytes() for c in self.commands)
+    def output(self, form: Form) -> BrainOutput:
+        command = b"".join(c.to_bytes(form) for c in self.commands)
         return BrainOutput(command, tuple(self.messages), tuple(self.records), tuple(self.errors))
 
 
@@ -109,8 +110,8 @@ class BrainCore:
         self._walls = WallMatcher(site.walls(), site.meters_per_pixel)
         self._grid = site.grid()
         self._pilot = Pilot(self._grid, self._config)
-        self._decoder: Decoder[Telemetry] = Decoder(Telemetry)
-        self._telemetry: Telemetry | None = None
+        self._edge = TelemetryEdge()  # the wire's edge: past it, metres, radians and fractions
+        self._telemetry: Sensed | None = None
         self._ranges = OPEN_RANGES
         self._heard_at: float | None = None  # the last valid telemetry packet
         self._lost = False
@@ -142,7 +143,7 @@ class BrainCore:
             self._started_at = self._next_step = self._next_push = now
             if self._restored is not None:
                 self._apply(self._mission.restore(self._restored, now))
-        for packet in self._decoder.feed(bytes(telemetry)):
+        for packet in self._edge.feed(bytes(telemetry)):
             self._on_telemetry(packet, now)
         for request in requests:
             self._on_request(request, now)
@@ -165,7 +166,7 @@ class BrainCore:
         for message in fx.messages:
             if message.action == "alert":
                 self._alerts.append({"at": now, **message.data})
-        return fx.output()
+        return fx.output(self._config.wire)
 
     def _apply(self, outcome: Outcome) -> None:
         """Collect a mission outcome and point the pilot at the mission's destination."""
@@ -190,24 +191,24 @@ class BrainCore:
 
     # -- inputs --------------------------------------------------------------------------------------
 
-    def _on_telemetry(self, packet: Telemetry, now: float) -> None:
+    def _on_telemetry(self, packet: Sensed, now: float) -> None:
         previous = self._telemetry
         self._telemetry = packet
-        self._heard_at = now
-        self._ranges = Ranges.from_telemetry(packet)
-        pose = self._localiser.update(packet.imu_deg, packet.delta_cm, now)
-        if self._driving:
-            self._cruise_m += _CRUISE_SMOOTHING * (packet.delta_cm / 100.0 - self._cruise_m)
-        turn = 0 if previous is None else imu_delta_deg(previous.imu_deg, packet.imu_deg)
-        stall = self._stalls.observe(self._ranges, turn, packet.delta_cm / 100.0, pose, now)
+        heard, self._heard_at = self._heard_at, now
+        self._ranges = Ranges.of(packet)
+        delta, guessed = packet.delta, self._gap_fill(packet, heard, now)
+        pose = self._localiser.update(packet.turn, delta + guessed, now, guessed_m=guessed)
+        if self._driving:  # per packet: a checked packet after a loss carries the lost ones' distance too
+            self._cruise_m += _CRUISE_SMOOTHING * (delta / (1 + packet.lost) - self._cruise_m)
+        stall = self._stalls.observe(self._ranges, packet.turn, delta, pose, now)
         if stall is not None:
             pose = self._on_stall(stall, pose, now)
-        going_straight = previous is not None and abs(turn) <= 1
-        if going_straight and packet.delta_cm > 0:
+        going_straight = previous is not None and abs(packet.turn) <= _STRAIGHT
+        if going_straight and delta > 0:
             spread = self._localiser.uncertainty.position_m
             fix = self._walls.correction(
                 pose, packet.left, packet.right, packet.front,
-                driven_m=packet.delta_cm / 100.0, along_tolerance_m=max(0.3, 2.0 * spread),
+                driven_m=delta, along_tolerance_m=max(0.3, 2.0 * spread),
             )
             if fix is not None:
                 pose = self._localiser.shift(fix.dx, fix.dy, fix.dtheta)
@@ -226,8 +227,20 @@ class BrainCore:
         if previous is None or packet.button != previous.button:
             self._apply(self._mission.tray(bool(packet.button), now))
         if previous is None or packet.battery != previous.battery:
-            battery = None if packet.battery == BATTERY_UNKNOWN else packet.battery
-            self._apply(self._mission.battery(battery, now))
+            self._apply(self._mission.battery(packet.battery_pct, now))  # the mission counts in percent
+
+    def _gap_fill(self, packet: Sensed, heard: float | None, now: float) -> float:
+        """Metres to add for packets lost before `packet` that its distance does not cover (seed form).
+
+        The base drives on what it was last told, so a drive's lost packets covered the distance per
+        packet of that drive, until the base's watchdog; the localiser counts the fill as a guess.
+        """
+        if packet.recovered or not self._driving:
+            return 0.0
+        c = self._config
+        by_time = 0 if heard is None else round((now - heard) / c.telemetry_period_s) - 1
+        lost = min(max(packet.lost, by_time), round(c.base_watchdog_s / c.telemetry_period_s))
+        return max(0, lost) * self._cruise_m
 
     def _on_stall(self, stall: Stall, pose: Pose, now: float) -> Pose:
         """Stop, take back the odometry counted for nothing, tell staff (once a leg), let the guard evade."""
@@ -445,16 +458,16 @@ class BrainCore:
         order = status["order"]
         path = self._pilot.path
         remaining = self._pilot.remaining_m
-        stats = self._decoder.stats
+        stats = self._edge.stats
         heard = None if self._heard_at is None else self._now - self._heard_at
         return {
             "state": status["state"],
             "x": pose.x,
             "y": pose.y,
             "angle": math.degrees(pose.theta),
-            "sensors": self._ranges.as_cm() if packet else dict.fromkeys(("left", "right", "front", "back")),
-            "button": packet.button if packet else None,
-            "battery": None if packet is None or packet.battery == BATTERY_UNKNOWN else packet.battery,
+            "sensors": packet.ranges_cm if packet else dict.fromkeys(("left", "right", "front", "back")),
+            "button": int(packet.button) if packet else None,
+            "battery": packet.battery_pct if packet else None,
             "hatch": "open" if self._hatch_open else "locked",
             "order": order,
             "room": order["room"] if order else None,

@@ -10,7 +10,8 @@ from dataclasses import dataclass
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.geometry import wrap_angle
-from rdbot.protocol import Action, Command, Telemetry
+from rdbot.protocol import Action, Command
+from rdbot.protocol.sensed import NO_ECHO_M, Sensed
 
 STOP = Command(Action.STOP)
 HEARTBEAT = Command(Action.HEARTBEAT)
@@ -28,16 +29,12 @@ class Ranges:
     back: float
 
     @classmethod
-    def from_telemetry(cls, telemetry: Telemetry) -> Ranges:
-        """The packet's distances converted from centimetres."""
-        return cls(telemetry.left / 100, telemetry.right / 100, telemetry.front / 100, telemetry.back / 100)
-
-    def as_cm(self) -> dict[str, int]:
-        """The distances as the base measured them, cm, for the status snapshot."""
-        return {k: round(getattr(self, k) * 100) for k in ("left", "right", "front", "back")}
+    def of(cls, sensed: Sensed) -> Ranges:
+        """The packet's four distances."""
+        return cls(sensed.left, sensed.right, sensed.front, sensed.back)
 
 
-OPEN_RANGES = Ranges(2.0, 2.0, 2.0, 2.0)  # no echo on any side: what the base reports in the open
+OPEN_RANGES = Ranges(NO_ECHO_M, NO_ECHO_M, NO_ECHO_M, NO_ECHO_M)  # no echo on any side: the open floor
 
 
 class GuardPhase(enum.Enum):

@@ -7,16 +7,19 @@ and the front or the back ranger had an echo (in range, so that real motion woul
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.safety import Ranges
 from rdbot.geometry import Pose
 from rdbot.protocol import Action, Command
+from rdbot.protocol.sensed import NO_ECHO_M
 
 _DRIVES = frozenset({Action.FWD, Action.BACK})
 _ENDS = frozenset({Action.STOP, Action.LEFT, Action.RIGHT})
-_ECHO_M = 1.95  # a reading below this had an echo (the base reports 2.00 m for none)
+_ECHO_M = NO_ECHO_M - 0.05  # a reading below this had an echo (within 5 cm of "none" is not trusted)
+_ROUNDING = 1e-9  # radians: sums of whole degrees converted are not exact
 
 
 @dataclass(frozen=True, slots=True)
@@ -36,7 +39,7 @@ class StallDetector:
         self._driving = False
         self._start: tuple[float, Pose, Ranges] | None = None  # the window: since, pose, ranges then
         self._claimed_m = 0.0
-        self._turned_deg = 0
+        self._turned = 0.0  # radians, either way
 
     def commanded(self, command: Command) -> None:
         """A command sent to the base: FWD/BACK start driving, STOP and pivots end it."""
@@ -46,15 +49,15 @@ class StallDetector:
             self._driving = False
             self._start = None
 
-    def observe(self, ranges: Ranges, turn_deg: int, delta_m: float, pose: Pose, now: float) -> Stall | None:
-        """One packet: its ranges, IMU turn (deg), odometry delta (m) and the estimate after it."""
+    def observe(self, ranges: Ranges, turn: float, delta_m: float, pose: Pose, now: float) -> Stall | None:
+        """One packet: its ranges, IMU turn (radians), odometry delta (m) and the estimate after it."""
         if not self._driving:
             return None
         c = self._config
         start = self._start
         self._claimed_m += abs(delta_m)
-        self._turned_deg += abs(turn_deg)
-        turned = self._turned_deg > c.stall_turn_deg
+        self._turned += abs(turn)
+        turned = self._turned > math.radians(c.stall_turn_deg) + _ROUNDING
         if start is None or turned or _changed(start[2], ranges, c.stall_noise_m):
             self._restart(now, pose, ranges)
             return None
@@ -69,7 +72,7 @@ class StallDetector:
     def _restart(self, now: float, pose: Pose, ranges: Ranges) -> None:
         self._start = (now, pose, ranges)
         self._claimed_m = 0.0
-        self._turned_deg = 0
+        self._turned = 0.0  # radians, either way
 
 
 def _changed(a: Ranges, b: Ranges, noise_m: float) -> bool:

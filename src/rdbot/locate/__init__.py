@@ -1,6 +1,6 @@
 """Where the robot is: IMU and odometry dead reckoning, recalibrated on ArUco markers (SPEC §3)."""
 
-from rdbot.locate.localiser import Localiser, LocaliserConfig, SavedPose, Uncertainty, imu_delta_deg
+from rdbot.locate.localiser import Localiser, LocaliserConfig, SavedPose, Uncertainty
 from rdbot.locate.markers import (
     MarkerLike,
     Recalibration,
@@ -20,7 +20,6 @@ __all__ = [
     "SavedPose",
     "Uncertainty",
     "check_detection",
-    "imu_delta_deg",
     "sighted_heading",
     "sighted_position",
     "solve_pose",

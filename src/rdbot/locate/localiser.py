@@ -17,11 +17,6 @@ from rdbot.locate.markers import (
 )
 
 
-def imu_delta_deg(previous: int, current: int) -> int:
-    """The turn between two int16 IMU readings, whole degrees, across the -32768..32767 wrap."""
-    return (current - previous + 32768) % 65536 - 32768
-
-
 @dataclass(frozen=True, slots=True)
 class LocaliserConfig:
     """How fast the estimate's 1-sigma errors grow, and what a marker fix resets them to."""
@@ -94,11 +89,13 @@ class SavedPose:
 
 
 class Localiser:
-    """Pose estimate in the map frame: IMU heading deltas, odometry deltas, marker recalibration.
+    """Pose estimate in the map frame: IMU turns, odometry distances, marker recalibration.
 
-    The first IMU reading only sets the reference; each later reading turns θ by its delta
-    (positive clockwise, so θ increases). Each odometry delta advances the position along the
-    heading midway through the packet's turn (x += d·cos θ, y += d·sin θ). The start pose counts
+    Each packet's turn (radians, positive clockwise, so θ increases) turns θ; its distance
+    advances the position along the heading midway through the turn (x += d·cos θ, y += d·sin θ).
+    A distance the brain could only guess (packets lost on a seed-form line, filled from the speed
+    it commanded) is passed as `guessed_m`: it moves the estimate and grows the position error
+    by all of it, not by the per-metre drift. The start pose counts
     as an id-only fix made at `now` (default: the first update's time). The gyro bias the base's
     start-up calibration left (or that wandered since) shows only while it turns; heading corrections
     (measured marker yaws, wall matching) teach it and it is taken off each turning packet. It starts
@@ -110,7 +107,7 @@ class Localiser:
     ) -> None:
         self._config = config or LocaliserConfig()
         self._pose = Pose(pose.x, pose.y, wrap_angle(pose.theta))
-        self._imu: int | None = None
+        self._guessed_m = 0.0  # distance filled in by guess since the last fix, metres
         self._sigma_fix_m = self._config.id_only_position_m
         self._sigma_fix_heading = self._config.id_only_heading
         self._since_fix_m = 0.0
@@ -140,7 +137,7 @@ class Localiser:
             + c.heading_per_rad * self._turned_since_fix
             + c.heading_per_s * (0.0 if self._fix_time is None else max(0.0, self._now - self._fix_time))
         )
-        position = self._sigma_fix_m + c.position_per_m * self._since_fix_m
+        position = self._sigma_fix_m + c.position_per_m * self._since_fix_m + self._guessed_m
         return Uncertainty(position, heading, self._since_fix_m)
 
     @property
@@ -173,17 +170,17 @@ class Localiser:
         sigma = self.uncertainty
         return SavedPose(self._pose, sigma.position_m, sigma.heading)
 
-    def update(self, imu_deg: int, delta_cm: int, now: float) -> Pose:
-        """Apply one telemetry packet's IMU angle (int16 degrees) and odometry delta (cm).
+    def update(self, turn: float, distance_m: float, now: float, *, guessed_m: float = 0.0) -> Pose:
+        """Apply one telemetry packet's turn (radians, clockwise) and distance driven (metres).
 
+        `guessed_m` is distance added by guess (see the class docstring), included in `distance_m`.
         While the base turns, the learnt gyro bias is taken off the packet's turn.
         """
-        turn = 0.0 if self._imu is None else math.radians(imu_delta_deg(self._imu, imu_deg))
-        self._imu = imu_deg
         turning_s = self._turning(turn, now)
         self._turning_s += turning_s
         turn -= self._bias * turning_s
-        distance = delta_cm / 100.0 * self._scale
+        self._guessed_m += abs(guessed_m) * self._scale
+        distance = distance_m * self._scale
         mid = self._pose.theta + turn / 2.0
         self._pose = Pose(
             self._pose.x + distance * math.cos(mid),
@@ -298,6 +295,7 @@ class Localiser:
         self._sigma_fix_m = position_m
         self._sigma_fix_heading = heading
         self._since_fix_m = 0.0
+        self._guessed_m = 0.0
         self._turned_since_fix = 0.0
         self._fix_time = now
         self._now = max(self._now, now)

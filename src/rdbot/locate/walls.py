@@ -96,26 +96,27 @@ class WallMatcher:
     def correction(
         self,
         pose: Pose,
-        left_cm: int,
-        right_cm: int,
-        front_cm: int = 255,
+        left_m: float,
+        right_m: float,
+        front_m: float = math.inf,
         *,
         driven_m: float = 0.0,
         along_tolerance_m: float = 0.3,
     ) -> WallFix | None:
         """What to add to `pose` after driving `driven_m` straight, or None when nothing matches the plan.
 
+        `left_m`, `right_m` and `front_m` are the rangers' readings, metres (infinite: none).
         `along_tolerance_m` is how far a wall ahead may be from where the plan puts it and still be
         taken for the same wall: the estimate's own position uncertainty is a good figure.
         """
         c = self._config
-        left, right = self._reading(left_cm), self._reading(right_cm)
+        left, right = self._reading(left_m), self._reading(right_m)
         sideways = self._sideways(pose, left, right)
         if sideways is None:
             return None  # not in a stretch of wall the plan agrees on: a wall ahead could be any wall
         corridor = left is not None and right is not None  # both walls: the heading cue is trustworthy
         heading_gain = c.heading_gain * (1.0 if corridor else c.lone_heading_share)
-        along = self._along(pose, self._reading(front_cm, c.front_max_m), along_tolerance_m)
+        along = self._along(pose, self._reading(front_m, c.front_max_m), along_tolerance_m)
         right, ahead = pose.theta + math.pi / 2, pose.theta
         step_side = c.gain * sideways
         step_ahead = c.along_gain * (along or 0.0)
@@ -157,9 +158,8 @@ class WallMatcher:
             return None
         return plan - front
 
-    def _reading(self, cm: int, max_m: float | None = None) -> float | None:
+    def _reading(self, metres: float, max_m: float | None = None) -> float | None:
         """A ranger's reading as metres from the robot's centre, or None when it places no wall."""
-        metres = cm / 100.0
         if not 0.02 <= metres <= (self._config.max_range_m if max_m is None else max_m):
             return None
         return metres + self._config.sensor_offset_m

@@ -2,18 +2,13 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Generic, TypeVar
 
-from rdbot.protocol.packets import Command, Telemetry, _parse_commands, _parse_telemetries, _Reject
+from rdbot.protocol._fast import FRAMES, Frame, Reject
+from rdbot.protocol.packets import Command, Form, Telemetry
 
 P = TypeVar("P", Command, Telemetry)
-
-_PARSERS: dict[type, Callable[[bytes, int, int, Callable[..., None]], _Reject | None]] = {
-    Command: _parse_commands,
-    Telemetry: _parse_telemetries,
-}
 _RUN = 256  # candidates checked per run of back-to-back headers
 
 
@@ -24,7 +19,7 @@ class DecoderStats:
     - bytes_in: every byte fed;
     - packets: packets returned;
     - dropped_bytes: bytes that belonged to no returned packet (garbage, rejected candidates);
-    - crc_failures: telemetry candidates whose CRC-8 did not match;
+    - crc_failures: telemetry or checked command candidates whose CRC-8 did not match;
     - unknown_actions: command candidates whose action byte is not 0..9;
     - invalid_fields: telemetry candidates with a good CRC but a button, event or battery out of range.
     Bytes of an incomplete packet at the end of the stream are pending, not yet counted as dropped.
@@ -39,31 +34,38 @@ class DecoderStats:
 
 
 class Decoder(Generic[P]):
-    """Turns a byte stream into packets of one type: `Decoder(Telemetry)` or `Decoder(Command)`.
+    """Turns a byte stream into packets of one direction: `Decoder(Telemetry)` or `Decoder(Command)`.
 
-    `feed(chunk)` accepts chunks of any size and returns the packets completed so far, in order.
-    It scans for the packet's header; a candidate that fails (CRC, unknown action, field out of
-    range) is dropped and counted, and scanning resumes at the byte after its header, so a stray
-    header byte inside garbage never swallows the real packet that follows. The packets returned
-    depend only on the bytes, never on how they were chunked. It never raises on any bytes.
-    Commands carry no checksum (SPEC §1): in garbage, a 0xAA followed by 0..9 reads as a command.
+    Both forms of that direction are read (docs/wire.md): a command decoder returns `Command`s from
+    0xAA and 0xAC packets, a telemetry decoder `Telemetry` (0xBB) and `CheckedTelemetry` (0xBC);
+    `last_form` is the form of the last packet returned. `feed(chunk)` accepts chunks of any size
+    and returns the packets completed so far, in order. It scans for either header; a candidate
+    that fails (CRC, unknown action, field out of range) is dropped and counted, and scanning
+    resumes at the byte after its header, so a stray header byte inside garbage never swallows the
+    real packet that follows. The packets returned depend only on the bytes, never on how they
+    were chunked. It never raises on any bytes. Seed commands carry no checksum (SPEC §1): in
+    garbage, a 0xAA followed by 0..9 reads as a command; a checked one must also match its CRC-8.
     """
 
-    __slots__ = ("_header", "_size", "_parse", "_pending", "_offset", "_bytes", "_packets",
-                 "_dropped", "_rejects")
+    __slots__ = ("_frames", "_by_header", "_pending", "_offset", "_bytes", "_packets", "_dropped",
+                 "_rejects", "_form")
 
     def __init__(self, packet_type: type[P]) -> None:
-        if packet_type not in _PARSERS:
+        frames = FRAMES.get(packet_type)
+        if frames is None:
             raise TypeError(f"Decoder takes Telemetry or Command, got {packet_type!r}")
-        self._header: int = packet_type.HEADER
-        self._size: int = packet_type.SIZE
-        self._parse = _PARSERS[packet_type]
+        self._frames = frames
+        by_header: list[Frame | None] = [None] * 256
+        for frame in frames:
+            by_header[frame.header] = frame
+        self._by_header = tuple(by_header)
         self._pending = b""
         self._offset = 0  # stream offset of self._pending[0]
         self._bytes = 0
         self._packets = 0
         self._dropped = 0
-        self._rejects = dict.fromkeys(_Reject, 0)
+        self._rejects = dict.fromkeys(Reject, 0)
+        self._form: Form | None = None
 
     @property
     def stats(self) -> DecoderStats:
@@ -72,9 +74,9 @@ class Decoder(Generic[P]):
             bytes_in=self._bytes,
             packets=self._packets,
             dropped_bytes=self._dropped,
-            crc_failures=self._rejects[_Reject.CRC],
-            unknown_actions=self._rejects[_Reject.ACTION],
-            invalid_fields=self._rejects[_Reject.FIELD],
+            crc_failures=self._rejects[Reject.CRC],
+            unknown_actions=self._rejects[Reject.ACTION],
+            invalid_fields=self._rejects[Reject.FIELD],
         )
 
     @property
@@ -82,56 +84,90 @@ class Decoder(Generic[P]):
         """Bytes held back because they may begin a packet that the next chunk completes."""
         return len(self._pending)
 
+    @property
+    def last_form(self) -> Form | None:
+        """The form of the last packet returned (None before the first)."""
+        return self._form
+
     def feed(self, chunk: bytes) -> list[P]:
         """The packets completed by this chunk (any bytes-like object, any length), in order."""
-        size = self._size
-        if len(chunk) == size and not self._pending and type(chunk) is bytes and chunk[0] == self._header:
-            packets: list[P] = []  # exactly one whole packet, as a live line mostly brings: no scan
-            if self._parse(chunk, 0, 1, packets.append) is None:
-                self._bytes += size
-                self._packets += 1
-                self._offset += size
-                return packets
+        if type(chunk) is bytes and chunk and not self._pending:
+            one = self._one(chunk)
+            if one is not None:
+                return one
         return self._scan(chunk, None)
 
     def feed_located(self, chunk: bytes) -> list[tuple[int, P]]:
         """Like `feed`, each packet paired with the stream offset of its header byte."""
+        if type(chunk) is bytes and chunk and not self._pending:
+            offset = self._offset
+            one = self._one(chunk)
+            if one is not None:
+                return [(offset, one[0])]
         offsets: list[int] = []
         packets = self._scan(chunk, offsets)
         return list(zip(offsets, packets, strict=True))
+
+    def _one(self, chunk: bytes) -> list[P] | None:
+        """A chunk that is exactly one valid packet, as a live line mostly brings, parsed without the scan."""
+        frame = self._by_header[chunk[0]]
+        if frame is None or len(chunk) != frame.size:
+            return None
+        packets: list[P] = []
+        if frame.parse(chunk, 0, 1, packets.append) is not None:
+            return None
+        self._bytes += frame.size
+        self._packets += 1
+        self._offset += frame.size
+        self._form = frame.form
+        return packets
 
     def _scan(self, chunk: bytes, offsets: list[int] | None) -> list[P]:
         if type(chunk) is not bytes:
             chunk = bytes(memoryview(chunk))
         buf = self._pending + chunk if self._pending else chunk
         self._bytes += len(chunk)
-        header, size, parse = self._header, self._size, self._parse
-        header_byte = bytes((header,))
-        find = buf.find
-        last = len(buf) - size  # the last offset where a whole packet fits
+        end = len(buf)
+        find, by_header = buf.find, self._by_header
+        # The next offset of each header at or after `pos` (end: none left), found again once passed.
+        (first, second) = (frame.header for frame in self._frames)
+        next_first, next_second = find(first), find(second)
+        next_first = end if next_first < 0 else next_first
+        next_second = end if next_second < 0 else next_second
         packets: list[P] = []
         append = packets.append
         rejects = self._rejects
         pos = dropped = 0
         while True:
-            start = find(header, pos)
-            if start < 0:
-                dropped += len(buf) - pos
-                pos = len(buf)
-                break
+            if next_first < pos:
+                next_first = find(first, pos)
+                if next_first < 0:
+                    next_first = end
+            if next_second < pos:
+                next_second = find(second, pos)
+                if next_second < 0:
+                    next_second = end
+            start = next_first if next_first < next_second else next_second
             dropped += start - pos
+            if start == end:
+                pos = end
+                break
+            header, size, form, parse = by_header[buf[start]]
+            last = end - size  # the last offset where a whole packet of this form fits
             if start > last:
                 pos = start
                 break
             # Headers at start, start + size, ...: parse that whole run in one call.
             if start + size <= last and buf[start + size] == header:
                 span = min(_RUN, (last - start) // size + 1)
-                run = span - len(buf[start : start + span * size : size].lstrip(header_byte))
+                run = span - len(buf[start : start + span * size : size].lstrip(bytes((header,))))
             else:
                 run = 1
             before = len(packets)
             reject = parse(buf, start, run, append)
             parsed = len(packets) - before
+            if parsed:
+                self._form = form
             if offsets is not None:
                 offsets.extend(range(self._offset + start, self._offset + start + parsed * size, size))
             pos = start + parsed * size

@@ -1,26 +1,44 @@
-"""The two packets of the brain-base wire (SPEC §1): byte-exact values, CRC-8, typed errors."""
+"""The packets of the brain-base wire (SPEC §1): byte-exact values, CRC-8, typed errors, wire constants.
+
+Each direction has two forms (docs/wire.md): the seed's (command 0xAA, 6 bytes, no checksum;
+telemetry 0xBB with a per-packet distance delta) and the checked one (command 0xAC, 7 bytes,
+CRC-8 last; telemetry 0xBC with a wrapping odometer). `Form` names them; a site picks the
+brain's with `wire = "seed" | "checked"` in its [brain] table. The decoder's fast paths are
+`rdbot.protocol._fast`; these classes are the values both build, and the rules they check.
+"""
 
 from __future__ import annotations
 
 import enum
 import struct
-from collections.abc import Callable, Iterable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from typing import ClassVar, TypeVar
 
 COMMAND_HEADER = 0xAA
+CHECKED_COMMAND_HEADER = 0xAC
 TELEMETRY_HEADER = 0xBB
+CHECKED_TELEMETRY_HEADER = 0xBC
 COMMAND_SIZE = 6
+CHECKED_COMMAND_SIZE = 7
 TELEMETRY_SIZE = 12
 CRUISE_PWM = 180
 BATTERY_UNKNOWN = 255
+NO_ECHO_CM = 200  # what a ranger reports when nothing answers (the sensor's maximum), cm
+ODOMETER_MODULUS = 256  # the checked telemetry's odometer counts centimetres modulo this
 
 _COMMAND = struct.Struct("<BBi")  # header, action, int32 argument
-_TELEMETRY = struct.Struct("<BBBBBhBBbB")  # header .. battery; the CRC byte follows
-_TELEMETRY_PAIRS = struct.Struct(">6H")  # the 12 bytes as six big-endian byte pairs, for the CRC
+_TELEMETRY = struct.Struct("<BBBBBhBBbB")  # header .. battery, delta signed; the CRC byte follows
+_CHECKED_TELEMETRY = struct.Struct("<BBBBBhBBBB")  # the same, byte 9 the unsigned odometer
 _BODY_PAIRS = struct.Struct(">5HB")  # the 11 bytes before the CRC: five big-endian pairs and one byte
 
 INT32_MIN, INT32_MAX = -(2**31), 2**31 - 1
+
+
+class Form(enum.StrEnum):
+    """The two forms of the wire: the seed's (no command checksum, telemetry deltas) and the checked."""
+
+    SEED = "seed"
+    CHECKED = "checked"
 
 
 class Action(enum.IntEnum):
@@ -36,6 +54,22 @@ class Action(enum.IntEnum):
     OPEN_SERVO = 7
     CLOSE_SERVO = 8
     LCD_MSG = 9
+
+
+class LcdMessage(enum.IntEnum):
+    """The argument of LCD_MSG: which of the base's texts to show (STARS + n: "Code: " and n stars)."""
+
+    CODE_OK = 1
+    CODE_WRONG = 2
+    ENTER_CODE = 3
+    READY = 4
+    ENJOY = 5
+    OBSTACLE = 6
+    BATTERY_LOW = 7
+    STARS = 100
+
+
+LCD_MAX_STARS = 6  # STARS + 0 .. STARS + 6: a six-digit code typed so far
 
 
 class Event(enum.IntEnum):
@@ -59,7 +93,7 @@ class LengthError(ProtocolError):
 
 
 class ChecksumError(ProtocolError):
-    """The telemetry CRC-8 does not match the bytes."""
+    """The CRC-8 (telemetry, checked command) does not match the bytes."""
 
 
 class UnknownActionError(ProtocolError):
@@ -81,8 +115,8 @@ def _crc8_table() -> bytes:
 
 
 CRC8_TABLE = _crc8_table()
-# Two bytes at a time: _CRC8_PAIRS[(crc ^ first) << 8 | second] is the CRC after both bytes.
-_CRC8_PAIRS = bytes(CRC8_TABLE[CRC8_TABLE[high] ^ low] for high in range(256) for low in range(256))
+# Two bytes at a time: CRC8_PAIRS[(crc ^ first) << 8 | second] is the CRC after both bytes.
+CRC8_PAIRS = bytes(CRC8_TABLE[CRC8_TABLE[high] ^ low] for high in range(256) for low in range(256))
 
 
 def crc8(data: bytes) -> int:
@@ -94,17 +128,22 @@ def crc8(data: bytes) -> int:
 
 
 def telemetry_bytes(left: int, right: int, front: int, back: int, imu_deg: int, button: int, event: int,
-                    delta_cm: int, battery: int) -> bytes:
+                    distance_cm: int, battery: int, *, checked: bool = False) -> bytes:
     """The 12 bytes of a telemetry packet, CRC-8 last, from fields the caller keeps in range.
 
-    Only the byte widths are checked (`struct.error`); `Telemetry(...)` checks every field's range.
-    A base that clamps its values (ours) encodes with this, as firmware would.
+    `distance_cm` is byte 9: the seed form's delta (int8), or with `checked` the 0xBC form's
+    odometer (uint8). Only the byte widths are checked (`struct.error`); `Telemetry(...)` and
+    `CheckedTelemetry(...)` check every field's range. A base that clamps its values (ours)
+    encodes with this, as firmware would.
     """
-    body = _TELEMETRY.pack(
-        TELEMETRY_HEADER, left, right, front, back, imu_deg, button, event, delta_cm, battery
-    )
+    if checked:
+        body = _CHECKED_TELEMETRY.pack(CHECKED_TELEMETRY_HEADER, left, right, front, back, imu_deg, button,
+                                       event, distance_cm, battery)
+    else:
+        body = _TELEMETRY.pack(TELEMETRY_HEADER, left, right, front, back, imu_deg, button, event,
+                               distance_cm, battery)
     p0, p1, p2, p3, p4, last = _BODY_PAIRS.unpack(body)
-    pairs = _CRC8_PAIRS  # two bytes of CRC a lookup, as the decoder checks it
+    pairs = CRC8_PAIRS  # two bytes of CRC a lookup, as the decoder checks it
     crc = pairs[pairs[pairs[pairs[pairs[p0] << 8 ^ p1] << 8 ^ p2] << 8 ^ p3] << 8 ^ p4]
     return body + bytes((CRC8_TABLE[crc ^ last],))
 
@@ -138,46 +177,93 @@ def _check_frame(data: bytes, header: int, size: int, kind: str) -> None:
         raise HeaderError(f"a {kind} packet starts with 0x{header:02X}, got 0x{data[0]:02X}")
 
 
-class _Reject(enum.Enum):
-    """Why a framed candidate is not a packet (the decoder counts these)."""
-
-    CRC = "crc"
-    ACTION = "action"
-    FIELD = "field"
+def _check_crc(data: bytes, kind: str) -> None:
+    if crc8(data[:-1]) != data[-1]:
+        raise ChecksumError(
+            f"{kind} CRC-8 is 0x{crc8(data[:-1]):02X} for these bytes, packet says 0x{data[-1]:02X}"
+        )
 
 
 @dataclass(frozen=True, slots=True)
 class Command:
-    """Brain → base, 6 bytes: header 0xAA, action, int32 little-endian argument."""
+    """Brain → base: an action and its int32 argument, in either form (`to_bytes(form)`).
+
+    Seed: 6 bytes, header 0xAA, action, int32 little-endian argument. Checked: 7 bytes, header
+    0xAC, the same action and argument, CRC-8 over the first 6 last.
+    """
 
     action: Action
     arg: int = 0
 
     HEADER: ClassVar[int] = COMMAND_HEADER
     SIZE: ClassVar[int] = COMMAND_SIZE
+    CHECKED_HEADER: ClassVar[int] = CHECKED_COMMAND_HEADER
+    CHECKED_SIZE: ClassVar[int] = CHECKED_COMMAND_SIZE
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "action", _member(Action, "action", self.action))
         _check_range("arg", self.arg, INT32_MIN, INT32_MAX)
 
-    def to_bytes(self) -> bytes:
-        """The 6 bytes on the wire."""
+    def to_bytes(self, form: Form = Form.SEED) -> bytes:
+        """The bytes on the wire: 6 in the seed form, 7 in the checked form."""
+        if form is Form.CHECKED:
+            body = _COMMAND.pack(CHECKED_COMMAND_HEADER, self.action, self.arg)
+            return body + bytes((crc8(body),))
         return _COMMAND.pack(COMMAND_HEADER, self.action, self.arg)
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Command:
-        """Parse exactly one 6-byte command; raises a `ProtocolError` subclass if invalid."""
+        """Parse exactly one command of either form; raises a `ProtocolError` subclass if invalid."""
         data = bytes(data)
-        _check_frame(data, COMMAND_HEADER, COMMAND_SIZE, "command")
-        packets: list[Command] = []
-        if _parse_commands(data, 0, 1, packets.append) is _Reject.ACTION:
-            raise UnknownActionError(f"command action must be 0..9, got {data[1]}")
-        return packets[0]
+        if data[:1] == bytes((CHECKED_COMMAND_HEADER,)):
+            _check_frame(data, CHECKED_COMMAND_HEADER, CHECKED_COMMAND_SIZE, "checked command")
+            _check_crc(data, "checked command")
+        else:
+            _check_frame(data, COMMAND_HEADER, COMMAND_SIZE, "command")
+        _, action, arg = _COMMAND.unpack_from(data)
+        if action >= len(Action):
+            raise UnknownActionError(f"command action must be 0..{len(Action) - 1}, got {action}")
+        return cls(Action(action), arg)
+
+
+def _check_sensors(packet: Telemetry | CheckedTelemetry) -> None:
+    for name in ("left", "right", "front", "back"):
+        _check_range(name, getattr(packet, name), 0, 255)
+    _check_range("imu_deg", packet.imu_deg, -32768, 32767)
+    _check_range("button", packet.button, 0, 1)
+    object.__setattr__(packet, "event", _member(Event, "event", packet.event))
+    battery = packet.battery
+    if isinstance(battery, bool) or not isinstance(battery, int) or not (
+        0 <= battery <= 100 or battery == BATTERY_UNKNOWN
+    ):
+        raise ValueError(f"battery must be a percentage 0..100 or 255 (unknown), got {battery!r}")
+
+
+def _telemetry_field_problem(data: bytes) -> str | None:
+    *_, button, event, _, battery = _CHECKED_TELEMETRY.unpack_from(data, 0)
+    if button > 1:
+        return f"telemetry button (byte 7) must be 0 or 1, got {button}"
+    if event > 2:
+        return f"telemetry event (byte 8) must be 0..2, got {event}"
+    if battery > 100 and battery != BATTERY_UNKNOWN:
+        return f"telemetry battery (byte 10) must be 0..100 or 255 (unknown), got {battery}"
+    return None
+
+
+def _parse_telemetry(data: bytes, header: int, layout: struct.Struct) -> tuple[int, ...]:
+    data = bytes(data)
+    _check_frame(data, header, TELEMETRY_SIZE, "telemetry")
+    _check_crc(data, "telemetry")
+    problem = _telemetry_field_problem(data)
+    if problem:
+        raise FieldError(problem)
+    return layout.unpack_from(data)[1:]
 
 
 @dataclass(frozen=True, slots=True)
 class Telemetry:
-    """Base → brain, 12 bytes: distances (cm), IMU yaw (deg), button, event, Δ distance, battery, CRC."""
+    """Base → brain, seed form, 12 bytes: header 0xBB, distances (cm), IMU yaw (deg), button, event,
+    Δ distance since the previous packet (cm), battery, CRC-8."""
 
     left: int
     right: int
@@ -193,16 +279,8 @@ class Telemetry:
     SIZE: ClassVar[int] = TELEMETRY_SIZE
 
     def __post_init__(self) -> None:
-        for name in ("left", "right", "front", "back"):
-            _check_range(name, getattr(self, name), 0, 255)
-        _check_range("imu_deg", self.imu_deg, -32768, 32767)
-        _check_range("button", self.button, 0, 1)
-        object.__setattr__(self, "event", _member(Event, "event", self.event))
+        _check_sensors(self)
         _check_range("delta_cm", self.delta_cm, -128, 127)
-        if isinstance(self.battery, bool) or not isinstance(self.battery, int) or not (
-            0 <= self.battery <= 100 or self.battery == BATTERY_UNKNOWN
-        ):
-            raise ValueError(f"battery must be a percentage 0..100 or 255 (unknown), got {self.battery!r}")
 
     def to_bytes(self) -> bytes:
         """The 12 bytes on the wire, CRC-8 last."""
@@ -211,100 +289,50 @@ class Telemetry:
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Telemetry:
-        """Parse exactly one 12-byte telemetry packet; raises a `ProtocolError` subclass if invalid."""
-        data = bytes(data)
-        _check_frame(data, TELEMETRY_HEADER, TELEMETRY_SIZE, "telemetry")
-        packets: list[Telemetry] = []
-        reject = _parse_telemetries(data, 0, 1, packets.append)
-        if reject is _Reject.CRC:
-            raise ChecksumError(
-                f"telemetry CRC-8 is 0x{crc8(data[:11]):02X} for these bytes, packet says 0x{data[11]:02X}"
-            )
-        if reject is _Reject.FIELD:
-            raise FieldError(_telemetry_field_problem(data))
-        return packets[0]
+        """Parse exactly one 12-byte 0xBB packet; raises a `ProtocolError` subclass if invalid."""
+        return cls(*_parse_telemetry(data, TELEMETRY_HEADER, _TELEMETRY))
 
 
+@dataclass(frozen=True, slots=True)
+class CheckedTelemetry:
+    """Base → brain, checked form, 12 bytes: the seed's packet with header 0xBC and, in byte 9, the
+    base's odometer: its running signed sum of reported cm modulo 256 (see `odometer_step`)."""
+
+    left: int
+    right: int
+    front: int
+    back: int
+    imu_deg: int
+    button: int
+    event: Event
+    odometer_cm: int
+    battery: int
+
+    HEADER: ClassVar[int] = CHECKED_TELEMETRY_HEADER
+    SIZE: ClassVar[int] = TELEMETRY_SIZE
+
+    def __post_init__(self) -> None:
+        _check_sensors(self)
+        _check_range("odometer_cm", self.odometer_cm, 0, ODOMETER_MODULUS - 1)
+
+    def to_bytes(self) -> bytes:
+        """The 12 bytes on the wire, CRC-8 last."""
+        return telemetry_bytes(self.left, self.right, self.front, self.back, self.imu_deg, self.button,
+                               self.event, self.odometer_cm, self.battery, checked=True)
+
+    @classmethod
+    def from_bytes(cls, data: bytes) -> CheckedTelemetry:
+        """Parse exactly one 12-byte 0xBC packet; raises a `ProtocolError` subclass if invalid."""
+        return cls(*_parse_telemetry(data, CHECKED_TELEMETRY_HEADER, _CHECKED_TELEMETRY))
 
 
-# The decoder's fast path. The bytes already bound every field but button, event and battery, so
-# values are built without __post_init__: a twin class with the same slots and no frozen guard is
-# filled by plain attribute stores, then becomes the real class (the layouts are identical, so
-# `__class__` assignment is allowed and the result is an ordinary, immutable Command/Telemetry).
-# `_parse_*(buf, start, count, append)` read `count` back-to-back candidates whose header bytes the
-# caller has found at start, start + SIZE, ...; each packet goes to `append`, and the first
-# candidate that is not a packet stops the run and is returned as its `_Reject` reason.
-
-_ACTIONS = tuple(Action)
-_EVENTS = tuple(Event)
-_COMMAND_FIELDS = struct.Struct("<xBi")
-_TELEMETRY_FIELDS = struct.Struct("<xBBBBhBBbBx")
-_iter_commands = _COMMAND_FIELDS.iter_unpack
-_iter_fields = _TELEMETRY_FIELDS.iter_unpack
-_iter_pairs = _TELEMETRY_PAIRS.iter_unpack
+AnyTelemetry = Telemetry | CheckedTelemetry
 
 
-class _CommandTwin:
-    __slots__ = tuple(f.name for f in fields(Command))
+def odometer_step(previous: int, current: int) -> int:
+    """The signed cm between two odometer readings: ((current - previous + 128) mod 256) - 128.
 
-    def __init__(self, action: Action, arg: int) -> None:
-        self.action = action
-        self.arg = arg
-        self.__class__ = Command
-
-
-class _TelemetryTwin:
-    __slots__ = tuple(f.name for f in fields(Telemetry))
-
-    def __init__(self, left: int, right: int, front: int, back: int, imu_deg: int, button: int,
-                 event: Event, delta_cm: int, battery: int) -> None:
-        self.left = left
-        self.right = right
-        self.front = front
-        self.back = back
-        self.imu_deg = imu_deg
-        self.button = button
-        self.event = event
-        self.delta_cm = delta_cm
-        self.battery = battery
-        self.__class__ = Telemetry
-
-
-def _parse_commands(buf: bytes, start: int, count: int, append: Callable[[Command], None]) -> _Reject | None:
-    actions = _ACTIONS
-    for action, arg in _iter_commands(buf[start : start + count * COMMAND_SIZE]):
-        if action > 9:
-            return _Reject.ACTION
-        append(_CommandTwin(actions[action], arg))
-    return None
-
-
-def _parse_telemetries(
-    buf: bytes, start: int, count: int, append: Callable[[Telemetry], None]
-) -> _Reject | None:
-    if count == 1:  # one packet, as a live line mostly brings: no slice, no iterators
-        rows: Iterable[tuple[tuple[int, ...], tuple[int, ...]]] = (
-            (_TELEMETRY_PAIRS.unpack_from(buf, start), _TELEMETRY_FIELDS.unpack_from(buf, start)),
-        )
-    else:
-        data = buf[start : start + count * TELEMETRY_SIZE]
-        rows = zip(_iter_pairs(data), _iter_fields(data), strict=True)
-    pairs, events = _CRC8_PAIRS, _EVENTS
-    for (p0, p1, p2, p3, p4, p5), fields_ in rows:
-        # A CRC over the data followed by its own CRC is 0 (init 0, no final xor).
-        if pairs[pairs[pairs[pairs[pairs[pairs[p0] << 8 ^ p1] << 8 ^ p2] << 8 ^ p3] << 8 ^ p4] << 8 ^ p5]:
-            return _Reject.CRC
-        left, right, front, back, imu, button, event, delta, battery = fields_
-        if button > 1 or event > 2 or (battery > 100 and battery != BATTERY_UNKNOWN):
-            return _Reject.FIELD
-        append(_TelemetryTwin(left, right, front, back, imu, button, events[event], delta, battery))
-    return None
-
-
-def _telemetry_field_problem(data: bytes) -> str:
-    *_, button, event, _, battery = _TELEMETRY.unpack_from(data, 0)
-    if button > 1:
-        return f"telemetry button (byte 7) must be 0 or 1, got {button}"
-    if event > 2:
-        return f"telemetry event (byte 8) must be 0..2, got {event}"
-    return f"telemetry battery (byte 10) must be 0..100 or 255 (unknown), got {battery}"
+    Exact for any run of lost packets over which the robot moved less than 1.28 m either way.
+    """
+    half = ODOMETER_MODULUS // 2
+    return (current - previous + half) % ODOMETER_MODULUS - half

@@ -18,8 +18,8 @@ from typing import Protocol
 import numba
 import numpy as np
 
-from rdbot.base.hal import NO_ECHO_CM
 from rdbot.geometry import Detection, wrap_angle
+from rdbot.protocol import NO_ECHO_CM
 from rdbot.sim import physics, raycast
 from rdbot.sim.floor import Floor
 from rdbot.sim.noise import NoiseStream
