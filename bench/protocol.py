@@ -5,7 +5,9 @@ Run: python bench/protocol.py [--packets N]. Prints packets/s, the multiple of t
 The 10 % garbage is spread between every pair of packets (a fifth of it stray 0xBB headers), the
 hardest case for resynchronisation. Peers: a naive per-byte state-machine decoder (the usual
 firmware-style parser, CRC byte by byte, validated constructor) and raw struct.iter_unpack (no CRC,
-no objects): an upper bound.
+no objects): an upper bound. The checked forms (0xAC commands, 0xBC telemetry) are measured beside
+the seed's, and a second table shows what each command form lets through of damaged packets at two
+bit error rates (every packet hit by at least one flip; see rdbot.protocol.damage).
 """
 
 from __future__ import annotations
@@ -16,7 +18,10 @@ import struct
 import time
 from collections.abc import Callable
 
-from rdbot.protocol import Action, Command, Decoder, Event, ProtocolError, Telemetry
+import numpy as np
+
+from rdbot.protocol import Action, CheckedTelemetry, Command, Decoder, Event, Form, ProtocolError, Telemetry
+from rdbot.protocol.damage import accepted, damage
 
 LINE_RATE = 115200 / 10 / 12  # telemetry packets per second the UART can carry
 CHUNK = 65536
@@ -71,9 +76,14 @@ def _struct_upper_bound(data: bytes) -> int:
     return sum(1 for _ in struct.iter_unpack("<BBBBBhBBbBB", data[: len(data) // 12 * 12]))
 
 
-def _ours(chunk: int) -> Callable[[bytes], int]:
+def _checked(packets: list[Telemetry]) -> list[CheckedTelemetry]:
+    return [CheckedTelemetry(p.left, p.right, p.front, p.back, p.imu_deg, p.button, p.event, p.delta_cm % 256,
+                             p.battery) for p in packets]
+
+
+def _ours(chunk: int, kind: type = Telemetry) -> Callable[[bytes], int]:
     def decode(data: bytes) -> int:
-        decoder = Decoder(Telemetry)
+        decoder = Decoder(kind)
         count = 0
         for start in range(0, len(data), chunk):
             count += len(decoder.feed(data[start : start + chunk]))
@@ -95,11 +105,15 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--packets", type=int, default=100_000, help="telemetry packets per stream")
     parser.add_argument("--repeats", type=int, default=5, help="best of this many runs")
+    parser.add_argument("--damaged", type=int, default=200_000, help="damaged command packets per rate")
     args = parser.parse_args()
     rng = random.Random(1)
     packets = _packets(args.packets, rng)
     commands = [Command(Action(i % 10), i) for i in range(args.packets)]
     clean = b"".join(p.to_bytes() for p in packets)
+    checked = b"".join(p.to_bytes() for p in _checked(packets))
+    seed_commands = b"".join(c.to_bytes() for c in commands)
+    checked_commands = b"".join(c.to_bytes(Form.CHECKED) for c in commands)
     dirty = _with_garbage(packets, 0.10, rng)
     few = max(1, args.packets // 10)  # the naive peer is slow: give it a tenth of the stream
     clean_few = clean[: few * 12]
@@ -113,7 +127,12 @@ def main() -> None:
 
     measure("encode  Telemetry.to_bytes", lambda: sum(1 for p in packets if p.to_bytes()))
     measure("encode  Command.to_bytes", lambda: sum(1 for c in commands if c.to_bytes()))
+    measure("encode  Command.to_bytes(CHECKED)", lambda: sum(1 for c in commands if c.to_bytes(Form.CHECKED)))
     measure("decode  ours, clean, 64 KiB chunks", lambda: _ours(CHUNK)(clean))
+    measure("decode  ours, clean 0xBC, 64 KiB chunks", lambda: _ours(CHUNK)(checked))
+    measure("decode  ours, clean 0xBC, 12-byte chunks", lambda: _ours(12)(checked))
+    measure("decode  ours, commands 0xAA, 64 KiB chunks", lambda: _ours(CHUNK, Command)(seed_commands))
+    measure("decode  ours, commands 0xAC, 64 KiB chunks", lambda: _ours(CHUNK, Command)(checked_commands))
     measure("decode  ours, clean, 12-byte chunks", lambda: _ours(12)(clean))
     measure("decode  ours, 10 % garbage, 64 KiB chunks", lambda: _ours(CHUNK)(dirty))
     measure("decode  ours, 10 % garbage, 12-byte chunks", lambda: _ours(12)(dirty))
@@ -127,6 +146,23 @@ def main() -> None:
     print(f"{'case':<50} {'packets/s':>12} {'x line':>9} {'vs ours':>8} {'packets':>8}")
     for name, rate, done in rows:
         print(f"{name:<50} {rate:>12,.0f} {rate / LINE_RATE:>9,.0f} {rate / ours:>8.2f} {done:>8,}")
+    _corruption(args.damaged)
+
+
+def _corruption(count: int) -> None:
+    """Seed and checked commands side by side: corrupted commands the base accepts of `count` damaged."""
+    rng = random.Random(3)
+    sent = [Command(Action(rng.randrange(10)), rng.choice((0, rng.randrange(256), rng.randrange(10**6))))
+            for _ in range(2000)]
+    print(f"\ncorrupted commands accepted of {count:,} damaged packets (each with >= 1 bit flipped)")
+    print(f"{'bit error rate':<16} {'seed 0xAA':>12} {'checked 0xAC':>14} {'false 0xAC frames':>18}"
+          f" {'0xAA read in 0xAC':>18}")
+    for rate in (1e-3, 1e-2):
+        seed = accepted(damage([c.to_bytes() for c in sent], 6, rate, count, np.random.default_rng(1)), sent)
+        checked = accepted(damage([c.to_bytes(Form.CHECKED) for c in sent], 7, rate, count,
+                                  np.random.default_rng(1)), sent)
+        print(f"{rate:<16g} {seed.seed:>12,} {checked.checked:>14,} {checked.checked_inside:>18,}"
+              f" {checked.seed:>18,}")
 
 
 if __name__ == "__main__":

@@ -92,6 +92,35 @@ def test_arrival_is_reported_only_when_the_destination_marker_is_seen():
     assert steps[-1][1].command == Command(Action.STOP)
 
 
+class _LosingFirstPivot:
+    """A base whose line loses the first pivot command it is sent (a checked command that failed its CRC)."""
+
+    def __init__(self, base):
+        self.base, self.lost = base, []
+
+    def __getattr__(self, name):
+        return getattr(self.base, name)
+
+    def obey(self, data):
+        command = Command.from_bytes(data)
+        if command.action in (Action.LEFT, Action.RIGHT) and not self.lost:
+            self.lost.append(command)
+            data = Command(Action.HEARTBEAT).to_bytes()
+        self.base.obey(data)
+
+
+def test_a_lost_pivot_at_the_goal_is_sent_again_and_the_marker_is_read():
+    site = corridor_site()
+    pilot = Pilot(site.grid(), CONFIG)
+    goal = site.markers[24].pose
+    base = _LosingFirstPivot(KinematicBase(Pose(goal.x - 0.1, goal.y, math.pi)))  # at the goal, back to it
+    pilot.go_to(24, goal, 0.0)
+    steps = _run(pilot, base, 0.0, 60.0, see=camera(site.markers.values()),
+                 until=lambda s: pilot.phase is PilotPhase.ARRIVED)
+    assert base.lost, "the pivot toward the marker was lost"
+    assert NavEvent.ARRIVED in _events(steps) and NavEvent.NO_MARKER not in _events(steps)
+
+
 def test_goal_reached_without_the_marker_scans_then_says_so():
     site = corridor_site()
     pilot = Pilot(site.grid(), CONFIG)

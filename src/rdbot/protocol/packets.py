@@ -41,6 +41,9 @@ class Form(enum.StrEnum):
     CHECKED = "checked"
 
 
+_CHECKED = Form.CHECKED
+
+
 class Action(enum.IntEnum):
     """What the brain asks of the base (command byte 1)."""
 
@@ -117,6 +120,11 @@ def _crc8_table() -> bytes:
 CRC8_TABLE = _crc8_table()
 # Two bytes at a time: CRC8_PAIRS[(crc ^ first) << 8 | second] is the CRC after both bytes.
 CRC8_PAIRS = bytes(CRC8_TABLE[CRC8_TABLE[high] ^ low] for high in range(256) for low in range(256))
+
+
+_CRC_BYTES = tuple(bytes((value,)) for value in range(256))
+_pack_command = _COMMAND.pack
+_unpack_command_pairs = struct.Struct(">3H").unpack  # the 6 bytes before the CRC as big-endian pairs
 
 
 def crc8(data: bytes) -> int:
@@ -206,10 +214,12 @@ class Command:
 
     def to_bytes(self, form: Form = Form.SEED) -> bytes:
         """The bytes on the wire: 6 in the seed form, 7 in the checked form."""
-        if form is Form.CHECKED:
-            body = _COMMAND.pack(CHECKED_COMMAND_HEADER, self.action, self.arg)
-            return body + bytes((crc8(body),))
-        return _COMMAND.pack(COMMAND_HEADER, self.action, self.arg)
+        if form is _CHECKED:
+            body = _pack_command(CHECKED_COMMAND_HEADER, self.action, self.arg)
+            p0, p1, p2 = _unpack_command_pairs(body)
+            pairs = CRC8_PAIRS
+            return body + _CRC_BYTES[pairs[pairs[pairs[p0] << 8 ^ p1] << 8 ^ p2]]
+        return _pack_command(COMMAND_HEADER, self.action, self.arg)
 
     @classmethod
     def from_bytes(cls, data: bytes) -> Command:
