@@ -8,7 +8,7 @@ from typing import Any
 
 from rdbot.base.pins import Pinout
 from rdbot.base.settings import from_settings
-from rdbot.protocol import NO_ECHO_CM
+from rdbot.protocol import NO_ECHO_CM, OBSTACLE_STOP_CM
 
 
 def _check(ok: bool, name: str, expected: str, value: object) -> None:
@@ -32,7 +32,7 @@ class BaseConfig:
     ramp_period_s: float = 0.012
     telemetry_period_s: float = 0.05
     sensor_max_cm: int = NO_ECHO_CM
-    front_stop_cm: int = 20
+    front_stop_cm: int = OBSTACLE_STOP_CM
     back_stop_cm: int = 15
     intersection_cm: int = 50
     wall_close_cm: int = 15

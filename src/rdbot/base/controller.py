@@ -36,6 +36,7 @@ from rdbot.base.config import BaseConfig
 from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
 from rdbot.protocol import (
     BATTERY_UNKNOWN,
+    LCD_MAX_STARS,
     ODOMETER_MODULUS,
     Action,
     Command,
@@ -43,23 +44,22 @@ from rdbot.protocol import (
     DecoderStats,
     Event,
     Form,
+    LcdMessage,
 )
 from rdbot.protocol.packets import telemetry_bytes
 
 _EPS = 1e-9  # seconds: tolerance for comparing float times built by different sums
 _NO_TX = b""
 
-LCD_MESSAGES: dict[int, tuple[str, str]] = {
-    1: ("Code OK!", ""),
-    2: ("Code faux!", ""),
-    3: ("Entrez le code", ""),
-    4: ("Robot pret", "En attente..."),
-    5: ("Bon appetit !", ""),
-    6: ("Obstacle !", ""),
-    7: ("Batterie faible", ""),
+LCD_MESSAGES: dict[int, tuple[str, str]] = {  # the texts of the wire's LCD_MSG ids (LcdMessage)
+    LcdMessage.CODE_OK: ("Code OK!", ""),
+    LcdMessage.CODE_WRONG: ("Code faux!", ""),
+    LcdMessage.ENTER_CODE: ("Entrez le code", ""),
+    LcdMessage.READY: ("Robot pret", "En attente..."),
+    LcdMessage.ENJOY: ("Bon appetit !", ""),
+    LcdMessage.OBSTACLE: ("Obstacle !", ""),
+    LcdMessage.BATTERY_LOW: ("Batterie faible", ""),
 }
-LCD_STARS_BASE = 100  # LCD_MSG 100+n: "Code: " and n stars, n = 0..6
-LCD_MAX_STARS = 6
 UNLOCK_CODE_MAX = 999_999
 
 
@@ -312,7 +312,7 @@ class BaseController:
         self._halt()
         if not self._delivery:  # a repeat (the brain re-sends it) leaves the LCD's stars alone
             self._delivery = True
-            self._show(*LCD_MESSAGES[3])
+            self._show(*LCD_MESSAGES[LcdMessage.ENTER_CODE])
 
     def _on_servo(self, command: Command) -> None:
         opening = command.action is Action.OPEN_SERVO
@@ -332,11 +332,11 @@ class BaseController:
 
     def _on_lcd(self, command: Command) -> None:
         message_id = command.arg
-        stars = message_id - LCD_STARS_BASE
+        stars = message_id - LcdMessage.STARS
         if message_id in LCD_MESSAGES:
             self._show(*LCD_MESSAGES[message_id])
         elif 0 <= stars <= LCD_MAX_STARS:
-            self._show(LCD_MESSAGES[3][0], "Code: " + "*" * stars)
+            self._show(LCD_MESSAGES[LcdMessage.ENTER_CODE][0], "Code: " + "*" * stars)
         else:
             self._bad_argument()
             return
@@ -393,7 +393,7 @@ class BaseController:
             self._delivery = False
             self._hatch_open = False
             self._servo_deg = cfg.servo_locked_deg
-            self._show(*LCD_MESSAGES[5])
+            self._show(*LCD_MESSAGES[LcdMessage.ENJOY])
             self._event(Event.HATCH_OPENED)
 
     def _obstacle_stop(self) -> None:

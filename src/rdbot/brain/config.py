@@ -8,7 +8,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from rdbot.protocol import Form
+from rdbot.protocol import OBSTACLE_STOP_CM, Form
+from rdbot.protocol.sensed import CM_PER_M
 
 
 @dataclass(frozen=True, slots=True)
@@ -25,7 +26,7 @@ class BrainConfig:
     pose_push_s: float = 0.2  # robot_pos while moving (at least 5 a second)
     idle_push_s: float = 1.0  # robot_pos and robot_status while standing still
     pose_save_s: float = 1.0  # the pose estimate is saved at most this often while it changes
-    obstacle_m: float = 0.20  # front below this: the base has stopped (SPEC §2)
+    obstacle_m: float = OBSTACLE_STOP_CM / CM_PER_M  # front below this: the base has stopped (SPEC §2)
     clear_m: float = 0.30  # front at or above this counts as clear again (hysteresis)
     clear_s: float = 0.6  # clear this long before driving on
     obstacle_wait_s: float = 5.0  # wait this long for an obstacle to move before evading

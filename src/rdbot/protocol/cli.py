@@ -15,6 +15,7 @@ from rdbot.cli import CliError
 from rdbot.protocol.decoder import Decoder
 from rdbot.protocol.packets import (
     BATTERY_UNKNOWN,
+    NO_ECHO_CM,
     TELEMETRY_SIZE,
     Action,
     Command,
@@ -71,7 +72,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Print the 12-byte telemetry packet (CRC-8 included) in hex.",
     )
     for side in ("left", "right", "front", "back"):
-        telemetry.add_argument(f"--{side}", default="200", help="cm, 0..255 (default 200: no echo)")
+        telemetry.add_argument(f"--{side}", default=str(NO_ECHO_CM),
+                               help=f"cm, 0..255 (default {NO_ECHO_CM}: no echo)")
     telemetry.add_argument("--imu", default="0", help="IMU yaw, whole degrees, int16 (default 0)")
     telemetry.add_argument("--button", default="0", help="tray button 0 or 1 (default 0)")
     telemetry.add_argument("--event", default="NONE",

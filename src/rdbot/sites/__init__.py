@@ -6,11 +6,12 @@
 """
 
 from rdbot.sites.fields import SiteError
-from rdbot.sites.loader import default_pin, demo_site, load_site, resolve_site, shipped_sites
+from rdbot.sites.loader import MAX_MARKER_ID, default_pin, demo_site, load_site, resolve_site, shipped_sites
 from rdbot.sites.model import KITCHEN, Marker, Room, Site, UnknownPlace, calibrated_pose
 
 __all__ = [
     "KITCHEN",
+    "MAX_MARKER_ID",
     "Marker",
     "Room",
     "Site",

@@ -23,7 +23,7 @@ SHIPPED = Path(__file__).resolve().parent
 
 DEMO_SITE = "floor-f"
 READING_DISTANCE_M = 0.90
-MAX_MARKER_ID = 249
+MAX_MARKER_ID = 249  # the largest ArUco id of DICT_4X4_250, the dictionary the robot's markers are from
 """ArUco DICT_4X4_250 holds ids 0..249."""
 
 COMPASS = {"east": 0.0, "south": 90.0, "west": 180.0, "north": -90.0}
