@@ -8,10 +8,13 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from rdbot.protocol import OBSTACLE_STOP_CM, Form
+from rdbot.protocol.sensed import CM_PER_M
+
 
 @dataclass(frozen=True, slots=True)
 class BrainConfig:
-    """Every period (s), distance (m) and angle (deg) the brain's behaviour depends on."""
+    """Every period (s), distance (m) and angle (deg) the brain's behaviour depends on, and its wire form."""
 
     nav_step_s: float = 0.2  # one navigation step, and one command to the base, per period
     replan_s: float = 2.0  # replan the path this often while driving
@@ -23,7 +26,7 @@ class BrainConfig:
     pose_push_s: float = 0.2  # robot_pos while moving (at least 5 a second)
     idle_push_s: float = 1.0  # robot_pos and robot_status while standing still
     pose_save_s: float = 1.0  # the pose estimate is saved at most this often while it changes
-    obstacle_m: float = 0.20  # front below this: the base has stopped (SPEC §2)
+    obstacle_m: float = OBSTACLE_STOP_CM / CM_PER_M  # front below this: the base has stopped (SPEC §2)
     clear_m: float = 0.30  # front at or above this counts as clear again (hysteresis)
     clear_s: float = 0.6  # clear this long before driving on
     obstacle_wait_s: float = 5.0  # wait this long for an obstacle to move before evading
@@ -51,10 +54,21 @@ class BrainConfig:
     clearance_m: float = 0.4  # plan this far from walls beyond the robot's radius (else half, else none)
     waypoint_spacing_m: float = 1.0  # long path segments are cut into pieces of at most this length
     smooth_path: bool = True  # line-of-sight smoothing of the planned waypoints
+    wire: Form = Form.CHECKED  # the command form sent: "checked" (0xAC), or "seed" (0xAA) for an old base
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
+            if f.type == "Form":
+                forms = " or ".join(f'"{form}"' for form in Form)
+                try:
+                    object.__setattr__(self, f.name, Form(value))
+                except ValueError:
+                    raise ValueError(
+                        f"brain setting {f.name} must be {forms} (the base firmware's command form), "
+                        f"got {value!r}"
+                    ) from None
+                continue
             if f.type == "bool":
                 if not isinstance(value, bool):
                     raise ValueError(f"brain setting {f.name} must be true or false, got {value!r}")

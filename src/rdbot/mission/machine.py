@@ -23,8 +23,8 @@ from rdbot.mission.model import (
 )
 from rdbot.mission.outcome import NOTHING, Outcome
 from rdbot.mission.requests import Requests
-from rdbot.mission.table import LCD_BATTERY_LOW, LCD_ENTER_CODE, LCD_OF, Effect, Trigger, transition
-from rdbot.protocol import BATTERY_UNKNOWN, Action
+from rdbot.mission.table import LCD_OF, Effect, Trigger, transition
+from rdbot.protocol import BATTERY_UNKNOWN, Action, LcdMessage
 from rdbot.vocab import SYSTEM, Actor
 
 _S = MissionState
@@ -353,7 +353,7 @@ class MissionMachine(Requests):
         assert self._keypad is not None
         self._keypad.unlock()
         self._fx.audit(AuditEvent.KEYPAD_UNLOCKED, self._current, actor, detail=detail)
-        self._fx.command(Action.LCD_MSG, LCD_ENTER_CODE)
+        self._fx.command(Action.LCD_MSG, LcdMessage.ENTER_CODE)
 
     def _resume_effects(self, saved: SavedMission, now: float) -> None:
         current = saved.current
@@ -370,9 +370,9 @@ class MissionMachine(Requests):
                 self._keypad.lock(now)
             self._door_command()
             if current.opened_by is None:
-                self._fx.command(Action.LCD_MSG, LCD_ENTER_CODE)
+                self._fx.command(Action.LCD_MSG, LcdMessage.ENTER_CODE)
         elif saved.state is _S.NEEDS_CHARGE:
-            self._fx.command(Action.LCD_MSG, LCD_BATTERY_LOW)
+            self._fx.command(Action.LCD_MSG, LcdMessage.BATTERY_LOW)
         else:
             self._apply(Effect.LCD_READY)
             if saved.state is _S.MISSION_IDLE:

@@ -12,8 +12,8 @@ from rdbot.mission.effects import Effects, refusal
 from rdbot.mission.keypad import Keypad, Press
 from rdbot.mission.model import AuditEvent, MissionState, Order, OrderStatus
 from rdbot.mission.outcome import Outcome
-from rdbot.mission.table import LCD_CODE_WRONG, LCD_ENTER_CODE, LCD_STARS, Trigger
-from rdbot.protocol import Action
+from rdbot.mission.table import Trigger
+from rdbot.protocol import Action, LcdMessage
 from rdbot.vocab import Actor, Request, RequestKind, Role, VocabError
 
 _S = MissionState
@@ -155,7 +155,7 @@ class Requests:
                 f" in {keypad.locked_until - self._fx.now:.0f} s or when staff unlock it"
             )
         if result.press in (Press.TYPED, Press.CLEARED):
-            self._fx.command(Action.LCD_MSG, LCD_STARS + result.typed)
+            self._fx.command(Action.LCD_MSG, LcdMessage.STARS + result.typed)
         elif result.press is Press.RIGHT:
             self._fx.audit(AuditEvent.CODE_ATTEMPT, current, req.actor, detail="right")
             self._current = self._fx.put(replace(current, opened_by=req.actor.name))
@@ -163,7 +163,7 @@ class Requests:
         elif result.press in (Press.WRONG, Press.LOCKED):
             detail = f"wrong ({result.failures} of {attempts})"
             self._fx.audit(AuditEvent.CODE_ATTEMPT, current, req.actor, detail=detail)
-            self._fx.command(Action.LCD_MSG, LCD_CODE_WRONG)
+            self._fx.command(Action.LCD_MSG, LcdMessage.CODE_WRONG)
             if result.press is Press.LOCKED:
                 lockout = self._config.keypad_lockout_s
                 self._fx.audit(AuditEvent.KEYPAD_LOCKED, current, detail=f"for {lockout:.0f} s")
@@ -173,7 +173,7 @@ class Requests:
                     current,
                 )
             else:
-                self._fx.command(Action.LCD_MSG, LCD_ENTER_CODE)
+                self._fx.command(Action.LCD_MSG, LcdMessage.ENTER_CODE)
 
     def _unlock_keypad_request(self, req: Request) -> None:
         if self._keypad is None or not self._keypad.locked:

@@ -12,6 +12,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 from rdbot.mission.model import MissionState
+from rdbot.protocol import LcdMessage
 
 _S = MissionState
 
@@ -49,13 +50,11 @@ class Effect(enum.StrEnum):
     START_NEXT = "start_next"  # the next queued order starts, if any
 
 
-# LCD message ids (SPEC §1); LCD_STARS + n shows n stars
-LCD_CODE_OK, LCD_CODE_WRONG, LCD_ENTER_CODE, LCD_READY, LCD_BATTERY_LOW, LCD_STARS = 1, 2, 3, 4, 7, 100
-LCD_OF: Mapping[Effect, int] = {
-    Effect.LCD_READY: LCD_READY,
-    Effect.LCD_ENTER_CODE: LCD_ENTER_CODE,
-    Effect.LCD_CODE_OK: LCD_CODE_OK,
-    Effect.LCD_BATTERY_LOW: LCD_BATTERY_LOW,
+LCD_OF: Mapping[Effect, LcdMessage] = {  # the LCD_MSG an effect sends (the ids are the wire's)
+    Effect.LCD_READY: LcdMessage.READY,
+    Effect.LCD_ENTER_CODE: LcdMessage.ENTER_CODE,
+    Effect.LCD_CODE_OK: LcdMessage.CODE_OK,
+    Effect.LCD_BATTERY_LOW: LcdMessage.BATTERY_LOW,
 }
 
 
