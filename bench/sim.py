@@ -30,7 +30,7 @@ from rdbot.base.controller import BaseController
 from rdbot.base.hal import Readings, WheelDrive
 from rdbot.geometry import Pose
 from rdbot.sim.drive import drive_base, parse_script
-from rdbot.sim.edt import distance_transform
+from rdbot.sim.kernels.edt import distance_transform
 from rdbot.sim.site import world_from_site
 from rdbot.sim.world import World
 from rdbot.sites import demo_site
@@ -132,7 +132,8 @@ def field_build() -> dict[str, float]:
     distance_transform(blocked[:8, :8])  # compile
     began = time.process_time()
     ours = distance_transform(blocked)
-    figures = {f"rdbot.sim.edt ({blocked.shape[0]} x {blocked.shape[1]} cells)": time.process_time() - began}
+    name = f"rdbot.sim.kernels.edt ({blocked.shape[0]} x {blocked.shape[1]} cells)"
+    figures = {name: time.process_time() - began}
     began = time.process_time()
     theirs = distance_transform_edt(~blocked)
     figures["scipy.ndimage.distance_transform_edt"] = time.process_time() - began

@@ -10,8 +10,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.ndimage import distance_transform_edt
 
-from rdbot.sim.edt import distance_transform
 from rdbot.sim.floor import Box, Disc, Floor
+from rdbot.sim.kernels.edt import distance_transform
 
 
 @settings(max_examples=40, deadline=None)

@@ -129,7 +129,7 @@ def test_people_keep_out_of_the_way_of_a_robot_driving_down_a_busy_corridor():
 def test_walkers_skipping_the_floor_lookup_make_exactly_the_moves_of_measuring_every_step(hall):
     """A walker's known clearance lets most steps skip the field; it must never change a move, even for
     people walking straight at a wall (they are stopped, and slide along it) or wandering."""
-    from rdbot.sim import raycast
+    from rdbot.sim.kernels import layout
 
     at_walls = [Pedestrian(3.0, 3.0 + 0.5 * k, route=((3.0 + 9.0 * math.cos(a), 3.0 + 9.0 * math.sin(a)),))
                 for k, a in enumerate((0.1, 1.9, 3.5, 4.9))]
@@ -138,7 +138,7 @@ def test_walkers_skipping_the_floor_lookup_make_exactly_the_moves_of_measuring_e
     for world in worlds:
         world.drive(WheelDrive(0, brake=True), WheelDrive(0, brake=True))
     for _ in range(round(12 / STEP)):
-        measuring._crowd.motion[:, raycast.ROOM] = -math.inf  # forget the clearance: measure every move
+        measuring._crowd.walkers[:, layout.ROOM] = -math.inf  # forget the clearance: measure every move
         skipping.step(STEP)
         measuring.step(STEP)
         assert skipping.people == measuring.people

@@ -45,9 +45,9 @@ before = "numba" in sys.modules
 import rdbot.nav.waypoints            # the submodule first, then the package's function of that name
 from rdbot.nav import astar, waypoints
 from rdbot.protocol import memory_pair
-from rdbot.sim import World, raycast
+from rdbot.sim import World, kernels
 assert callable(waypoints) and waypoints is rdbot.nav.waypoints, waypoints
-assert "waypoints" in dir(rdbot.nav) and raycast.__name__ == "rdbot.sim.raycast"
+assert "waypoints" in dir(rdbot.nav) and kernels.__name__ == "rdbot.sim.kernels"
 try:
     rdbot.nav.no_such_name
 except AttributeError as exc:

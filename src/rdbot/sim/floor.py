@@ -19,8 +19,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rdbot.sim import raycast
-from rdbot.sim.edt import distance_transform
+from rdbot.sim.kernels import geometry
+from rdbot.sim.kernels.edt import distance_transform
 
 DEFAULT_FIELD_CELL_M = 0.02
 _CACHE_SIZE = 4
@@ -151,12 +151,12 @@ class Floor:
         self.width_m = walls.shape[1] * self.meters_per_pixel
         self.height_m = walls.shape[0] * self.meters_per_pixel
         self.discs, self.boxes = _shape_arrays(self.obstacles)
+        self.scene = (self.field.distances, self.field.cell_m, self.discs, self.boxes)  # kernels.layout
+        self.raster = (self.walls, self.meters_per_pixel)
 
     def nearest(self, x: float, y: float, people: np.ndarray = _NO_SHAPES) -> Nearest:
         """The nearest wall, obstacle or person (rows of `people`: x, y, radius) to the point."""
-        d, kind, index = raycast.nearest(
-            self.field.distances, self.field.cell_m, x, y, self.discs, self.boxes, people
-        )
+        d, kind, index = geometry.nearest(self.scene, people, x, y)
         return Nearest(d, kind, index)
 
     def clearance(self, x: float, y: float, people: np.ndarray = _NO_SHAPES) -> float:
@@ -165,18 +165,13 @@ class Floor:
 
     def wall_distance(self, x: float, y: float) -> float:
         """Metres from the point to the nearest wall of the map (negative inside a wall)."""
-        return raycast.wall_sdf(self.field.distances, self.field.cell_m, x, y)
+        return geometry.wall_sdf(self.field.distances, self.field.cell_m, x, y)
 
     def cast(
         self, x: float, y: float, angle: float, max_range: float, people: np.ndarray = _NO_SHAPES
     ) -> float:
         """How far the ray from (x, y) at `angle` goes before a wall, obstacle or person (<= max_range)."""
-        out = np.empty(1)
-        raycast.cast_rays(
-            self.field.distances, self.field.cell_m, self.walls, self.meters_per_pixel, np.array([x]),
-            np.array([y]), np.array([angle]), max_range, self.discs, self.boxes, people, out,
-        )
-        return float(out[0])
+        return geometry.trace(self.scene, self.raster, people, x, y, angle, max_range)
 
     def cast_many(
         self, ox: np.ndarray, oy: np.ndarray, angles: np.ndarray, max_range: float,
@@ -184,8 +179,5 @@ class Floor:
     ) -> np.ndarray:
         """`cast` for arrays of rays at once (the fast path the sensors use)."""
         out = np.empty(len(angles)) if out is None else out
-        raycast.cast_rays(
-            self.field.distances, self.field.cell_m, self.walls, self.meters_per_pixel, ox, oy, angles,
-            max_range, self.discs, self.boxes, people, out,
-        )
+        geometry.cast_rays(self.scene, self.raster, people, ox, oy, angles, max_range, out)
         return out

@@ -32,8 +32,8 @@ import numpy as np
 
 from rdbot.nav.planner import NoPath, astar
 from rdbot.nav.waypoints import waypoints
-from rdbot.sim import foresight, raycast
 from rdbot.sim.floor import Floor
+from rdbot.sim.kernels import foresight, geometry, layout
 from rdbot.sim.noise import NoiseStream
 
 
@@ -138,10 +138,10 @@ class _Person:
 
 
 class Crowd:
-    """Every person in the world: `think` chooses where each wants to go; `discs` (x, y, radius) and
-    `motion` (columns `raycast.VX`...: velocity, wanted velocity, how near each comes to the robot's
-    centre, clearance known; views `velocities`, `wanted`) are the arrays
-    `physics.advance` moves them with."""
+    """Every person in the world: `think` chooses where each wants to go; `walkers` (one row a person,
+    columns `kernels.layout.DISC_X`...: their disc, velocity, wanted velocity, how near each comes to
+    the robot's centre, clearance known; views `velocities`, `wanted`) is the array
+    `kernels.body.advance` moves them in."""
 
     def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
         self.floor = floor
@@ -150,8 +150,11 @@ class Crowd:
         self.params = params
         self._noise = noise
         self._people: list[_Person] = []
-        self.discs = np.zeros((0, 3))
-        self.motion = np.zeros((0, raycast.MOTION_COLUMNS))
+        self.walkers = np.zeros((0, layout.WALKER_COLUMNS))
+        self._manner = np.empty(layout.MANNER_SIZE)  # how they foresee the robot (kernels.foresight)
+        self._manner[layout.M_ACCEL], self._manner[layout.M_REACH] = params.accel_mps2, params.reach_s
+        self._manner[layout.M_TOUCH], self._manner[layout.M_PERSONAL] = self._touch_m, params.personal_m
+        self._manner[layout.M_ROOM] = params.radius_m + 0.02
         self.next_think_s = 0.0  # when everyone looks around again
         self._blocked, self._free = self._walk_grid()
 
@@ -160,10 +163,9 @@ class Crowd:
         rows = int(self.floor.height_m // g)
         cols = int(self.floor.width_m // g)
         ys, xs = np.mgrid[0:rows, 0:cols]
-        room = raycast.clearances(
-            self.floor.field.distances, self.floor.field.cell_m,
-            ((xs.ravel() + 0.5) * g).astype(np.float64), ((ys.ravel() + 0.5) * g).astype(np.float64),
-            self.floor.discs, self.floor.boxes,
+        room = geometry.clearances(
+            self.floor.scene, ((xs.ravel() + 0.5) * g).astype(np.float64),
+            ((ys.ravel() + 0.5) * g).astype(np.float64),
         ).reshape(rows, cols)
         blocked = room < self.params.radius_m + g * 0.75
         return blocked, np.argwhere(~blocked)
@@ -177,20 +179,21 @@ class Crowd:
                 f"(clearance {room:.2f} m < body radius {self.params.radius_m} m): pick a free place"
             )
         self._people.append(_Person(plan))
-        self.discs = np.vstack([self.discs, [plan.x, plan.y, self.params.radius_m]])
-        row = np.zeros((1, raycast.MOTION_COLUMNS))
-        row[0, raycast.KEEP_OFF], row[0, raycast.ROOM] = self._keep_off_m, -math.inf
-        self.motion = np.vstack([self.motion, row])
+        row = np.zeros((1, layout.WALKER_COLUMNS))
+        row[0, layout.DISC_X], row[0, layout.DISC_Y] = plan.x, plan.y
+        row[0, layout.DISC_R] = self.params.radius_m
+        row[0, layout.KEEP_OFF], row[0, layout.ROOM] = self._keep_off_m, -math.inf
+        self.walkers = np.vstack([self.walkers, row])
 
     @property
     def velocities(self) -> np.ndarray:
-        """Everyone's velocity, m/s (a view of `motion`)."""
-        return self.motion[:, raycast.VX : raycast.VY + 1]
+        """Everyone's velocity, m/s (a view of `walkers`)."""
+        return self.walkers[:, layout.VX : layout.VY + 1]
 
     @property
     def wanted(self) -> np.ndarray:
-        """The velocity each wants, m/s (a view of `motion`)."""
-        return self.motion[:, raycast.WANT_X : raycast.WANT_Y + 1]
+        """The velocity each wants, m/s (a view of `walkers`)."""
+        return self.walkers[:, layout.WANT_X : layout.WANT_Y + 1]
 
     def populate(self, count: int, avoid: tuple[float, float], keep_away_m: float = 1.5) -> None:
         """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""
@@ -242,20 +245,20 @@ class Crowd:
     def people(self) -> tuple[PersonView, ...]:
         """A snapshot of everyone."""
         return tuple(
-            PersonView(float(d[0]), float(d[1]), float(v[0]), float(v[1]), float(d[2]), p.activity)
-            for p, d, v in zip(self._people, self.discs, self.velocities, strict=True)
+            PersonView(w[layout.DISC_X], w[layout.DISC_Y], w[layout.VX], w[layout.VY], w[layout.DISC_R],
+                       p.activity)
+            for p, w in zip(self._people, self.walkers.tolist(), strict=True)
         )
 
     def think(self, now: float, robot: tuple[float, float, float, float]) -> None:
         """Everyone looks around and chooses the velocity they want, the robot at (x, y, θ) driving at v m/s
-        (< 0: back); due again at `next_think_s`. `physics.advance` moves them toward it step by step."""
+        (< 0: back); due again at `next_think_s`. `kernels.body.advance` moves them toward it step by step."""
         self.next_think_s = now + self.params.think_s
         if not self._people:
             return
-        places, velocities = self.discs.tolist(), self.velocities.tolist()
         self.wanted[:] = [
-            self._think(person, x, y, (vx, vy), now, robot)
-            for person, (x, y, _), (vx, vy) in zip(self._people, places, velocities, strict=True)
+            self._think(person, w[layout.DISC_X], w[layout.DISC_Y], (w[layout.VX], w[layout.VY]), now, robot)
+            for person, w in zip(self._people, self.walkers.tolist(), strict=True)
         ]
 
     def _span(self, bounds: tuple[float, float]) -> float:
@@ -320,10 +323,8 @@ class Crowd:
             if ahead > p.block_within_m and abs(lateral) < self._touch_m + p.passing_gap_m:
                 return walk  # in its path and coming to stand there
         going = speed if speed < 0 else max(speed, p.robot_expected_mps)  # a robot standing still will go on
-        robot_now = (rx, ry, going * hx, going * hy)
-        if self._gap_ahead(x, y, velocity, walk, robot_now) >= p.personal_m:
-            return walk
-        return self._give_way(person, x, y, velocity, walk, robot_now)
+        return foresight.choose((x, y, *velocity), walk, max(person.speed, p.side_speed_mps),
+                                (rx, ry, going * hx, going * hy), self._manner, self.floor.scene)
 
     def _blocks(self, person: _Person, ahead: float, lateral: float, now: float) -> bool:
         """Whether a person who chose not to yield stands in the robot's way now (starting or going on)."""
@@ -344,30 +345,3 @@ class Crowd:
             person.until = now + self._span(p.block_s)
             return True
         return False
-
-    def _gap_ahead(self, x: float, y: float, velocity: tuple[float, float], wanted: tuple[float, float],
-                   robot: tuple[float, float, float, float]) -> float:
-        """The least gap to the robot's body over the next `reach_s`, the robot keeping its velocity and
-        the person going from `velocity` to `wanted` at their bounded acceleration, as they walk."""
-        p = self.params
-        return foresight.gap_ahead(x, y, *velocity, *wanted, *robot, p.accel_mps2, p.reach_s, self._touch_m)
-
-    def _give_way(self, person: _Person, x: float, y: float, velocity: tuple[float, float],
-                  walk: tuple[float, float], robot: tuple[float, float, float, float]) -> tuple[float, float]:
-        """The velocity nearest the person's own way that keeps `personal_m` clear of the robot (slowing
-        down, waiting, stepping aside or backing away), else the one that keeps farthest from it."""
-        p = self.params
-        wx, wy = walk
-        pace = max(person.speed, p.side_speed_mps)
-        rx, ry, rvx, rvy = robot
-        if wx or wy:
-            heading = math.atan2(wy, wx)
-        else:  # standing: their way is out of its path, sideways
-            right = rvx * (y - ry) - rvy * (x - rx) >= 0
-            heading = math.atan2(rvy, rvx) + (math.pi / 2 if right else -math.pi / 2)
-        floor = self.floor
-        return foresight.give_way(
-            x, y, *velocity, wx, wy, heading, pace, rx, ry, rvx, rvy, p.accel_mps2, p.reach_s, self._touch_m,
-            p.personal_m, p.radius_m + 0.02, floor.field.distances, floor.field.cell_m, floor.discs,
-            floor.boxes,
-        )

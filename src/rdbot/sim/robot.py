@@ -5,7 +5,7 @@ Wheel speeds follow the PWM through the motor model the base's odometry assumes 
 first-order lag (`motor_lag_s`, `brake_lag_s` when braking) and a slowly varying ground slip, so
 dead reckoning drifts as on a real floor. Heading θ grows clockwise seen from above (SPEC §3):
 a faster left wheel turns the robot clockwise. `Wheels` and `Battery` keep their figures and set
-the inputs of the body state that `physics.advance` integrates every step.
+the inputs of the body state that `kernels.body.advance` integrates every step.
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from rdbot.base.hal import WheelDrive
-from rdbot.sim import physics
+from rdbot.sim.kernels import layout
 from rdbot.sim.noise import NoiseStream
 
 
@@ -49,7 +49,7 @@ class BodyParams:
 class Wheels:
     """Both drive wheels: what their drivers are told, and the speeds that gives (in the body `state`).
 
-    `drive` and `prepare` set the inputs of `physics.advance`, which integrates the wheels each step.
+    `drive` and `prepare` set the inputs of `kernels.body.advance`, which integrates the wheels each step.
     """
 
     __slots__ = ("params", "left_gain", "right_gain", "load", "_state", "_left", "_right", "_dt", "_run_a",
@@ -64,15 +64,15 @@ class Wheels:
         self._left = self._right = WheelDrive()
         self._dt = -1.0
         self._run_a = self._brake_a = 0.0
-        state[physics.WHEELBASE] = params.wheelbase_m
+        state[layout.WHEELBASE] = params.wheelbase_m
 
     def drive(self, left: WheelDrive, right: WheelDrive) -> bool:
         """Set what the motor drivers are told until the next call; True if that changed anything."""
         if left is self._left and right is self._right:
             return False
         self._left, self._right = left, right
-        self._state[physics.LEFT_TARGET] = self._target(left) * self.left_gain
-        self._state[physics.RIGHT_TARGET] = self._target(right) * self.right_gain
+        self._state[layout.LEFT_TARGET] = self._target(left) * self.left_gain
+        self._state[layout.RIGHT_TARGET] = self._target(right) * self.right_gain
         self.load = (left.pwm + right.pwm) / 510.0
         self._lags()
         return True
@@ -93,18 +93,18 @@ class Wheels:
         self._run_a = 1.0 - math.exp(-dt / p.motor_lag_s)
         self._brake_a = 1.0 - math.exp(-dt / p.brake_lag_s)
         keep = math.exp(-dt / p.slip_time_s)
-        state[physics.SLIP_KEEP] = keep
-        state[physics.SLIP_NOISE] = p.slip_std * math.sqrt(1.0 - keep * keep)
+        state[layout.SLIP_KEEP] = keep
+        state[layout.SLIP_NOISE] = p.slip_std * math.sqrt(1.0 - keep * keep)
         self._lags()
 
     def _lags(self) -> None:
-        self._state[physics.LEFT_LAG] = self._brake_a if self._left.brake else self._run_a
-        self._state[physics.RIGHT_LAG] = self._brake_a if self._right.brake else self._run_a
+        self._state[layout.LEFT_LAG] = self._brake_a if self._left.brake else self._run_a
+        self._state[layout.RIGHT_LAG] = self._brake_a if self._right.brake else self._run_a
 
     @property
     def speeds(self) -> tuple[float, float]:
         """The wheels' true speeds over the floor before slip, m/s (left, right)."""
-        return float(self._state[physics.LEFT_MPS]), float(self._state[physics.RIGHT_MPS])
+        return float(self._state[layout.LEFT_MPS]), float(self._state[layout.RIGHT_MPS])
 
 
 @dataclass(frozen=True, slots=True)
@@ -140,8 +140,8 @@ class Battery:
     def __init__(self, params: BatteryParams, state: np.ndarray) -> None:
         self.params = params
         self._state = state
-        state[physics.CAPACITY] = params.capacity_wh
-        state[physics.ENERGY] = params.capacity_wh * params.start_pct / 100.0
+        state[layout.CAPACITY] = params.capacity_wh
+        state[layout.ENERGY] = params.capacity_wh * params.start_pct / 100.0
         self.draw(0.0, False)
 
     def draw(self, load: float, plugged_in: bool) -> None:
@@ -150,9 +150,9 @@ class Battery:
         watts = p.idle_w + p.motors_full_w * load
         if plugged_in:
             watts -= p.charge_w
-        self._state[physics.WATTS] = watts
+        self._state[layout.WATTS] = watts
 
     @property
     def percent(self) -> float:
         """Charge left, percent of capacity."""
-        return 100.0 * self._state.item(physics.ENERGY) / self.params.capacity_wh
+        return 100.0 * self._state.item(layout.ENERGY) / self.params.capacity_wh

@@ -20,8 +20,8 @@ import numpy as np
 
 from rdbot.base.hal import NO_ECHO_CM
 from rdbot.geometry import Detection, wrap_angle
-from rdbot.sim import physics, raycast
 from rdbot.sim.floor import Floor
+from rdbot.sim.kernels import layout, rangers
 from rdbot.sim.noise import NoiseStream
 
 # Mounting of the rangers: left, right, front, back, as angles from the heading (clockwise positive).
@@ -53,54 +53,32 @@ class SonarParams:
 class Sonars:
     """The four rangers on the robot's rim; `sample` returns (left, right, front, back) in whole cm."""
 
-    __slots__ = ("params", "_noise", "_rim", "_mounts", "_spread", "_max_m", "_out", "_dead")
+    __slots__ = ("params", "_noise", "_dead", "_rig")
 
     def __init__(self, params: SonarParams, rim_m: float, noise: NoiseStream) -> None:
         self.params = params
         self._noise = noise
-        self._rim = rim_m
         half = math.radians(params.cone_deg) / 2
         spread = np.linspace(-half, half, params.rays) if params.rays > 1 else np.zeros(1)
-        self._mounts = np.array(_MOUNTS)
-        self._spread = np.asarray(spread, dtype=np.float64)
-        self._max_m = params.max_cm / 100.0
-        self._out = np.empty(4)
+        echo = np.empty(layout.ECHO_SIZE)
+        echo[layout.E_RIM], echo[layout.E_MAX_M] = rim_m, params.max_cm / 100.0
+        echo[layout.E_DROPOUT] = params.dropout
+        echo[layout.E_NOISE_CM], echo[layout.E_NOISE_FRACTION] = params.noise_cm, params.noise_fraction
+        echo[layout.E_MIN_CM], echo[layout.E_MAX_CM] = params.min_cm, params.max_cm
         self._dead = np.zeros(4, dtype=np.bool_)  # L, R, F, B: rangers that never answer
+        # what kernels.rangers.read takes: mounts, the cone's spread, the dead rangers, the echo figures
+        self._rig = (np.array(_MOUNTS), np.asarray(spread, dtype=np.float64), self._dead, echo)
 
     def disable(self, index: int) -> None:
         """Make ranger `index` (0..3: L, R, F, B) never answer."""
         self._dead[index] = True
 
     def sample(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> tuple[int, ...]:
-        """One reading of each ranger from the robot at (x, y, θ) among `people` (rows x, y, radius)."""
-        raycast.ranger_hits(
-            floor.field.distances, floor.field.cell_m, floor.walls, floor.meters_per_pixel, x, y, theta,
-            self._rim, self._mounts, self._spread, self._max_m, floor.discs, floor.boxes, people, self._out,
-        )
-        p = self.params
+        """One reading of each ranger from the robot at (x, y, θ) among `people` (rows x, y, radius...)."""
         uniforms, u_at = self._noise.reserve_uniforms(4)  # per ranger: does it drop out, then its noise
         normals, n_at = self._noise.reserve(4)
-        return _echoes(self._out, self._dead, uniforms, u_at, normals, n_at, p.dropout, p.noise_cm,
-                       p.noise_fraction, self._max_m, p.min_cm, p.max_cm)
-
-
-@numba.njit(cache=True)
-def _echoes(
-    distances_m: np.ndarray, dead: np.ndarray, uniforms: np.ndarray, u_at: int, normals: np.ndarray,
-    n_at: int, dropout: float, noise_cm: float, noise_fraction: float, max_m: float, min_cm: int, max_cm: int,
-) -> tuple[int, int, int, int]:
-    """The four readings, whole cm, of the true distances: noise, dropouts, and no echo read as max_cm."""
-    out = [0, 0, 0, 0]
-    for i in range(4):
-        distance = distances_m[i]
-        dropped = uniforms[u_at + i] < dropout
-        sigma = noise_cm + noise_fraction * distance * 100.0
-        noisy = distance * 100.0 + sigma * normals[n_at + i]
-        if dead[i] or dropped or distance >= max_m or noisy >= max_cm:
-            out[i] = max_cm
-        else:
-            out[i] = max(min_cm, round(noisy))
-    return out[0], out[1], out[2], out[3]
+        return rangers.read(floor.scene, floor.raster, people, (x, y, theta), self._rig,
+                            (uniforms, u_at, normals, n_at))
 
 
 @dataclass(frozen=True, slots=True)
@@ -122,7 +100,7 @@ class GyroParams:
 
 
 class Gyro:
-    """The gyro Z's bias (wandering) and noise, in the body state; `physics.gyro_reading` reads it."""
+    """The gyro Z's bias (wandering) and noise, in the body state; `kernels.body.gyro_reading` reads it."""
 
     __slots__ = ("params", "_state", "_dt")
 
@@ -131,20 +109,20 @@ class Gyro:
         self._state = state
         self._dt = -1.0
         bias = params.bias_std_dps * noise.normal() if params.bias_dps is None else params.bias_dps
-        state[physics.BIAS] = bias
-        state[physics.GYRO_NOISE] = params.noise_dps
-        state[physics.LSB_PER_DPS] = params.lsb_per_dps
+        state[layout.BIAS] = bias
+        state[layout.GYRO_NOISE] = params.noise_dps
+        state[layout.LSB_PER_DPS] = params.lsb_per_dps
 
     def prepare(self, dt: float) -> None:
         """Steps of `dt` seconds from now on: how far the bias walks per step (per standard draw)."""
         if dt != self._dt:
             self._dt = dt
-            self._state[physics.BIAS_WALK] = self.params.bias_walk_dps * math.sqrt(dt)
+            self._state[layout.BIAS_WALK] = self.params.bias_walk_dps * math.sqrt(dt)
 
     @property
     def bias_dps(self) -> float:
         """The true zero-rate offset now, °/s."""
-        return float(self._state[physics.BIAS])
+        return float(self._state[layout.BIAS])
 
 
 class MarkerLike(Protocol):

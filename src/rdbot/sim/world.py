@@ -7,7 +7,7 @@
 
 - `step(dt, outputs=None)`: applies `outputs` (wheels, hatch servo, LCD) if given, then advances
   the body, the people, the sensors and the battery by `dt` (0 < dt <= `max_step_s`, 10 ms):
-  the people choose where to go (10 Hz), then `physics.advance` moves everything in one
+  the people choose where to go (10 Hz), then `kernels.body.advance` moves everything in one
   compiled call; the rangers and the camera sample at their own rates.
 - `readings()`: the base's sensor sample now (`rdbot.base.hal.Readings`). Rangers and the
   battery gauge refresh at 20 Hz and hold their value between refreshes; the gyro is sampled
@@ -35,8 +35,8 @@ import numpy as np
 
 from rdbot.base.hal import Outputs, Readings, WheelDrive, trusted_readings
 from rdbot.geometry import Detection, Pose
-from rdbot.sim import physics, raycast
 from rdbot.sim.floor import Floor
+from rdbot.sim.kernels import body, layout
 from rdbot.sim.noise import streams
 from rdbot.sim.people import Crowd, CrowdParams, Pedestrian, PersonView
 from rdbot.sim.robot import Battery, BatteryParams, BodyParams, Wheels
@@ -80,7 +80,7 @@ class Contact(enum.Enum):
     PERSON = "person"
 
 
-_KINDS = {raycast.WALL: Contact.WALL, raycast.OBSTACLE: Contact.OBSTACLE, raycast.PERSON: Contact.PERSON}
+_KINDS = {layout.WALL: Contact.WALL, layout.OBSTACLE: Contact.OBSTACLE, layout.PERSON: Contact.PERSON}
 
 
 @dataclass(frozen=True, slots=True)
@@ -112,7 +112,7 @@ class World:
         self.params = params = WorldParams() if params is None else params
         noise = streams(seed, ("body", "sonar", "gyro", "camera", "crowd"))
         self._body_noise, self._gyro_noise = noise["body"], noise["gyro"]
-        self._state = state = physics.new_state()
+        self._state = state = body.new_state()
         self._wheels = Wheels(params.body, noise["body"], state)
         self._battery = Battery(params.battery, state)
         self._sonars = Sonars(params.sonar, params.body.radius_m, noise["sonar"])
@@ -120,10 +120,10 @@ class World:
         self._camera = Camera(params.camera, markers, noise["camera"])
         self._crowd = Crowd(floor, params.crowd, noise["crowd"], params.body.radius_m)
         radius = params.body.radius_m
-        state[physics.RADIUS], state[physics.RELEASE] = radius, params.contact_release_m
+        state[layout.RADIUS], state[layout.RELEASE] = radius, params.contact_release_m
         self.now = 0.0
-        x, y = state[physics.X], state[physics.Y] = float(start.x), float(start.y)
-        state[physics.THETA] = float(start.theta)
+        x, y = state[layout.X], state[layout.Y] = float(start.x), float(start.y)
+        state[layout.THETA] = float(start.theta)
         room = floor.clearance(x, y) - radius
         if room < 0:
             raise ValueError(
@@ -143,10 +143,10 @@ class World:
         self.servo_deg = 0.0
         self.lcd = _BLANK_LCD
         draws, at = self._gyro_noise.reserve(2)
-        self._gyro_raw = physics.gyro_reading(state, 0.0, 0.0, draws[at], draws[at + 1])
-        self._draws = np.zeros((0, physics.DRAWS))  # the coming steps' draws, one row a step
+        self._gyro_raw = body.gyro_reading(state, 0.0, 0.0, draws[at], draws[at + 1])
+        self._draws = np.zeros((0, layout.DRAWS))  # the coming steps' draws, one row a step
         self._draw_row = 0
-        self._ranges = self._sonars.sample(floor, *self._pose(), self._crowd.discs)
+        self._ranges = self._sonars.sample(floor, *self._pose(), self._crowd.walkers)
         self._gauge = round(self._battery.percent)  # the battery gauge, read with the rangers
         self._next_sonar = params.sonar.period_s
         self._frame_period = 1.0 / params.camera.rate_hz
@@ -154,13 +154,12 @@ class World:
         self._detections: list[Detection] = []
         self._applied: Outputs | None = None
         self._scene = (floor.field.distances, floor.discs, floor.boxes)
-        state[physics.CELL], state[physics.ACCEL] = floor.field.cell_m, params.crowd.accel_mps2
-        physics.track(state, x, y, floor.field.distances, floor.field.cell_m, floor.discs, floor.boxes,
-                      self._crowd.discs)
+        state[layout.CELL], state[layout.ACCEL] = floor.field.cell_m, params.crowd.accel_mps2
+        body.track(state, floor.scene, self._crowd.walkers, x, y)
 
     def _pose(self) -> tuple[float, float, float]:
         state = self._state
-        return state.item(physics.X), state.item(physics.Y), state.item(physics.THETA)
+        return state.item(layout.X), state.item(layout.Y), state.item(layout.THETA)
 
     # -- actuators -----------------------------------------------------------------------------
 
@@ -198,7 +197,7 @@ class World:
             self._applied = outputs
         state = self._state
         if dt != self._dt:
-            self._dt = state[physics.STEP] = dt
+            self._dt = state[layout.STEP] = dt
             self._wheels.prepare(dt)
             self._gyro.prepare(dt)
         crowd, floor, now = self._crowd, self.floor, self.now
@@ -210,22 +209,22 @@ class World:
         if row == len(self._draws):
             self._draws, row = self._next_draws(), 0
         self._draw_row = row + 1
-        contact, self._gyro_raw, self._speed = physics.advance(
-            state, self._draws, row, *self._scene, crowd.discs, crowd.motion
+        contact, self._gyro_raw, self._speed = body.advance(
+            state, self._draws, row, *self._scene, crowd.walkers
         )
         if contact >= 0:
-            self.collisions.append(Collision(now, float(state[physics.X]), float(state[physics.Y]),
+            self.collisions.append(Collision(now, float(state[layout.X]), float(state[layout.Y]),
                                              _KINDS[contact]))
         if self.servo_deg != self._servo_target:
             self._move_servo(dt)
         self.now = now = now + dt
         if now >= self._next_sonar:
             self._next_sonar += self.params.sonar.period_s
-            self._ranges = self._sonars.sample(floor, *self._pose(), crowd.discs)
+            self._ranges = self._sonars.sample(floor, *self._pose(), crowd.walkers)
             self._gauge = round(self._battery.percent)
         if now >= self._next_frame:
             self._next_frame += self._frame_period
-            self._detections += self._camera.see(floor, *self._pose(), crowd.discs)
+            self._detections += self._camera.see(floor, *self._pose(), crowd.walkers)
 
     def _next_draws(self) -> np.ndarray:
         """The next _DRAW_STEPS steps' noise: each row the body's two draws, then the gyro's two."""
@@ -271,12 +270,12 @@ class World:
     @property
     def distance_m(self) -> float:
         """The true length of the path driven, m."""
-        return float(self._state[physics.DISTANCE])
+        return float(self._state[layout.DISTANCE])
 
     @property
     def min_clearance_m(self) -> float:
         """The smallest gap seen between the robot's disc and anything, m (0 after a contact)."""
-        return float(self._state[physics.MIN_GAP])
+        return float(self._state[layout.MIN_GAP])
 
     @property
     def battery_level(self) -> float:
