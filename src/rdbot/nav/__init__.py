@@ -1,4 +1,4 @@
-"""Navigation on the floor plan: map.bin, the coarse grid, the A* planner and the path follower."""
+"""Navigation on the floor plan: map.bin, the coarse grid, the JPS + ALT planner and the path follower."""
 
 from rdbot._lazy import lazy_exports
 

@@ -1,4 +1,5 @@
-"""Landmark distances (ALT) that sharpen the planner's heuristic on a grid it is asked about again."""
+"""ALT (A*, Landmarks, Triangle inequality): landmark distances that sharpen the planner's JPS heuristic
+on a grid it is asked about again."""
 
 from __future__ import annotations
 
