@@ -16,8 +16,8 @@ from rdbot.brain.api import Request
 from rdbot.protocol import LinkFaults
 from rdbot.run import scenario
 from rdbot.run.lockstep import NURSE, SimOptions, Simulation
-from rdbot.sim.floor import Box
 from rdbot.sim.robot import BatteryParams
+from rdbot.sim.scenery.obstacles import Box
 from rdbot.sim.world import WorldParams
 from rdbot.sites import demo_site
 

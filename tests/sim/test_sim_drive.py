@@ -14,7 +14,7 @@ from rdbot.geometry import Pose
 from rdbot.protocol import Action, Command, Event
 from rdbot.sim.drive import drive_base, parse_script
 from rdbot.sim.floor import Floor
-from rdbot.sim.people import Pedestrian
+from rdbot.sim.scenery.people import Pedestrian
 from rdbot.sim.world import Contact, World
 
 

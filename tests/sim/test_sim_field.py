@@ -10,8 +10,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.ndimage import distance_transform_edt
 
-from rdbot.sim.floor import Box, Disc, Floor
+from rdbot.sim.floor import Floor
 from rdbot.sim.kernels.edt import distance_transform
+from rdbot.sim.scenery.obstacles import Box, Disc
 
 
 @settings(max_examples=40, deadline=None)

@@ -13,7 +13,7 @@ from rdbot.base.hal import WheelDrive
 from rdbot.geometry import Pose
 from rdbot.sim.drive import drive_base, parse_script
 from rdbot.sim.floor import Floor
-from rdbot.sim.people import Activity, CrowdParams, Pedestrian
+from rdbot.sim.scenery.people import Activity, CrowdParams, Pedestrian
 from rdbot.sim.world import World, WorldParams
 
 STEP = 0.005

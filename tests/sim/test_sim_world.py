@@ -11,9 +11,10 @@ from sim_floors import MPP, centre_y, corridor_walls
 
 from rdbot.base.hal import WheelDrive
 from rdbot.geometry import Pose
-from rdbot.sim.floor import Box, Floor
-from rdbot.sim.people import Pedestrian
+from rdbot.sim.floor import Floor
 from rdbot.sim.robot import BatteryParams
+from rdbot.sim.scenery.obstacles import Box
+from rdbot.sim.scenery.people import Pedestrian
 from rdbot.sim.sensors import CameraParams, GyroParams, SonarParams
 from rdbot.sim.world import Contact, World, WorldParams
 

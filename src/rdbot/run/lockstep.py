@@ -28,8 +28,9 @@ from rdbot.geometry import Pose
 from rdbot.protocol import LinkFaults, memory_pair
 from rdbot.run.actors import Delays, People, WardHands
 from rdbot.run.service import BrainService
-from rdbot.sim.floor import Box, Floor
+from rdbot.sim.floor import Floor
 from rdbot.sim.hardware import step_base
+from rdbot.sim.scenery.obstacles import Box
 from rdbot.sim.world import World, WorldParams
 from rdbot.sites import Site
 from rdbot.store import Store

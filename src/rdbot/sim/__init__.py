@@ -32,9 +32,10 @@ __all__ = [
 # Loaded on first use: the world's ray casts compile with numba, which `rdbot --help` should not wait for.
 lazy_exports(__name__, {
     "drive": ("BaseRun", "Sample", "drive_base", "parse_script"),
-    "floor": ("Box", "Disc", "Floor"),
+    "floor": ("Floor",),
     "hardware": ("SimHardware", "sim_hardware"),
-    "people": ("Activity", "CrowdParams", "Pedestrian", "PersonView"),
+    "scenery.obstacles": ("Box", "Disc"),
+    "scenery.people": ("Activity", "CrowdParams", "Pedestrian", "PersonView"),
     "robot": ("BatteryParams", "BodyParams"),
     "sensors": ("CameraParams", "GyroParams", "SonarParams"),
     "site": ("SimSettings", "world_from_site"),

@@ -13,7 +13,6 @@ a cell (under 1 cm at the default 2 cm).
 from __future__ import annotations
 
 import hashlib
-import math
 from collections.abc import Iterable
 from dataclasses import dataclass
 
@@ -21,58 +20,11 @@ import numpy as np
 
 from rdbot.sim.kernels import geometry
 from rdbot.sim.kernels.edt import distance_transform
+from rdbot.sim.scenery.obstacles import Box, Disc, Obstacle, positive_metres, shape_arrays
 
 DEFAULT_FIELD_CELL_M = 0.02
 _CACHE_SIZE = 4
 _NO_SHAPES = np.zeros((0, 3))
-_NO_BOXES = np.zeros((0, 5))
-
-
-def _check_finite(name: str, value: float) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return float(value)
-
-
-def _check_positive(name: str, value: float) -> float:
-    if _check_finite(name, value) <= 0:
-        raise ValueError(f"{name} must be a positive number of metres, got {value!r}")
-    return float(value)
-
-
-@dataclass(frozen=True, slots=True)
-class Disc:
-    """A round obstacle that is not on the map (a bin, a drip stand): centre and radius in metres."""
-
-    x: float
-    y: float
-    radius: float
-
-    def __post_init__(self) -> None:
-        _check_finite("Disc.x", self.x)
-        _check_finite("Disc.y", self.y)
-        _check_positive("Disc.radius", self.radius)
-
-
-@dataclass(frozen=True, slots=True)
-class Box:
-    """A rectangular obstacle that is not on the map (a trolley): centre, length along `theta`, width."""
-
-    x: float
-    y: float
-    length: float
-    width: float
-    theta: float = 0.0
-
-    def __post_init__(self) -> None:
-        _check_finite("Box.x", self.x)
-        _check_finite("Box.y", self.y)
-        _check_positive("Box.length", self.length)
-        _check_positive("Box.width", self.width)
-        _check_finite("Box.theta", self.theta)
-
-
-Obstacle = Disc | Box
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,15 +59,6 @@ def wall_field(walls: np.ndarray, meters_per_pixel: float, cell_m: float = DEFAU
     return _field_cache[key]
 
 
-def _shape_arrays(obstacles: tuple[Obstacle, ...]) -> tuple[np.ndarray, np.ndarray]:
-    discs = [(o.x, o.y, o.radius) for o in obstacles if isinstance(o, Disc)]
-    boxes = [(o.x, o.y, o.length / 2, o.width / 2, o.theta) for o in obstacles if isinstance(o, Box)]
-    return (
-        np.array(discs, dtype=np.float64).reshape(-1, 3),
-        np.array(boxes, dtype=np.float64).reshape(-1, 5),
-    )
-
-
 @dataclass(frozen=True, slots=True)
 class Nearest:
     """The nearest thing to a point: its distance (m, negative when inside), kind and index."""
@@ -142,15 +85,15 @@ class Floor:
         if walls.dtype != np.bool_:
             raise ValueError(f"walls must be a bool raster (True = wall), got dtype {walls.dtype}")
         self.walls = np.ascontiguousarray(walls)
-        self.meters_per_pixel = _check_positive("meters_per_pixel", meters_per_pixel)
+        self.meters_per_pixel = positive_metres("meters_per_pixel", meters_per_pixel)
         self.obstacles = tuple(obstacles)
         for obstacle in self.obstacles:
             if not isinstance(obstacle, Disc | Box):
                 raise ValueError(f"an obstacle must be a Disc or a Box, got {obstacle!r}")
-        self.field = wall_field(walls, self.meters_per_pixel, _check_positive("field_cell_m", field_cell_m))
+        self.field = wall_field(walls, self.meters_per_pixel, positive_metres("field_cell_m", field_cell_m))
         self.width_m = walls.shape[1] * self.meters_per_pixel
         self.height_m = walls.shape[0] * self.meters_per_pixel
-        self.discs, self.boxes = _shape_arrays(self.obstacles)
+        self.discs, self.boxes = shape_arrays(self.obstacles)
         self.scene = (self.field.distances, self.field.cell_m, self.discs, self.boxes)  # kernels.layout
         self.raster = (self.walls, self.meters_per_pixel)
 

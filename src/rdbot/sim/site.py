@@ -20,7 +20,8 @@ from dataclasses import dataclass, replace
 
 from rdbot.base.settings import from_settings
 from rdbot.geometry import Pose
-from rdbot.sim.floor import Box, Floor, Obstacle
+from rdbot.sim.floor import Floor
+from rdbot.sim.scenery.obstacles import Box, Obstacle
 from rdbot.sim.world import World, WorldParams
 from rdbot.sites import Site
 

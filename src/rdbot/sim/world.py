@@ -38,8 +38,8 @@ from rdbot.geometry import Detection, Pose
 from rdbot.sim.floor import Floor
 from rdbot.sim.kernels import body, layout
 from rdbot.sim.noise import streams
-from rdbot.sim.people import Crowd, CrowdParams, Pedestrian, PersonView
 from rdbot.sim.robot import Battery, BatteryParams, BodyParams, Wheels
+from rdbot.sim.scenery.people import Crowd, CrowdParams, Pedestrian, PersonView
 from rdbot.sim.sensors import Camera, CameraParams, Gyro, GyroParams, MarkerLike, SonarParams, Sonars
 
 SONAR_NAMES = ("left", "right", "front", "back")

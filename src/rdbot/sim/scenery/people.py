@@ -4,8 +4,10 @@
     crowd.populate(6, avoid=(x, y))           # six wanderers, none near the robot's start
     crowd.add(Pedestrian(5.0, 0.4, route=((5.0, 1.2),), yields=False))   # a scripted one
 
-Wanderers pick a random free place, plan a route there over a 20 cm grid kept one body-width off
-the walls (the nav A*, smoothed), walk it at their own pace, pause, and start again. A person
+Wanderers walk between the crowd's places (`places` free spots, drawn once): each picks one at
+random and heads there down its distance field over a 20 cm grid kept a body-width off the walls
+(`routes.WalkGrid`: no path search, the field is computed once per place and kept), at their own
+pace, then pauses, and starts again. A person
 with a route walks it and then stands. Everyone speeds up and slows down smoothly (bounded
 acceleration, never a jump), never walks through a wall or an obstacle, and never walks into the
 robot.
@@ -30,11 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rdbot.nav.planner import NoPath, astar
-from rdbot.nav.waypoints import waypoints
 from rdbot.sim.floor import Floor
-from rdbot.sim.kernels import foresight, geometry, layout
+from rdbot.sim.kernels import foresight, layout
 from rdbot.sim.noise import NoiseStream
+from rdbot.sim.scenery.routes import WalkGrid
 
 
 class Activity(enum.Enum):
@@ -68,6 +69,7 @@ class CrowdParams:
     block_within_m: float = 1.5  # and its centre nearer than this
     grid_m: float = 0.20
     waypoint_m: float = 0.3
+    places: int = 12  # how many places the wanderers walk between (drawn once, at random, per crowd)
 
     def __post_init__(self) -> None:
         for name in ("radius_m", "accel_mps2", "think_s", "notice_m", "side_speed_mps", "grid_m",
@@ -79,6 +81,8 @@ class CrowdParams:
             low, high = getattr(self, name)
             if not 0 <= low <= high:
                 raise ValueError(f"CrowdParams.{name} must be a (low, high) range with 0 <= low <= high")
+        if isinstance(self.places, bool) or not isinstance(self.places, int) or self.places < 1:
+            raise ValueError(f"CrowdParams.places must be a whole number, 1 or more, got {self.places!r}")
         if not 0 <= self.yield_chance <= 1:
             raise ValueError(f"CrowdParams.yield_chance must be in 0..1, got {self.yield_chance!r}")
 
@@ -156,19 +160,8 @@ class Crowd:
         self._manner[layout.M_TOUCH], self._manner[layout.M_PERSONAL] = self._touch_m, params.personal_m
         self._manner[layout.M_ROOM] = params.radius_m + 0.02
         self.next_think_s = 0.0  # when everyone looks around again
-        self._blocked, self._free = self._walk_grid()
-
-    def _walk_grid(self) -> tuple[np.ndarray, np.ndarray]:
-        g = self.params.grid_m
-        rows = int(self.floor.height_m // g)
-        cols = int(self.floor.width_m // g)
-        ys, xs = np.mgrid[0:rows, 0:cols]
-        room = geometry.clearances(
-            self.floor.scene, ((xs.ravel() + 0.5) * g).astype(np.float64),
-            ((ys.ravel() + 0.5) * g).astype(np.float64),
-        ).reshape(rows, cols)
-        blocked = room < self.params.radius_m + g * 0.75
-        return blocked, np.argwhere(~blocked)
+        self._grid = WalkGrid(floor, params.radius_m, params.grid_m)
+        self._places: list[tuple[float, float]] = []  # where wanderers go, drawn when first needed
 
     def add(self, plan: Pedestrian) -> None:
         """Place one person; raises ValueError if they would stand inside a wall or an obstacle."""
@@ -199,7 +192,7 @@ class Crowd:
         """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""
         if count < 0:
             raise ValueError(f"the number of pedestrians must be 0 or more, got {count}")
-        if count and len(self._free) == 0:
+        if count and not self._grid.places:
             raise ValueError("this floor has no place wide enough for a pedestrian to walk")
         low, high = self.params.speed_mps
         added = 0
@@ -219,27 +212,19 @@ class Crowd:
             )
 
     def _random_place(self) -> tuple[float, float]:
-        row, col = self._free[int(self._noise.uniform() * len(self._free))]
-        g = self.params.grid_m
-        return (col + 0.5) * g, (row + 0.5) * g
-
-    def _cell(self, x: float, y: float) -> tuple[int, int]:
-        g = self.params.grid_m
-        rows, cols = self._blocked.shape
-        return min(rows - 1, max(0, int(y // g))), min(cols - 1, max(0, int(x // g)))
+        return self._grid.place(int(self._noise.uniform() * self._grid.places))
 
     def _plan_route(self, person: _Person, x: float, y: float) -> None:
-        g = self.params.grid_m
+        """A wanderer's way to one of the crowd's places, chosen at random (up to five tries for one
+        they can reach from here); none: they pause."""
+        if not self._places:
+            self._places = [self._random_place() for _ in range(self.params.places)]
         for _ in range(5):
-            goal = self._random_place()
-            try:
-                cells = astar(self._blocked, self._cell(x, y), self._cell(*goal))
-            except NoPath:
-                continue
-            person.route = [((c + 0.5) * g, (r + 0.5) * g) for r, c in waypoints(cells, self._blocked, True)]
-            person.leg = 1 if len(person.route) > 1 else 0
-            return
-        person.route = []
+            goal = self._places[int(self._noise.uniform() * len(self._places))]
+            person.route = self._grid.route(goal, x, y)
+            if person.route:
+                break
+        person.leg = 0
 
     @property
     def people(self) -> tuple[PersonView, ...]:
