@@ -36,16 +36,24 @@ def distance_field(blocked: np.ndarray, goal_r: int, goal_c: int) -> np.ndarray:
     """Every cell's cost (SIDE, DIAGONAL steps) to the goal cell over the free cells; UNREACHED if cut off.
 
     Dijkstra's search with a ring of buckets (Dial's): the costs are small integers, so cells leave
-    the queue in cost order by walking the ring, no heap.
+    the queue in cost order by walking the ring, no heap. It runs over the grid flattened with a
+    blocked border one cell wide, so no step needs a bounds check.
     """
     rows, cols = blocked.shape
-    dist = np.full((rows, cols), UNREACHED, dtype=np.int32)
+    width = cols + 2
+    free = np.zeros((rows + 2) * width, dtype=np.bool_)
+    for r in range(rows):
+        for c in range(cols):
+            free[(r + 1) * width + c + 1] = not blocked[r, c]
+    flat = np.full((rows + 2) * width, UNREACHED, dtype=np.int32)
+    sides = (-width, width, -1, 1)
     pool = rows * cols * len(_STEPS) + 1  # every cell is queued at most once per neighbour
     node_cell = np.empty(pool, dtype=np.int64)
     node_next = np.empty(pool, dtype=np.int64)
     heads = np.full(_BUCKETS, -1, dtype=np.int64)
-    dist[goal_r, goal_c] = 0
-    node_cell[0], node_next[0], heads[0] = goal_r * cols + goal_c, -1, 0
+    goal = (goal_r + 1) * width + goal_c + 1
+    flat[goal] = 0
+    node_cell[0], node_next[0], heads[0] = goal, -1, 0
     used, queued, d = 1, 1, 0
     while queued:
         bucket = d % _BUCKETS
@@ -53,21 +61,27 @@ def distance_field(blocked: np.ndarray, goal_r: int, goal_c: int) -> np.ndarray:
             node = heads[bucket]
             heads[bucket] = node_next[node]
             queued -= 1
-            r, c = node_cell[node] // cols, node_cell[node] % cols
-            if dist[r, c] != d:  # queued again since at a lower cost
+            at = node_cell[node]
+            if flat[at] != d:  # queued again since at a lower cost
                 continue
-            for dr, dc in _STEPS:
-                if _open(blocked, r, c, dr, dc):
-                    cost = d + (SIDE if dr == 0 or dc == 0 else DIAGONAL)
-                    if cost < dist[r + dr, c + dc]:
-                        dist[r + dr, c + dc] = cost
-                        at = cost % _BUCKETS
-                        node_cell[used] = (r + dr) * cols + c + dc
-                        node_next[used], heads[at] = heads[at], used
-                        used += 1
-                        queued += 1
+            for k in range(8):
+                if k < 4:
+                    to, cost = at + sides[k], d + SIDE
+                    if not free[to]:
+                        continue
+                else:  # a diagonal: both sides it passes between must be free
+                    vertical, horizontal = sides[(k - 4) // 2], sides[2 + (k - 4) % 2]
+                    to, cost = at + vertical + horizontal, d + DIAGONAL
+                    if not (free[to] and free[at + vertical] and free[at + horizontal]):
+                        continue
+                if cost < flat[to]:
+                    flat[to] = cost
+                    ring = cost % _BUCKETS
+                    node_cell[used], node_next[used], heads[ring] = to, heads[ring], used
+                    used += 1
+                    queued += 1
         d += 1
-    return dist
+    return flat.reshape(rows + 2, width)[1:-1, 1:-1].copy()
 
 
 @numba.njit(cache=True)
