@@ -87,6 +87,21 @@ def test_a_floor_too_small_for_the_crowd_asked_for_is_refused():
         Pedestrian(1.0, math.nan)
 
 
+def test_wanderers_walk_between_the_crowds_places(hall):
+    params = WorldParams(crowd=CrowdParams(places=1))  # one place: everyone ends up going there
+    world = World(hall, Pose(1.0, 1.1, 0.0), seed=6, params=params, people=3)
+    world.drive(WheelDrive(0, brake=True), WheelDrive(0, brake=True))
+    paused = []
+    for _ in range(round(40 / STEP)):
+        world.step(STEP)
+        paused += [(p.x, p.y) for p in world.people if p.activity is Activity.PAUSED]
+    assert len(paused) > 100
+    spread = max(math.dist(a, b) for a in paused[::50] for b in paused[::50])
+    assert spread < 2 * CrowdParams().waypoint_m + 0.1  # each paused within reach of the one place
+    with pytest.raises(ValueError, match="CrowdParams.places"):
+        CrowdParams(places=0)
+
+
 def _corridor_crowd(rng: np.random.Generator, length_m: float) -> list[Pedestrian]:
     """Walkers coming head-on down the corridor one after another, and others crossing it, at seeded times."""
     def lane() -> float:
