@@ -13,7 +13,7 @@ from rdbot.base.hal import WheelDrive
 from rdbot.geometry import Pose
 from rdbot.sim.drive import drive_base, parse_script
 from rdbot.sim.floor import Floor
-from rdbot.sim.people import Activity, CrowdParams, Pedestrian
+from rdbot.sim.scenery.people import Activity, CrowdParams, Pedestrian
 from rdbot.sim.world import World, WorldParams
 
 STEP = 0.005
@@ -87,6 +87,21 @@ def test_a_floor_too_small_for_the_crowd_asked_for_is_refused():
         Pedestrian(1.0, math.nan)
 
 
+def test_wanderers_walk_between_the_crowds_places(hall):
+    params = WorldParams(crowd=CrowdParams(places=1))  # one place: everyone ends up going there
+    world = World(hall, Pose(1.0, 1.1, 0.0), seed=6, params=params, people=3)
+    world.drive(WheelDrive(0, brake=True), WheelDrive(0, brake=True))
+    paused = []
+    for _ in range(round(40 / STEP)):
+        world.step(STEP)
+        paused += [(p.x, p.y) for p in world.people if p.activity is Activity.PAUSED]
+    assert len(paused) > 100
+    spread = max(math.dist(a, b) for a in paused[::50] for b in paused[::50])
+    assert spread < 2 * CrowdParams().waypoint_m + 0.1  # each paused within reach of the one place
+    with pytest.raises(ValueError, match="CrowdParams.places"):
+        CrowdParams(places=0)
+
+
 def _corridor_crowd(rng: np.random.Generator, length_m: float) -> list[Pedestrian]:
     """Walkers coming head-on down the corridor one after another, and others crossing it, at seeded times."""
     def lane() -> float:
@@ -129,7 +144,7 @@ def test_people_keep_out_of_the_way_of_a_robot_driving_down_a_busy_corridor():
 def test_walkers_skipping_the_floor_lookup_make_exactly_the_moves_of_measuring_every_step(hall):
     """A walker's known clearance lets most steps skip the field; it must never change a move, even for
     people walking straight at a wall (they are stopped, and slide along it) or wandering."""
-    from rdbot.sim import raycast
+    from rdbot.sim.kernels import layout
 
     at_walls = [Pedestrian(3.0, 3.0 + 0.5 * k, route=((3.0 + 9.0 * math.cos(a), 3.0 + 9.0 * math.sin(a)),))
                 for k, a in enumerate((0.1, 1.9, 3.5, 4.9))]
@@ -138,7 +153,7 @@ def test_walkers_skipping_the_floor_lookup_make_exactly_the_moves_of_measuring_e
     for world in worlds:
         world.drive(WheelDrive(0, brake=True), WheelDrive(0, brake=True))
     for _ in range(round(12 / STEP)):
-        measuring._crowd.motion[:, raycast.ROOM] = -math.inf  # forget the clearance: measure every move
+        measuring._crowd.walkers[:, layout.ROOM] = -math.inf  # forget the clearance: measure every move
         skipping.step(STEP)
         measuring.step(STEP)
         assert skipping.people == measuring.people

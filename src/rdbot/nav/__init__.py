@@ -1,4 +1,4 @@
-"""Navigation on the floor plan: map.bin, the coarse grid, the A* planner and the path follower."""
+"""Navigation on the floor plan: map.bin, the coarse grid, the JPS + ALT planner and the path follower."""
 
 from rdbot._lazy import lazy_exports
 
@@ -22,7 +22,7 @@ __all__ = [
 lazy_exports(__name__, {
     "follower": ("FollowerConfig", "PathFollower"),
     "grid": ("MAX_GRID_CELLS", "CoarseGrid"),
-    "landmarks": ("GridCache",),
+    "alt": ("GridCache",),
     "mapbin": ("MapFormatError", "read_map", "write_map"),
     "planner": ("NoPath", "astar"),
     "waypoints": ("MAX_PATH", "PathTooLong", "waypoints"),

@@ -4,8 +4,10 @@
     crowd.populate(6, avoid=(x, y))           # six wanderers, none near the robot's start
     crowd.add(Pedestrian(5.0, 0.4, route=((5.0, 1.2),), yields=False))   # a scripted one
 
-Wanderers pick a random free place, plan a route there over a 20 cm grid kept one body-width off
-the walls (the nav A*, smoothed), walk it at their own pace, pause, and start again. A person
+Wanderers walk between the crowd's places (`places` free spots, drawn once): each picks one at
+random and heads there down its distance field over a 20 cm grid kept a body-width off the walls
+(`routes.WalkGrid`: no path search, the field is computed once per place and kept), at their own
+pace, then pauses, and starts again. A person
 with a route walks it and then stands. Everyone speeds up and slows down smoothly (bounded
 acceleration, never a jump), never walks through a wall or an obstacle, and never walks into the
 robot.
@@ -30,12 +32,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rdbot.nav.landmarks import GridCache
-from rdbot.nav.planner import NoPath, astar
-from rdbot.nav.waypoints import waypoints
-from rdbot.sim import foresight, raycast
 from rdbot.sim.floor import Floor
+from rdbot.sim.kernels import foresight, layout
 from rdbot.sim.noise import NoiseStream
+from rdbot.sim.scenery.routes import WalkGrid
 
 
 class Activity(enum.Enum):
@@ -69,6 +69,7 @@ class CrowdParams:
     block_within_m: float = 1.5  # and its centre nearer than this
     grid_m: float = 0.20
     waypoint_m: float = 0.3
+    places: int = 12  # how many places the wanderers walk between (drawn once, at random, per crowd)
 
     def __post_init__(self) -> None:
         for name in ("radius_m", "accel_mps2", "think_s", "notice_m", "side_speed_mps", "grid_m",
@@ -80,6 +81,8 @@ class CrowdParams:
             low, high = getattr(self, name)
             if not 0 <= low <= high:
                 raise ValueError(f"CrowdParams.{name} must be a (low, high) range with 0 <= low <= high")
+        if isinstance(self.places, bool) or not isinstance(self.places, int) or self.places < 1:
+            raise ValueError(f"CrowdParams.places must be a whole number, 1 or more, got {self.places!r}")
         if not 0 <= self.yield_chance <= 1:
             raise ValueError(f"CrowdParams.yield_chance must be in 0..1, got {self.yield_chance!r}")
 
@@ -139,10 +142,10 @@ class _Person:
 
 
 class Crowd:
-    """Every person in the world: `think` chooses where each wants to go; `discs` (x, y, radius) and
-    `motion` (columns `raycast.VX`...: velocity, wanted velocity, how near each comes to the robot's
-    centre, clearance known; views `velocities`, `wanted`) are the arrays
-    `physics.advance` moves them with."""
+    """Every person in the world: `think` chooses where each wants to go; `walkers` (one row a person,
+    columns `kernels.layout.DISC_X`...: their disc, velocity, wanted velocity, how near each comes to
+    the robot's centre, clearance known; views `velocities`, `wanted`) is the array
+    `kernels.body.advance` moves them in."""
 
     def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
         self.floor = floor
@@ -151,24 +154,14 @@ class Crowd:
         self.params = params
         self._noise = noise
         self._people: list[_Person] = []
-        self.discs = np.zeros((0, 3))
-        self.motion = np.zeros((0, raycast.MOTION_COLUMNS))
+        self.walkers = np.zeros((0, layout.WALKER_COLUMNS))
+        self._manner = np.empty(layout.MANNER_SIZE)  # how they foresee the robot (kernels.foresight)
+        self._manner[layout.M_ACCEL], self._manner[layout.M_REACH] = params.accel_mps2, params.reach_s
+        self._manner[layout.M_TOUCH], self._manner[layout.M_PERSONAL] = self._touch_m, params.personal_m
+        self._manner[layout.M_ROOM] = params.radius_m + 0.02
         self.next_think_s = 0.0  # when everyone looks around again
-        self._blocked, self._free = self._walk_grid()
-        self._plans = GridCache()
-
-    def _walk_grid(self) -> tuple[np.ndarray, np.ndarray]:
-        g = self.params.grid_m
-        rows = int(self.floor.height_m // g)
-        cols = int(self.floor.width_m // g)
-        ys, xs = np.mgrid[0:rows, 0:cols]
-        room = raycast.clearances(
-            self.floor.field.distances, self.floor.field.cell_m,
-            ((xs.ravel() + 0.5) * g).astype(np.float64), ((ys.ravel() + 0.5) * g).astype(np.float64),
-            self.floor.discs, self.floor.boxes,
-        ).reshape(rows, cols)
-        blocked = room < self.params.radius_m + g * 0.75
-        return blocked, np.argwhere(~blocked)
+        self._grid = WalkGrid(floor, params.radius_m, params.grid_m)
+        self._places: list[tuple[float, float]] = []  # where wanderers go, drawn when first needed
 
     def add(self, plan: Pedestrian) -> None:
         """Place one person; raises ValueError if they would stand inside a wall or an obstacle."""
@@ -179,26 +172,27 @@ class Crowd:
                 f"(clearance {room:.2f} m < body radius {self.params.radius_m} m): pick a free place"
             )
         self._people.append(_Person(plan))
-        self.discs = np.vstack([self.discs, [plan.x, plan.y, self.params.radius_m]])
-        row = np.zeros((1, raycast.MOTION_COLUMNS))
-        row[0, raycast.KEEP_OFF], row[0, raycast.ROOM] = self._keep_off_m, -math.inf
-        self.motion = np.vstack([self.motion, row])
+        row = np.zeros((1, layout.WALKER_COLUMNS))
+        row[0, layout.DISC_X], row[0, layout.DISC_Y] = plan.x, plan.y
+        row[0, layout.DISC_R] = self.params.radius_m
+        row[0, layout.KEEP_OFF], row[0, layout.ROOM] = self._keep_off_m, -math.inf
+        self.walkers = np.vstack([self.walkers, row])
 
     @property
     def velocities(self) -> np.ndarray:
-        """Everyone's velocity, m/s (a view of `motion`)."""
-        return self.motion[:, raycast.VX : raycast.VY + 1]
+        """Everyone's velocity, m/s (a view of `walkers`)."""
+        return self.walkers[:, layout.VX : layout.VY + 1]
 
     @property
     def wanted(self) -> np.ndarray:
-        """The velocity each wants, m/s (a view of `motion`)."""
-        return self.motion[:, raycast.WANT_X : raycast.WANT_Y + 1]
+        """The velocity each wants, m/s (a view of `walkers`)."""
+        return self.walkers[:, layout.WANT_X : layout.WANT_Y + 1]
 
     def populate(self, count: int, avoid: tuple[float, float], keep_away_m: float = 1.5) -> None:
         """Add `count` wanderers at random free places, none within `keep_away_m` of `avoid`."""
         if count < 0:
             raise ValueError(f"the number of pedestrians must be 0 or more, got {count}")
-        if count and len(self._free) == 0:
+        if count and not self._grid.places:
             raise ValueError("this floor has no place wide enough for a pedestrian to walk")
         low, high = self.params.speed_mps
         added = 0
@@ -218,46 +212,38 @@ class Crowd:
             )
 
     def _random_place(self) -> tuple[float, float]:
-        row, col = self._free[int(self._noise.uniform() * len(self._free))]
-        g = self.params.grid_m
-        return (col + 0.5) * g, (row + 0.5) * g
-
-    def _cell(self, x: float, y: float) -> tuple[int, int]:
-        g = self.params.grid_m
-        rows, cols = self._blocked.shape
-        return min(rows - 1, max(0, int(y // g))), min(cols - 1, max(0, int(x // g)))
+        return self._grid.place(int(self._noise.uniform() * self._grid.places))
 
     def _plan_route(self, person: _Person, x: float, y: float) -> None:
-        g = self.params.grid_m
+        """A wanderer's way to one of the crowd's places, chosen at random (up to five tries for one
+        they can reach from here); none: they pause."""
+        if not self._places:
+            self._places = [self._random_place() for _ in range(self.params.places)]
         for _ in range(5):
-            goal = self._random_place()
-            try:
-                cells = astar(self._blocked, self._cell(x, y), self._cell(*goal), self._plans)
-            except NoPath:
-                continue
-            person.route = [((c + 0.5) * g, (r + 0.5) * g) for r, c in waypoints(cells, self._blocked, True)]
-            person.leg = 1 if len(person.route) > 1 else 0
-            return
-        person.route = []
+            goal = self._places[int(self._noise.uniform() * len(self._places))]
+            person.route = self._grid.route(goal, x, y)
+            if person.route:
+                break
+        person.leg = 0
 
     @property
     def people(self) -> tuple[PersonView, ...]:
         """A snapshot of everyone."""
         return tuple(
-            PersonView(float(d[0]), float(d[1]), float(v[0]), float(v[1]), float(d[2]), p.activity)
-            for p, d, v in zip(self._people, self.discs, self.velocities, strict=True)
+            PersonView(w[layout.DISC_X], w[layout.DISC_Y], w[layout.VX], w[layout.VY], w[layout.DISC_R],
+                       p.activity)
+            for p, w in zip(self._people, self.walkers.tolist(), strict=True)
         )
 
     def think(self, now: float, robot: tuple[float, float, float, float]) -> None:
         """Everyone looks around and chooses the velocity they want, the robot at (x, y, θ) driving at v m/s
-        (< 0: back); due again at `next_think_s`. `physics.advance` moves them toward it step by step."""
+        (< 0: back); due again at `next_think_s`. `kernels.body.advance` moves them toward it step by step."""
         self.next_think_s = now + self.params.think_s
         if not self._people:
             return
-        places, velocities = self.discs.tolist(), self.velocities.tolist()
         self.wanted[:] = [
-            self._think(person, x, y, (vx, vy), now, robot)
-            for person, (x, y, _), (vx, vy) in zip(self._people, places, velocities, strict=True)
+            self._think(person, w[layout.DISC_X], w[layout.DISC_Y], (w[layout.VX], w[layout.VY]), now, robot)
+            for person, w in zip(self._people, self.walkers.tolist(), strict=True)
         ]
 
     def _span(self, bounds: tuple[float, float]) -> float:
@@ -322,10 +308,8 @@ class Crowd:
             if ahead > p.block_within_m and abs(lateral) < self._touch_m + p.passing_gap_m:
                 return walk  # in its path and coming to stand there
         going = speed if speed < 0 else max(speed, p.robot_expected_mps)  # a robot standing still will go on
-        robot_now = (rx, ry, going * hx, going * hy)
-        if self._gap_ahead(x, y, velocity, walk, robot_now) >= p.personal_m:
-            return walk
-        return self._give_way(person, x, y, velocity, walk, robot_now)
+        return foresight.choose((x, y, *velocity), walk, max(person.speed, p.side_speed_mps),
+                                (rx, ry, going * hx, going * hy), self._manner, self.floor.scene)
 
     def _blocks(self, person: _Person, ahead: float, lateral: float, now: float) -> bool:
         """Whether a person who chose not to yield stands in the robot's way now (starting or going on)."""
@@ -346,30 +330,3 @@ class Crowd:
             person.until = now + self._span(p.block_s)
             return True
         return False
-
-    def _gap_ahead(self, x: float, y: float, velocity: tuple[float, float], wanted: tuple[float, float],
-                   robot: tuple[float, float, float, float]) -> float:
-        """The least gap to the robot's body over the next `reach_s`, the robot keeping its velocity and
-        the person going from `velocity` to `wanted` at their bounded acceleration, as they walk."""
-        p = self.params
-        return foresight.gap_ahead(x, y, *velocity, *wanted, *robot, p.accel_mps2, p.reach_s, self._touch_m)
-
-    def _give_way(self, person: _Person, x: float, y: float, velocity: tuple[float, float],
-                  walk: tuple[float, float], robot: tuple[float, float, float, float]) -> tuple[float, float]:
-        """The velocity nearest the person's own way that keeps `personal_m` clear of the robot (slowing
-        down, waiting, stepping aside or backing away), else the one that keeps farthest from it."""
-        p = self.params
-        wx, wy = walk
-        pace = max(person.speed, p.side_speed_mps)
-        rx, ry, rvx, rvy = robot
-        if wx or wy:
-            heading = math.atan2(wy, wx)
-        else:  # standing: their way is out of its path, sideways
-            right = rvx * (y - ry) - rvy * (x - rx) >= 0
-            heading = math.atan2(rvy, rvx) + (math.pi / 2 if right else -math.pi / 2)
-        floor = self.floor
-        return foresight.give_way(
-            x, y, *velocity, wx, wy, heading, pace, rx, ry, rvx, rvy, p.accel_mps2, p.reach_s, self._touch_m,
-            p.personal_m, p.radius_m + 0.02, floor.field.distances, floor.field.cell_m, floor.discs,
-            floor.boxes,
-        )
