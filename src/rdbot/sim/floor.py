@@ -69,7 +69,12 @@ class Nearest:
 
 
 class Floor:
-    """Walls, extra obstacles and their distance field; every query is in metres in the map frame."""
+    """Walls, extra obstacles and their distance field; every query is in metres in the map frame.
+
+    `scene` (field, cell, discs, boxes) and `raster` (walls, metres per pixel) are the tuples the
+    compiled kernels take (`kernels.layout`); `Nearest.kind` is one of `layout.WALL`, `OBSTACLE`,
+    `PERSON`.
+    """
 
     def __init__(
         self,
@@ -94,7 +99,7 @@ class Floor:
         self.width_m = walls.shape[1] * self.meters_per_pixel
         self.height_m = walls.shape[0] * self.meters_per_pixel
         self.discs, self.boxes = shape_arrays(self.obstacles)
-        self.scene = (self.field.distances, self.field.cell_m, self.discs, self.boxes)  # kernels.layout
+        self.scene = (self.field.distances, self.field.cell_m, self.discs, self.boxes)
         self.raster = (self.walls, self.meters_per_pixel)
 
     def nearest(self, x: float, y: float, people: np.ndarray = _NO_SHAPES) -> Nearest:
