@@ -9,11 +9,13 @@ decides (orders, queue, codes, keypad, refusals, audit), a straight-line mover d
 from __future__ import annotations
 
 import asyncio
+import http.client
 import math
 import os
 import shutil
 import threading
 import time
+import urllib.parse
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -33,11 +35,13 @@ from rdbot.sites import demo_site
 from rdbot.web.accounts import ScryptParams, open_accounts
 from rdbot.web.app import create_app
 from rdbot.web.service import MarkerInfo, RoomInfo, SiteMap, SubmitResult
+from rdbot.web.serving import LOCAL, Exposure, server_config
 
 ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts" / "web"
 FAST_KDF = ScryptParams(n=2**10, r=8, p=1)  # tests only: the default costs 0.1 s per log-in
 SPEED_M_S = 1.0
 ROOMS = {"F-024": 24, "F-032": 32, "F-041": 41}
+TEST_HOSTS = ["testserver"]  # the Host Starlette's TestClient sends: the apps it tests must answer it
 
 
 def ward_map() -> SiteMap:
@@ -245,7 +249,7 @@ def accounts(tmp_path: Path):
 
 @pytest.fixture
 def client(service: WardService, accounts, clock: Clock) -> Iterator[TestClient]:
-    app = create_app(service, accounts, clock=clock, status_period_s=3600.0)
+    app = create_app(service, accounts, clock=clock, status_period_s=3600.0, allowed_hosts=TEST_HOSTS)
     with TestClient(app) as test_client:
         yield test_client
 
@@ -286,12 +290,13 @@ def browser_type_launch_args(browser_type_launch_args):
 class RealServer:
     """`app` on a real uvicorn at 127.0.0.1 in a thread, with `beside` (a coroutine) running on its loop.
 
+    The server is configured as `rdbot sim` configures it (`server_config`), for `exposure`.
+
     uvicorn binds its own free port (port 0): a socket handed to it ready-made loses TCP_NODELAY.
     """
 
-    def __init__(self, app: Any, beside: Callable[[], Any] | None = None, **config: Any):
-        config = {"log_level": "warning", "ws": "websockets-sansio", **config}
-        self._server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=0, **config))
+    def __init__(self, app: Any, beside: Callable[[], Any] | None = None, exposure: Exposure = LOCAL):
+        self._server = uvicorn.Server(server_config(app, "127.0.0.1", 0, exposure, ws="websockets-sansio"))
         self._beside = beside
         self._thread = threading.Thread(target=asyncio.run, args=(self._main(),), daemon=True)
         self.port = 0
@@ -318,6 +323,22 @@ class RealServer:
     def __exit__(self, *exc: object) -> None:
         self._server.should_exit = True
         self._thread.join(timeout=10)
+
+
+def request(
+    port: int, method: str, path: str, *, form: dict[str, str] | None = None, body: bytes | None = None,
+    source: str = "127.0.0.1", headers: dict[str, str] | None = None,
+) -> tuple[int, str]:
+    """One request from `source` (a form, or raw `body`) to 127.0.0.1:`port`; the status and the body."""
+    connection = http.client.HTTPConnection("127.0.0.1", port, timeout=60, source_address=(source, 0))
+    try:
+        body = urllib.parse.urlencode(form).encode() if form is not None else body
+        sent = {"Content-Type": "application/x-www-form-urlencoded"} if form is not None else {}
+        connection.request(method, path, body=body, headers={**sent, **(headers or {})})
+        response = connection.getresponse()
+        return response.status, response.read().decode()
+    finally:
+        connection.close()
 
 
 class LiveSim:

@@ -3,7 +3,7 @@
 import io
 
 import pytest
-from conftest import ROOMS, login
+from conftest import ROOMS, TEST_HOSTS, login
 from fastapi.testclient import TestClient
 from PIL import Image
 
@@ -75,7 +75,7 @@ def test_bad_role_or_missing_fields_get_400(client, query):
 
 
 def test_five_failures_for_an_account_lock_it_from_every_client(service, accounts, clock):
-    app = create_app(service, accounts, clock=clock)
+    app = create_app(service, accounts, clock=clock, allowed_hosts=TEST_HOSTS)
     with TestClient(app, client=("10.0.0.1", 1)) as first, TestClient(app, client=("10.0.0.2", 1)) as second:
         for _ in range(5):
             assert first.post("/auth?role=staff", data={"user": "admin", "pass": "x"}).status_code == 401
@@ -90,7 +90,7 @@ def test_five_failures_for_an_account_lock_it_from_every_client(service, account
 
 
 def test_five_failures_from_a_client_lock_that_client_out_of_every_account(service, accounts, clock):
-    app = create_app(service, accounts, clock=clock)
+    app = create_app(service, accounts, clock=clock, allowed_hosts=TEST_HOSTS)
     with TestClient(app, client=("10.0.0.9", 1)) as guesser, TestClient(app, client=("10.0.0.3", 1)) as nurse:
         for room in ("F-024", "F-032", "F-041", "F-024", "F-032"):
             assert guesser.post("/auth?role=patient", data={"room": room, "pin": "1111"}).status_code == 401

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import FAST_KDF, ROOMS, RealServer, WardService
+from conftest import FAST_KDF, ROOMS, RealServer, WardService, request
 
 from rdbot.web.accounts import ScryptParams, open_accounts
 from rdbot.web.app import create_app
@@ -52,20 +52,6 @@ class CountingAccounts:
 
     def verify_patient(self, room: str, pin: str) -> bool:
         return self._counted(self._accounts.verify_patient, room, pin)
-
-
-def request(port: int, method: str, path: str, *, form: dict[str, str] | None = None,
-            source: str = "127.0.0.1", headers: dict[str, str] | None = None) -> tuple[int, str]:
-    """One request from `source`; the status and the body."""
-    connection = http.client.HTTPConnection("127.0.0.1", port, timeout=60, source_address=(source, 0))
-    try:
-        body = urllib.parse.urlencode(form) if form is not None else None
-        sent = {"Content-Type": "application/x-www-form-urlencoded"} if form is not None else {}
-        connection.request(method, path, body=body, headers={**sent, **(headers or {})})
-        response = connection.getresponse()
-        return response.status, response.read().decode()
-    finally:
-        connection.close()
 
 
 def burst(port: int, tries: list[tuple[str, dict[str, str]]], path: str = "/auth?role=patient") -> list[int]:

@@ -1,7 +1,7 @@
 """The app over the issue-6 runner's BrainService: the real brain, store and simulated floor-f."""
 
 import pytest
-from conftest import FAST_KDF, login
+from conftest import FAST_KDF, TEST_HOSTS, login
 from fastapi.testclient import TestClient
 
 from rdbot.run.lockstep import SimOptions, Simulation
@@ -20,7 +20,8 @@ def sim(tmp_path):
 
 @pytest.fixture
 def sim_client(sim, tmp_path):
-    app = create_app(sim.service, open_accounts(tmp_path, sim.site.rooms, FAST_KDF), status_period_s=3600.0)
+    app = create_app(sim.service, open_accounts(tmp_path, sim.site.rooms, FAST_KDF), status_period_s=3600.0,
+                     allowed_hosts=TEST_HOSTS)
     with TestClient(app) as client:
         yield client
 

@@ -2,7 +2,7 @@
 
 import pytest
 import schemathesis
-from conftest import FAST_KDF, ROOMS, WardService
+from conftest import FAST_KDF, ROOMS, TEST_HOSTS, WardService
 from hypothesis import HealthCheck, settings
 from schemathesis.checks import content_type_conformance, not_a_server_error, status_code_conformance
 
@@ -13,7 +13,8 @@ from rdbot.web.sessions import LoginLimiter
 
 def _app(tmp_dir):
     limiter = LoginLimiter(max_failures=10**9)  # let the fuzzer reach the credential checks
-    return create_app(WardService(), open_accounts(tmp_dir, ROOMS, FAST_KDF), limiter=limiter)
+    return create_app(WardService(), open_accounts(tmp_dir, ROOMS, FAST_KDF), limiter=limiter,
+                      allowed_hosts=TEST_HOSTS)
 
 
 schema = schemathesis.pytest.from_fixture("web_schema")

@@ -3,7 +3,7 @@
 import json
 
 import pytest
-from conftest import WardService, login
+from conftest import TEST_HOSTS, WardService, login
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
@@ -193,7 +193,7 @@ def test_a_patient_sees_the_robot_approach_their_room(client, service):
 
 
 def test_logging_out_closes_the_sockets_of_that_session(service, accounts, clock):
-    app = create_app(service, accounts, clock=clock, status_period_s=0.01)
+    app = create_app(service, accounts, clock=clock, status_period_s=0.01, allowed_hosts=TEST_HOSTS)
     with TestClient(app) as client:
         token = login(client)
         with client.websocket_connect("/ws") as ws:
@@ -205,7 +205,7 @@ def test_logging_out_closes_the_sockets_of_that_session(service, accounts, clock
 
 
 def test_the_keypad_is_refused_outside_simulation(accounts, clock):
-    app = create_app(WardService(simulation=False), accounts, clock=clock)
+    app = create_app(WardService(simulation=False), accounts, clock=clock, allowed_hosts=TEST_HOSTS)
     with TestClient(app) as client:
         login(client)
         with client.websocket_connect("/ws") as ws:

@@ -14,6 +14,7 @@ from typing import Any
 
 from rdbot.cli import CliError
 from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
+from rdbot.web.serving import add_exposure_args, exposure_from_args
 
 DEFAULT_ORDERS = "F-032,F-024,F-041"
 
@@ -41,6 +42,7 @@ def _register_sim(subparsers: Any) -> None:
     _add_site(sim)
     sim.add_argument("--host", default="127.0.0.1", help="address to serve on (default 127.0.0.1)")
     sim.add_argument("--port", type=int, default=8080, help="port to serve on (default 8080; 0 = any free)")
+    add_exposure_args(sim)
     sim.add_argument("--speed", type=float, default=1.0, help="simulated seconds per wall second (default 1)")
     sim.add_argument("--data", type=Path, default=None, metavar="DIR",
                      help=f"accounts and store folder (default {default_data_dir()}, the same as"
@@ -60,6 +62,7 @@ def _sim(args: argparse.Namespace) -> int:
 
     _check_speed(args.speed)
     _check_counts(args, "people", "seed")
+    exposure = exposure_from_args(args)
     site = site_arg(args.site)
     demo = _rooms(site, args.demo, "--demo") if args.demo else ()
     data = data_folder(args.data)
@@ -67,7 +70,8 @@ def _sim(args: argparse.Namespace) -> int:
     _check_accounts(data, site.rooms)
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
-                              people=args.people, demo_orders=demo, on_ready=lambda s: print(s, flush=True)))
+                              people=args.people, demo_orders=demo, exposure=exposure,
+                              on_ready=lambda s: print(s, flush=True)))
     except OSError as exc:
         raise CliError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
     return 0
@@ -182,6 +186,7 @@ def _register_realtime(subparsers: Any) -> None:
     brain.add_argument("--serial", required=True, help="the base's serial port, e.g. /dev/ttyUSB0")
     brain.add_argument("--host", default="127.0.0.1", help="address of the dashboard (default 127.0.0.1)")
     brain.add_argument("--port", type=int, default=8080, help="port of the dashboard (default 8080)")
+    add_exposure_args(brain)
     brain.add_argument("--data", type=Path, default=None, metavar="DIR",
                        help=f"store and accounts folder (default {default_data_dir()})")
     brain.add_argument("--watchdog-s", type=float, default=30.0, metavar="S",
@@ -236,6 +241,7 @@ def _brain(args: argparse.Namespace) -> int:
     if args.watchdog_s <= 0:
         raise CliError(f"--watchdog-s must be positive, got {args.watchdog_s}")
     site = site_arg(args.site)  # every user mistake is refused here, once, not in a restart loop
+    exposure_from_args(args)
     data = data_folder(args.data)
     _check_serial(args.serial)
     _check_bindable(args.host, args.port)
@@ -247,7 +253,8 @@ def _brain(args: argparse.Namespace) -> int:
 
 def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
     argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
-            "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor"]
+            "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor",
+            *exposure_from_args(args).argv()]
     return argv + (["--virtual-base"] if args.virtual_base else [])
 
 
@@ -267,7 +274,8 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
 
     try:
         asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port, heartbeat=beat,
-                                simulation=args.virtual_base, on_ready=ready))
+                                simulation=args.virtual_base, exposure=exposure_from_args(args),
+                                on_ready=ready))
     except OSError as exc:
         raise CliError(str(exc)) from None
     finally:

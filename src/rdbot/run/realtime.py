@@ -40,6 +40,7 @@ from rdbot.sim.hardware import sim_hardware
 from rdbot.sim.world import World
 from rdbot.sites import Site
 from rdbot.store import Store
+from rdbot.web.serving import LOCAL, Exposure, server_config
 
 
 class _Line:
@@ -139,6 +140,7 @@ async def serve_brain(
     tick_s: float = 0.02,
     heartbeat: Heartbeat | None = None,
     simulation: bool = False,
+    exposure: Exposure = LOCAL,
     on_ready: Callable[[str], None] = print,
     log: Callable[[str], None] = lambda text: print(f"rdbot brain: {text}", file=sys.stderr, flush=True),
 ) -> None:
@@ -147,7 +149,7 @@ async def serve_brain(
     Returns when the web server is stopped (SIGINT/SIGTERM); raises `OSError` if it cannot
     serve on host:port, and whatever breaks a tick (the supervisor then restarts the process).
     `simulation` says the base on the line is a simulated one (`rdbot base`): the dashboard
-    shows it and offers its virtual keypad.
+    shows it and offers its virtual keypad. `exposure`: the Host names and the proxy, as `rdbot sim`'s.
     """
     import uvicorn
 
@@ -178,8 +180,8 @@ async def serve_brain(
             beat.beat()
             await asyncio.sleep(tick_s)
 
-    server = uvicorn.Server(uvicorn.Config(create_app(service, accounts), host=host, port=port,
-                                           log_level="warning", lifespan="on"))
+    app = create_app(service, accounts, allowed_hosts=exposure.hosts(host))
+    server = uvicorn.Server(server_config(app, host, port, exposure, lifespan="on"))
     gc.collect()
     gc.freeze()  # what start-up built (site, grid, app) lives forever: no full collection walks it again
     tasks = {asyncio.create_task(ticker()), asyncio.create_task(server.serve()), failed}

@@ -10,6 +10,7 @@ from rdbot.run.actors import Delays
 from rdbot.run.lockstep import SimOptions, Simulation
 from rdbot.sites import Site
 from rdbot.web.accounts import DEMO_STAFF, Accounts, default_pin, open_accounts
+from rdbot.web.serving import LOCAL, Exposure, server_config
 
 SIM_STORE = "sim.sqlite"
 """The simulation's store file in the data folder, apart from the robot's `rdbot.sqlite`."""
@@ -45,6 +46,7 @@ async def serve_sim(
     seed: int = 0,
     people: int = 4,
     demo_orders: tuple[str, ...] = (),
+    exposure: Exposure = LOCAL,
     on_ready: Callable[[str], None] = print,
     started: Callable[[Simulation], None] | None = None,
 ) -> None:
@@ -53,7 +55,8 @@ async def serve_sim(
     `data_dir` holds the accounts (the same `accounts.json` as `rdbot users` and `rdbot brain`)
     and the simulation's store, `SIM_STORE`. With `demo_orders`, a scripted nurse and patients
     play the ward (a newcomer just watches); otherwise people order, load and type codes from the
-    dashboard, and only the trays are handled by the simulation's hands.
+    dashboard, and only the trays are handled by the simulation's hands. `exposure` says which
+    Host names the dashboard answers besides the served address and which proxy it believes.
     """
     import uvicorn
 
@@ -64,8 +67,8 @@ async def serve_sim(
                          delays=Delays())
     sim = Simulation(site, data_dir / SIM_STORE, options)
     accounts = open_accounts(data_dir, site.rooms)
-    app = create_app(sim.service, accounts)
-    server = uvicorn.Server(uvicorn.Config(app, host=host, port=port, log_level="warning"))
+    app = create_app(sim.service, accounts, allowed_hosts=exposure.hosts(host))
+    server = uvicorn.Server(server_config(app, host, port, exposure))
     if started is not None:
         started(sim)
     serving = asyncio.create_task(server.serve())

@@ -5,7 +5,7 @@
 
 Every error is a JSON body {"ok": false, "msg": "..."} with a 4xx status; OpenAPI lives at /docs.
 This module assembles the parts: `routes/` (the HTTP API and pages), `socket` (/ws), `auth`,
-`limits`, `problems` and `headers`.
+`limits`, `problems`, `hosts` and `headers`.
 """
 
 import asyncio
@@ -20,6 +20,8 @@ from fastapi_offline import FastAPIOffline
 from rdbot.web.accounts import Accounts
 from rdbot.web.context import WebContext
 from rdbot.web.headers import SecurityHeaders
+from rdbot.web.hosts import TrustedHosts
+from rdbot.web.hosts import allowed_hosts as default_hosts
 from rdbot.web.problems import add_error_handlers, document_errors_as_sent
 from rdbot.web.routes.floorplan import add_floorplan_routes
 from rdbot.web.routes.login import add_login_routes
@@ -40,14 +42,17 @@ def create_app(
     limiter: LoginLimiter | None = None,
     clock: Callable[[], float] = time.monotonic,
     trusted_origins: Sequence[str] = (),
+    allowed_hosts: Sequence[str] | None = None,
     status_period_s: float = 1.0,
 ) -> FastAPI:
     """The web app serving `service` to staff and patients authenticated by `accounts`.
 
     `clock` (monotonic seconds) times sessions and the log-in limiter; `trusted_origins` lists
     extra origins (e.g. "https://robot.ward-3.example") allowed to send state-changing requests
-    besides the page's own; `status_period_s` is how often each dashboard gets a `snapshot`
-    (the whole /status body for its actor; also sent on connecting and on `hello`).
+    besides the page's own; `allowed_hosts` the Host names answered (default: `hosts.allowed_hosts`
+    of 127.0.0.1: localhost, loopback, the machine's names; `serving.Exposure.hosts` gives the
+    list for a served address; "*" answers any); `status_period_s` is how often each dashboard
+    gets a `snapshot` (the whole /status body for its actor; also sent on connecting and on `hello`).
     """
     ctx = WebContext(
         service, accounts, sessions or Sessions(), limiter or LoginLimiter(), clock,
@@ -84,5 +89,7 @@ def create_app(
     add_floorplan_routes(app, ctx)
     add_socket_route(app, ctx)
     add_page_routes(app)
+    hosts = list(allowed_hosts) if allowed_hosts is not None else default_hosts("127.0.0.1")
+    app.add_middleware(TrustedHosts, hosts=hosts)
     app.add_middleware(SecurityHeaders)
     return app

@@ -9,6 +9,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from rdbot.brain.api import Actor, Request, Role
+from rdbot.web.echo import quoted
 
 KEYPAD_KEYS = "0123456789ABCD*#"
 _ORDER_ID_RE = re.compile(r"[A-Za-z0-9._-]{1,40}")
@@ -60,7 +61,7 @@ def parse_command(
         command = Command(name)
     except ValueError:
         expected = ", ".join(c.value for c in Command)
-        raise CommandError(f"unknown action {name!r}; expected one of: {expected}") from None
+        raise CommandError(f"unknown action {quoted(name)}; expected one of: {expected}") from None
     if actor.role not in _ALLOWED[command]:
         raise CommandError(f"{command.value}: not allowed for a {actor.role.value}", status=403)
     if command is Command.NEW_ORDER:
@@ -75,7 +76,7 @@ def parse_command(
             raise CommandError("keypad: the virtual keypad exists only in simulation", status=403)
         key = payload.get("key")
         if not isinstance(key, str) or len(key) != 1 or key not in KEYPAD_KEYS:
-            raise CommandError(f"keypad: `key` must be one of {' '.join(KEYPAD_KEYS)}, got {key!r}")
+            raise CommandError(f"keypad: `key` must be one of {' '.join(KEYPAD_KEYS)}, got {quoted(key)}")
         return Request(command.value, actor, {"key": key})
     return Request(command.value, actor, {})
 
@@ -85,13 +86,13 @@ def order_id(value: Any, what: str) -> str:
     if isinstance(value, int) and not isinstance(value, bool):
         value = str(value)
     if not isinstance(value, str) or not _ORDER_ID_RE.fullmatch(value):
-        raise CommandError(f"{what}: `id` must be 1-40 letters, digits, '.', '_' or '-', got {value!r}")
+        raise CommandError(f"{what}: `id` must be 1-40 letters, digits, '.', '_' or '-', got {quoted(value)}")
     return value
 
 
 def _order_fields(order: Mapping[str, Any], rooms: Sequence[str]) -> dict[str, str]:
     room = order.get("room")
     if not isinstance(room, str) or room not in rooms:
-        raise CommandError(f"new_order: unknown room {room!r}; the rooms are {', '.join(rooms)}")
+        raise CommandError(f"new_order: unknown room {quoted(room)}; the rooms are {', '.join(rooms)}")
     raw_id = order.get("id")
     return {"id": new_order_id() if raw_id in (None, "") else order_id(raw_id, "new_order"), "room": room}

@@ -12,6 +12,8 @@ from rdbot.brain.api import Actor, Message
 
 MAX_PENDING = 512
 TOO_SLOW = 1013  # WebSocket close code: try again later
+REPLIES = frozenset({"error", "robot_busy"})
+"""The brain's refusals of a request: the web answers them to the requester alone (HTTP or its socket)."""
 
 
 def encode(action: str, data: Mapping[str, Any]) -> str:
@@ -41,10 +43,11 @@ class Client:
         else:
             self.end(TOO_SLOW, "fell too far behind")
 
-    def end(self, code: int, reason: str) -> None:
-        """Drop what is waiting and close the socket with `code` and `reason`."""
-        while not self.outbox.empty():
-            self.outbox.get_nowait()
+    def end(self, code: int, reason: str, *, after_pending: bool = False) -> None:
+        """Close the socket with `code` and `reason`: at once (dropping what waits), or `after_pending`."""
+        if not after_pending or self.outbox.full():
+            while not self.outbox.empty():
+                self.outbox.get_nowait()
         self.close_code, self.close_reason = code, reason
         self.outbox.put_nowait(None)
 
@@ -78,7 +81,7 @@ class Hub:
         self._clients.discard(client)
 
     def publish(self, message: Message) -> None:
-        """Send `message` to every socket whose actor may see it (Message.visible_to)."""
+        """Send `message` to every socket whose actor may see it (Message.visible_to); refusals to none."""
         loop = self._loop
         if loop is None or loop.is_closed():
             return  # the app is not serving: no socket can be open
@@ -88,6 +91,8 @@ class Hub:
             loop.call_soon_threadsafe(self._deliver, message)
 
     def _deliver(self, message: Message) -> None:
+        if message.action in REPLIES:
+            return
         frame = None
         for client in tuple(self._clients):
             if message.visible_to(client.actor):

@@ -1,4 +1,11 @@
-"""The WebSocket /ws: authentication, the greeting, each frame in and its one answer, the status ticker."""
+"""The WebSocket /ws: authentication, the greeting, each frame in and its one answer, the status ticker.
+
+Every frame a dashboard sends gets exactly one answer, to it alone: `ack`, `pong`, the greeting,
+or one `error` — whatever the frame holds (binary, not JSON, nested 16,000 deep, a 5,000-digit
+number, over `MAX_WS_FRAME` characters) — and the socket stays open. A socket that has sent
+`MAX_BAD_FRAMES` frames the server could not act on is closed with 1008. A message over
+`MAX_WS_MESSAGE_BYTES` is not read at all: the server (uvicorn's `ws_max_size`) closes with 1009.
+"""
 
 import asyncio
 import contextlib
@@ -10,11 +17,19 @@ from starlette.websockets import WebSocketDisconnect
 from rdbot.web.auth import COOKIE, same_origin
 from rdbot.web.commands import CommandError, parse_command
 from rdbot.web.context import WebContext
+from rdbot.web.echo import quoted
 from rdbot.web.hub import Client, encode
 from rdbot.web.mapimage import map_scale
 from rdbot.web.views import is_staff, map_info, status_for
 
 MAX_WS_FRAME = 16_384
+"""Characters of a text frame the dashboard's socket acts on; a longer one gets an `error`."""
+MAX_WS_MESSAGE_BYTES = 1 << 20
+"""Bytes of one WebSocket message the server reads at all (uvicorn's ws_max_size): beyond, it closes 1009."""
+MAX_BAD_FRAMES = 32
+"""Frames the server could not act on (garbage, refused fields) before the socket is closed 1008."""
+WS_POLICY = 1008
+_CLOSE_GRACE_S = 5.0  # how long a socket being closed may take to send what it still has
 WS_UNAUTHORIZED = 4401
 WS_FORBIDDEN = 4403
 
@@ -57,6 +72,10 @@ async def _run_socket(ctx: WebContext, websocket: WebSocket, client: Client) -> 
     reader = asyncio.create_task(_read_socket(ctx, websocket, client))
     writer = asyncio.create_task(_write_socket(websocket, client))
     done, pending = await asyncio.wait({reader, writer}, return_when=asyncio.FIRST_COMPLETED)
+    if reader in done and not reader.cancelled() and reader.exception() is None and reader.result():
+        # the reader asked for the close: the writer sends what is pending, then the close frame
+        done, pending = await asyncio.wait({writer}, timeout=_CLOSE_GRACE_S)
+        done.add(reader)
     for task in pending:
         task.cancel()
     for task in pending:
@@ -76,51 +95,62 @@ async def _write_socket(websocket: WebSocket, client: Client) -> None:
         await websocket.send_text(frame)
 
 
-async def _read_socket(ctx: WebContext, websocket: WebSocket, client: Client) -> None:
+async def _read_socket(ctx: WebContext, websocket: WebSocket, client: Client) -> bool:
+    """Answer frames until the client leaves (False) or must be closed (True: `client.end` said how)."""
+    bad = 0
     while True:
         message = await websocket.receive()
         if message["type"] == "websocket.disconnect":
-            return
-        text = message.get("text")
-        if text is None:
-            client.push(encode("error", {"msg": "send JSON text frames, not binary"}))
-            continue
+            return False
         if ctx.session(client.token) is None:
             client.end(WS_UNAUTHORIZED, "session expired: log in again")
-            return
-        await _handle_frame(ctx, client, text)
+            return True
+        text = message.get("text")
+        if text is None:
+            refusal: str | dict[str, str] | None = "send JSON text frames, not binary"
+        else:
+            refusal = await _handle_frame(ctx, client, text)
+        if refusal is not None:
+            client.push(encode("error", refusal if isinstance(refusal, dict) else {"msg": refusal}))
+            bad += 1
+            if bad >= MAX_BAD_FRAMES:
+                client.end(WS_POLICY, f"{bad} messages the robot could not use: fix the client",
+                           after_pending=True)
+                return True
 
 
-async def _handle_frame(ctx: WebContext, client: Client, text: str) -> None:
+async def _handle_frame(ctx: WebContext, client: Client, text: str) -> str | dict[str, str] | None:
+    """Act on one text frame; what to tell the sender when it was unusable (None: it was answered)."""
     if len(text) > MAX_WS_FRAME:
-        client.push(encode("error", {"msg": f"message too long: at most {MAX_WS_FRAME} characters"}))
-        return
+        return f"message too long ({len(text)} characters): at most {MAX_WS_FRAME}"
     try:
         payload = json.loads(text)
     except json.JSONDecodeError as exc:
-        client.push(encode("error", {"msg": f"not JSON ({exc.msg} at character {exc.pos})"}))
-        return
+        return f"not JSON ({exc.msg} at character {exc.pos})"
+    except RecursionError:
+        return "not usable JSON: nested too deeply"
+    except ValueError as exc:  # e.g. an integer of more digits than Python converts
+        return f"not usable JSON: {quoted(str(exc), bare=True)}"
     if not isinstance(payload, dict) or not isinstance(payload.get("action"), str):
-        client.push(encode("error", {"msg": 'send a JSON object with an "action", e.g. {"action": "hello"}'}))
-        return
+        return 'send a JSON object with an "action", e.g. {"action": "hello"}'
     name = payload["action"]
     if name == "hello":
         _greet(ctx, client)
-        return
+        return None
     if name == "ping":
         client.push(encode("pong", {}))
-        return
+        return None
     service = ctx.service
     try:
         request = parse_command(client.actor, payload, service.site_map.room_names(), service.simulation)
-        result = await service.submit(request)
     except CommandError as exc:
-        client.push(encode("error", {"request": name, "msg": exc.msg}))
-        return
+        return {"request": quoted(name, bare=True), "msg": exc.msg}
+    result = await service.submit(request)
     if result.ok:
         client.push(encode("ack", {"request": name, **result.data}))
-    else:
+    else:  # the robot's refusal: the hub sends it to no one else (hub.REPLIES)
         client.push(encode("error", {"request": name, "msg": result.error or "refused"}))
+    return None
 
 
 async def status_loop(ctx: WebContext) -> None:

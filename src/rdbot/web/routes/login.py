@@ -11,6 +11,7 @@ from rdbot.brain.api import Actor, Role
 from rdbot.sites.spelling import room_spelling
 from rdbot.web.auth import COOKIE, auth_dependencies, bearer_scheme, same_origin, token_of
 from rdbot.web.context import WebContext
+from rdbot.web.echo import quoted
 from rdbot.web.limits import checked_secret, client_key
 from rdbot.web.problems import PROBLEMS, ApiError
 from rdbot.web.views import is_staff
@@ -52,7 +53,7 @@ def add_login_routes(app: FastAPI, ctx: WebContext) -> None:
         elif role == Role.PATIENT:
             actor, secret_ok = await _check_patient(ctx, request, fields)
         else:
-            raise ApiError(400, f"role must be staff or patient, got {role!r}")
+            raise ApiError(400, f"role must be staff or patient, got {quoted(role)}")
         if not secret_ok:
             raise ApiError(401, "wrong user name or password" if role == Role.STAFF else "wrong room or PIN")
         session = ctx.sessions.open(actor, ctx.clock())

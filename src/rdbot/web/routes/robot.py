@@ -13,6 +13,7 @@ from rdbot.geometry import Detection
 from rdbot.web.auth import auth_dependencies, bearer_scheme, token_of
 from rdbot.web.commands import parse_command
 from rdbot.web.context import WebContext
+from rdbot.web.echo import quoted
 from rdbot.web.limits import camera_key, rate_check
 from rdbot.web.problems import PROBLEMS, ApiError
 from rdbot.web.service import SubmitResult
@@ -69,7 +70,7 @@ def add_robot_routes(app: FastAPI, ctx: WebContext) -> None:
         request = parse_command(actor, {"action": "order_cancelled", "id": order_id}, rooms,
                                 service.simulation)
         if not any(str(o.get("id")) == request.fields["id"] for o in service.orders()):
-            raise ApiError(404, f"no order {order_id!r}; GET /orders lists them")
+            raise ApiError(404, f"no order {quoted(order_id)}; GET /orders lists them")
         result = _accepted(await service.submit(request))
         return {"ok": True, **result.data}
 

@@ -1,0 +1,112 @@
+"""How the dashboard is served: the Host names it answers, the proxy it trusts, uvicorn's settings.
+
+`rdbot sim` and `rdbot brain` take `--allowed-host` (repeatable) and `--proxy` (`add_exposure_args`),
+then build the app and its server from the one `Exposure`:
+
+    app = create_app(service, accounts, allowed_hosts=exposure.hosts(host))
+    server = uvicorn.Server(server_config(app, host, port, exposure))
+
+Proxy headers (X-Forwarded-For, X-Forwarded-Proto) are ignored unless `proxy` names the proxy
+that sends them: otherwise any local client could claim another address and escape the log-in
+limiter. TLS (`--tls CERT KEY`) hooks in here: its certificate's names go into `tls_names` (so
+the dashboard answers them), its files into `server_config`'s options.
+"""
+
+import argparse
+import ipaddress
+import re
+from dataclasses import dataclass
+from typing import Any
+
+from rdbot.cli import CliError
+
+_HOST_NAME = re.compile(r"(\*\.)?[a-z0-9]([a-z0-9-]*[a-z0-9])?(\.[a-z0-9]([a-z0-9-]*[a-z0-9])?)*")
+
+
+@dataclass(frozen=True, slots=True)
+class Exposure:
+    """Who reaches the dashboard and how.
+
+    `allowed_hosts`: Host names answered besides the defaults (`--allowed-host`; "*" turns the
+    check off). `proxy`: the address (or comma-separated addresses or networks) of the reverse
+    proxy whose X-Forwarded-* headers are believed (`--proxy`); None believes none. `tls_names`:
+    the served certificate's names, answered too.
+    """
+
+    allowed_hosts: tuple[str, ...] = ()
+    proxy: str | None = None
+    tls_names: tuple[str, ...] = ()
+
+    def hosts(self, served_host: str) -> list[str]:
+        """The Host names to answer when serving on `served_host`."""
+        from rdbot.web.hosts import allowed_hosts
+
+        return allowed_hosts(served_host, self.allowed_hosts, self.tls_names)
+
+    def argv(self) -> list[str]:
+        """The command-line flags that give this exposure (for a supervised worker's command)."""
+        flags = [flag for name in self.allowed_hosts for flag in ("--allowed-host", name)]
+        return flags + (["--proxy", self.proxy] if self.proxy else [])
+
+
+LOCAL = Exposure()
+"""The default: the served address and the machine's own names, no proxy."""
+
+
+def add_exposure_args(parser: argparse.ArgumentParser) -> None:
+    """Add `--allowed-host NAME` (repeatable) and `--proxy ADDR`."""
+    parser.add_argument(
+        "--allowed-host", action="append", default=[], metavar="NAME",
+        help="also answer requests for this host name or address (repeatable; '*.example.org' for a "
+        "domain, '*' for any). Answered anyway: the served address, localhost, this machine's names")
+    parser.add_argument(
+        "--proxy", default=None, metavar="ADDR",
+        help="the reverse proxy in front (its address, or several separated by commas): believe its "
+        "X-Forwarded-For/-Proto headers. Default: believe no such header")
+
+
+def exposure_from_args(args: argparse.Namespace) -> Exposure:
+    """The Exposure of parsed `--allowed-host` and `--proxy`; a one-line CliError naming a bad one."""
+    hosts = tuple(_allowed_host(name) for name in args.allowed_host)
+    return Exposure(hosts, _proxy(args.proxy) if args.proxy is not None else None)
+
+
+def server_config(app: Any, host: str, port: int, exposure: Exposure, **options: Any) -> Any:
+    """uvicorn's Config for the dashboard: proxy headers only from `exposure.proxy`, messages capped."""
+    import uvicorn
+
+    from rdbot.web.socket import MAX_WS_MESSAGE_BYTES
+
+    settings = {
+        "log_level": "warning",
+        "proxy_headers": exposure.proxy is not None,
+        "forwarded_allow_ips": exposure.proxy,
+        "ws_max_size": MAX_WS_MESSAGE_BYTES,
+        **options,
+    }
+    return uvicorn.Config(app, host=host, port=port, **settings)
+
+
+def _allowed_host(name: str) -> str:
+    text = name.strip().lower()
+    if text == "*" or _HOST_NAME.fullmatch(text):
+        return text
+    try:
+        return str(ipaddress.ip_address(text.strip("[]")))
+    except ValueError:
+        raise CliError(
+            f"--allowed-host must be a host name or address as a browser's address bar shows it, without "
+            f"scheme or port (e.g. robot.ward-3.example, 192.168.1.20, *.ward-3.example), got {name!r}"
+        ) from None
+
+
+def _proxy(value: str) -> str:
+    parts = [part.strip() for part in value.split(",")]
+    try:
+        return ",".join(str(ipaddress.ip_network(p, strict=False) if "/" in p else ipaddress.ip_address(p))
+                        for p in parts)
+    except ValueError:
+        raise CliError(
+            f"--proxy must be the reverse proxy's address (e.g. 127.0.0.1, or 10.0.0.5,10.0.0.6),"
+            f" got {value!r}"
+        ) from None
