@@ -246,7 +246,8 @@ def staff_token(port: int) -> str:
     import http.client
 
     connection = http.client.HTTPConnection("127.0.0.1", port)
-    connection.request("POST", "/auth?role=staff&user=admin&pass=robot2024")
+    connection.request("POST", "/auth?role=staff", body="user=admin&pass=robot2024",
+                       headers={"Content-Type": "application/x-www-form-urlencoded"})
     return json.loads(connection.getresponse().read())["token"]
 
 

@@ -34,12 +34,13 @@ def test_staff_log_in_with_form_fields_sets_a_strict_http_only_cookie(client):
     assert client.get("/status").status_code == 200  # the cookie is enough
 
 
-def test_log_in_with_query_parameters_like_the_first_firmware(client):
-    response = client.post("/auth?role=staff&user=infirmier&pass=soins123")
-    assert response.status_code == 200 and response.json()["role"] == "staff"
-    patient = client.post("/auth?role=patient&room=F-032&pin=0032")
-    assert patient.status_code == 200
-    assert patient.json()["role"] == "patient" and patient.json()["room"] == "F-032"
+@pytest.mark.parametrize(
+    "query", ["role=staff&user=admin&pass=robot2024", "role=patient&room=F-032&pin=0032", "role=staff&pass=x"]
+)
+def test_credentials_in_the_url_are_refused_where_proxies_would_log_them(client, query):
+    response = client.post(f"/auth?{query}", data={"user": "infirmier", "pass": "soins123"})
+    assert response.status_code == 400 and "never in the URL" in response.json()["msg"]
+    assert "token" not in response.json() and "set-cookie" not in response.headers
 
 
 @pytest.mark.parametrize("typed", ["f-024", " F-024 ", "F024", "f 024"])
@@ -66,7 +67,7 @@ def test_wrong_credentials_get_401_and_no_cookie(client, role, fields):
 
 
 @pytest.mark.parametrize(
-    "query", ["/auth?role=doctor", "/auth", "/auth?role=staff", "/auth?role=patient&room=F-024"]
+    "query", ["/auth?role=doctor", "/auth", "/auth?role=staff", "/auth?role=patient"]
 )
 def test_bad_role_or_missing_fields_get_400(client, query):
     response = client.post(query)
@@ -277,8 +278,9 @@ def test_aruco_from_staff_recalibrates_the_robot(client, service):
         ("", "id"),
         ("?id=abc", "id"),
         ("?id=2.5", "id"),
-        ("?id=250", "0-249"),
-        ("?id=-1", "0-249"),
+        ("?id=250", "id (query)"),
+        ("?id=-1", "id (query)"),
+        ("?id=29&range=1", "bearing"),
         ("?id=29&range=-1", "range"),
         ("?id=29&range=nan", "range"),
         ("?id=29&bearing=10", "range"),

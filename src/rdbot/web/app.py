@@ -16,13 +16,15 @@ from collections.abc import AsyncIterator, Callable, Sequence
 
 from fastapi import FastAPI
 from fastapi_offline import FastAPIOffline
+from starlette.middleware.body_limit import RequestBodyLimitMiddleware
 
 from rdbot.web.accounts import Accounts
 from rdbot.web.context import WebContext
 from rdbot.web.headers import SecurityHeaders
 from rdbot.web.hosts import TrustedHosts
 from rdbot.web.hosts import allowed_hosts as default_hosts
-from rdbot.web.problems import add_error_handlers, document_errors_as_sent
+from rdbot.web.limits import JSON_BODY_LIMIT
+from rdbot.web.problems import TooLargeAsProblem, add_error_handlers, document_errors_as_sent
 from rdbot.web.routes.floorplan import add_floorplan_routes
 from rdbot.web.routes.login import add_login_routes
 from rdbot.web.routes.pages import add_page_routes
@@ -90,6 +92,9 @@ def create_app(
     add_socket_route(app, ctx)
     add_page_routes(app)
     hosts = list(allowed_hosts) if allowed_hosts is not None else default_hosts("127.0.0.1")
+    # every body at most 16 KB; a route taking more says so: @app.post(..., max_body_size=...)
+    app.add_middleware(RequestBodyLimitMiddleware, max_body_size=JSON_BODY_LIMIT)
+    app.add_middleware(TooLargeAsProblem)
     app.add_middleware(TrustedHosts, hosts=hosts)
     app.add_middleware(SecurityHeaders)
     return app

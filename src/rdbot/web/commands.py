@@ -12,7 +12,9 @@ from rdbot.brain.api import Actor, Request, Role
 from rdbot.web.echo import quoted
 
 KEYPAD_KEYS = "0123456789ABCD*#"
-_ORDER_ID_RE = re.compile(r"[A-Za-z0-9._-]{1,40}")
+ORDER_ID_PATTERN = "[A-Za-z0-9._-]{1,40}"
+"""What an order id may be (the API's schema states it too)."""
+_ORDER_ID_RE = re.compile(ORDER_ID_PATTERN)
 
 
 class Command(enum.StrEnum):

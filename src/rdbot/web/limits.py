@@ -1,9 +1,11 @@
-"""Rate limiting at the web's edge: failed log-ins and camera tokens, and how many secrets are hashed at once.
+"""Limits at the web's edge: failed log-ins and camera tokens, secrets hashed at once, request body sizes.
 
 Every log-in attempt is counted before its secret is hashed (the limiter's `reserve`) and the
 count taken back when it succeeds, so a burst of parallel guesses is counted as it arrives. At
 most `HASH_SLOTS` scrypt hashes run at once (each holds ~32 MB): an attempt beyond them is
-answered 503 at once, not queued, so no burst can grow the server's memory.
+answered 503 at once, not queued, so no burst can grow the server's memory. Every request body
+is at most `JSON_BODY_LIMIT` bytes (16 KB), 413 beyond, unless its route allows more with
+FastAPI's own per-route limit, e.g. `@app.post("/camera/frame", max_body_size=5 * 2**20)`.
 """
 
 from __future__ import annotations
@@ -22,6 +24,8 @@ if TYPE_CHECKING:
 
 HASH_SLOTS = 2
 """scrypt hashes running at once (the robot computer has 2 cores; each hash holds ~32 MB)."""
+JSON_BODY_LIMIT = 16 * 1024
+"""The largest request body, in bytes, of a route that allows no more (JSON bodies, log-in forms)."""
 
 
 def client_key(request: HttpRequest) -> str:
@@ -67,3 +71,4 @@ def _refuse_if_waiting(wait: float | None) -> None:
         seconds = max(1, math.ceil(wait))
         raise ApiError(429, f"too many failed log-ins: try again in {seconds} s",
                        headers={"Retry-After": str(seconds)})
+

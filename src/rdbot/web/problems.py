@@ -10,6 +10,9 @@ from fastapi.exceptions import RequestValidationError
 from fastapi.responses import JSONResponse
 from pydantic import BaseModel
 from starlette.exceptions import HTTPException as StarletteHTTPException
+from starlette.middleware.body_limit import MAX_BODY_SIZE_SCOPE_KEY
+from starlette.routing import Match
+from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from rdbot.web.commands import CommandError
 
@@ -30,7 +33,7 @@ class ApiError(Exception):
 
 
 PROBLEMS: dict[int | str, dict[str, Any]] = {
-    code: {"model": Problem} for code in (400, 401, 403, 404, 409, 429)
+    code: {"model": Problem} for code in (400, 401, 403, 404, 409, 413, 429)
 }
 """The error answers a route documents (`responses=PROBLEMS`)."""
 
@@ -58,14 +61,29 @@ def add_error_handlers(app: FastAPI) -> None:
     async def http_error(request: HttpRequest, exc: Exception) -> JSONResponse:
         assert isinstance(exc, StarletteHTTPException)
         msg = str(exc.detail)
+        headers = dict(getattr(exc, "headers", None) or {})
         if exc.status_code in (404, 405):
             msg = f"{msg}: {request.method} {request.url.path}; the API is described at /docs"
-        return problem(exc.status_code, msg, getattr(exc, "headers", None))
+        if exc.status_code == 405:
+            headers["Allow"] = ", ".join(allowed_methods(app, request.scope))
+        if exc.status_code == 413:
+            msg = _too_large(request.scope.get(MAX_BODY_SIZE_SCOPE_KEY))
+        return problem(exc.status_code, msg, headers or None)
 
     app.add_exception_handler(ApiError, api_error)
     app.add_exception_handler(CommandError, command_error)
     app.add_exception_handler(RequestValidationError, validation_error)
     app.add_exception_handler(StarletteHTTPException, http_error)
+
+
+def allowed_methods(app: FastAPI, scope: Scope) -> list[str]:
+    """Every method some route takes at this request's path (Starlette names only the first route's)."""
+    methods: set[str] = set()
+    for route in app.router.routes:
+        match, _ = route.matches({**scope, "method": ""})
+        if match is not Match.NONE:
+            methods |= getattr(route, "methods", None) or set()
+    return sorted(methods)
 
 
 def document_errors_as_sent(app: FastAPI) -> None:
@@ -96,3 +114,33 @@ def _describe_validation(exc: RequestValidationError) -> str:
         name = ".".join(p for p in where if p != place) or "the body"
         parts.append(f"{name} ({place}): {error.get('msg', 'invalid')}")
     return "; ".join(parts) or "invalid request"
+
+
+class TooLargeAsProblem:
+    """Starlette answers a body declared over its limit with a plain-text 413: say it as a Problem."""
+
+    def __init__(self, app: ASGIApp):
+        self._app = app
+
+    async def __call__(self, scope: Scope, receive: Receive, send: Send) -> None:
+        if scope["type"] != "http":
+            await self._app(scope, receive, send)
+            return
+        replaced = False
+
+        async def send_problem(message: Message) -> None:
+            nonlocal replaced
+            if message["type"] == "http.response.start" and message["status"] == 413:
+                kind = dict(message.get("headers", [])).get(b"content-type", b"")
+                replaced = kind.startswith(b"text/plain")
+                if replaced:
+                    await problem(413, _too_large(scope.get(MAX_BODY_SIZE_SCOPE_KEY)))(scope, receive, send)
+                    return
+            if not (replaced and message["type"] == "http.response.body"):
+                await send(message)
+
+        await self._app(scope, receive, send_problem)
+
+
+def _too_large(limit: object) -> str:
+    return f"request body too large: at most {limit} bytes here" if limit else "request body too large"

@@ -1,17 +1,17 @@
 """The robot's routes: /health, /status, /orders, /audit, and /aruco (a marker seen by the phone camera)."""
 
 import math
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
-from fastapi import Depends, FastAPI, Query
+from fastapi import Depends, FastAPI, Path, Query
 from fastapi import Request as HttpRequest
 from fastapi.security import HTTPAuthorizationCredentials
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, ConfigDict, Field, create_model
 
 from rdbot.brain.api import Actor, Role
 from rdbot.geometry import Detection
 from rdbot.web.auth import auth_dependencies, bearer_scheme, token_of
-from rdbot.web.commands import parse_command
+from rdbot.web.commands import ORDER_ID_PATTERN, parse_command
 from rdbot.web.context import WebContext
 from rdbot.web.echo import quoted
 from rdbot.web.limits import camera_key, rate_check
@@ -20,13 +20,18 @@ from rdbot.web.service import SubmitResult
 from rdbot.web.views import is_staff, orders_for
 
 MAX_MARKER_ID = 249  # DICT_4X4_250
+_OPTIONAL_ID = f"^({ORDER_ID_PATTERN})?$"  # an empty id is drawn, like an absent one
 
 
-class OrderIn(BaseModel):
-    """A new delivery: the room, and optionally the order's id (one is drawn when absent)."""
-
-    room: str = Field(examples=["F-024"])
-    id: str | None = Field(default=None, examples=["o-1"])
+def order_model(rooms: list[str]) -> type[BaseModel]:
+    """The body of POST /orders for a site with `rooms`: exactly what the robot accepts, no other field."""
+    return create_model(
+        "OrderIn",
+        __config__=ConfigDict(extra="forbid"),
+        __doc__="A new delivery: the room, and optionally the order's id (one is drawn when absent).",
+        room=(Literal[tuple(rooms)], Field(examples=rooms[:1])),
+        id=(str | None, Field(default=None, pattern=_OPTIONAL_ID, examples=["o-1"])),
+    )
 
 
 def add_robot_routes(app: FastAPI, ctx: WebContext) -> None:
@@ -34,6 +39,7 @@ def add_robot_routes(app: FastAPI, ctx: WebContext) -> None:
     current_actor, staff_actor = auth_dependencies(ctx)
     service = ctx.service
     rooms = service.site_map.room_names()
+    OrderIn = order_model(list(rooms))  # noqa: N806 - a model class, built for this site's rooms
 
     @app.get("/health", tags=["robot"])
     async def health() -> dict[str, Any]:
@@ -55,16 +61,20 @@ def add_robot_routes(app: FastAPI, ctx: WebContext) -> None:
         return {"ok": True, "orders": orders_for(actor, found)[:limit]}
 
     @app.post("/orders", tags=["orders"], status_code=201, responses=PROBLEMS)
-    async def create_order(order: OrderIn, actor: Annotated[Actor, Depends(staff_actor)]) -> dict[str, Any]:
+    async def create_order(
+        order: OrderIn,  # type: ignore[valid-type]
+        actor: Annotated[Actor, Depends(staff_actor)],
+    ) -> dict[str, Any]:
         """Order a delivery to a room (staff); 409 when the robot refuses (queue full, duplicate id...)."""
-        payload = {"action": "new_order", "order": order.model_dump()}
+        payload = {"action": "new_order", "order": order.model_dump()}  # type: ignore[attr-defined]
         request = parse_command(actor, payload, rooms, service.simulation)
         result = _accepted(await service.submit(request))
         return {"ok": True, "order": dict(result.data.get("order", request.fields["order"]))}
 
     @app.delete("/orders/{order_id}", tags=["orders"], responses=PROBLEMS)
     async def cancel_order(
-        order_id: str, actor: Annotated[Actor, Depends(staff_actor)]
+        order_id: Annotated[str, Path(pattern=f"^{ORDER_ID_PATTERN}$", description="the order's id")],
+        actor: Annotated[Actor, Depends(staff_actor)],
     ) -> dict[str, Any]:
         """Cancel an order (staff): a queued one leaves the queue, the current one returns home."""
         request = parse_command(actor, {"action": "order_cancelled", "id": order_id}, rooms,
@@ -86,22 +96,25 @@ def add_robot_routes(app: FastAPI, ctx: WebContext) -> None:
     async def aruco(
         request: HttpRequest,
         bearer: Annotated[HTTPAuthorizationCredentials | None, Depends(bearer_scheme)],
-        marker_id: Annotated[int, Query(alias="id", description="marker id, 0-249 (DICT_4X4_250)")],
+        marker_id: Annotated[int, Query(alias="id", ge=0, le=MAX_MARKER_ID,
+                                        description="marker id, 0-249 (DICT_4X4_250)")],
         range_m: Annotated[float | None, Query(alias="range", gt=0, allow_inf_nan=False,
-                                               description="camera-to-marker distance, metres")] = None,
+                                               description="camera-to-marker distance, metres; "
+                                               "with `bearing` or not at all")] = None,
         bearing: Annotated[float | None, Query(ge=-180, le=180, allow_inf_nan=False,
                                                description="marker direction from the heading, "
-                                               "degrees, clockwise")] = None,
+                                               "degrees, clockwise; with `range` or not at all")] = None,
         yaw: Annotated[float | None, Query(ge=-180, le=180, allow_inf_nan=False,
                                            description="marker's turn seen by the camera, degrees")] = None,
         token: Annotated[str | None, Query(description="the camera token (or send it as Bearer)")] = None,
     ) -> dict[str, Any]:
-        """A marker seen by the phone camera. Callers: staff, or the camera with its token."""
+        """A marker seen by the phone camera. Callers: staff, or the camera with its token.
+
+        `range` and `bearing` come together (a position fix needs both) or not at all: one alone is a 400.
+        """
         _camera_or_staff(ctx, request, token or token_of(request, bearer))
-        if not 0 <= marker_id <= MAX_MARKER_ID:
-            raise ApiError(400, f"id must be a marker id 0-{MAX_MARKER_ID} (DICT_4X4_250), got {marker_id}")
-        if bearing is not None and range_m is None:
-            raise ApiError(400, "bearing needs range: send both, or the id alone")
+        if (bearing is None) != (range_m is None):
+            raise ApiError(400, "range and bearing come together: send both, or the id alone")
         detection = Detection(
             marker_id, range_m, None if bearing is None else math.radians(bearing),
             None if yaw is None else math.radians(yaw),
