@@ -142,3 +142,14 @@ def test_a_refusal_is_sent_once_and_only_to_its_sender(server):
         assert status == 409, body
         for ws in (nurse, other, patient):
             assert [a for a in _answers(ws) if a["action"] in ("error", "robot_busy")] == []
+
+
+def test_a_full_queue_is_said_as_robot_busy_to_the_sender_alone(server):
+    staff = _token(server)
+    with _open(server, staff) as nurse, _open(server, staff) as other:
+        refusals: list[dict] = []
+        for i in range(10):
+            nurse.send(json.dumps({"action": "new_order", "order": {"id": f"q{i}", "room": "F-032"}}))
+            refusals += [a for a in _answers(nurse) if a["action"] in ("error", "robot_busy")]
+        assert [a["action"] for a in refusals] == ["robot_busy"] * 4  # one running, five queued
+        assert [a for a in _answers(other) if a["action"] in ("error", "robot_busy")] == []

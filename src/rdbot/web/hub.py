@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import asyncio
+import contextlib
 import json
 import threading
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 from rdbot.brain.api import Actor, Message
@@ -59,6 +60,7 @@ class Hub:
         self._clients: set[Client] = set()
         self._loop: asyncio.AbstractEventLoop | None = None
         self._loop_thread: int | None = None
+        self._refusals: list[Message] | None = None
 
     def bind(self, loop: asyncio.AbstractEventLoop) -> None:
         """Remember the loop the sockets live on (called at the app's start)."""
@@ -76,6 +78,15 @@ class Hub:
         self._clients.add(client)
         return client
 
+    @contextlib.contextmanager
+    def refusals(self) -> Iterator[list[Message]]:
+        """The refusals (`REPLIES`) published meanwhile, for the caller to answer its requester with."""
+        outer, self._refusals = self._refusals, []
+        try:
+            yield self._refusals
+        finally:
+            self._refusals = outer
+
     def leave(self, client: Client) -> None:
         """Forget a closed socket."""
         self._clients.discard(client)
@@ -92,6 +103,8 @@ class Hub:
 
     def _deliver(self, message: Message) -> None:
         if message.action in REPLIES:
+            if self._refusals is not None:
+                self._refusals.append(message)
             return
         frame = None
         for client in tuple(self._clients):

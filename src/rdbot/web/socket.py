@@ -145,11 +145,13 @@ async def _handle_frame(ctx: WebContext, client: Client, text: str) -> str | dic
         request = parse_command(client.actor, payload, service.site_map.room_names(), service.simulation)
     except CommandError as exc:
         return {"request": quoted(name, bare=True), "msg": exc.msg}
-    result = await service.submit(request)
+    with ctx.hub.refusals() as refused:  # the robot's refusal goes to this client alone
+        result = await service.submit(request)
     if result.ok:
         client.push(encode("ack", {"request": name, **result.data}))
-    else:  # the robot's refusal: the hub sends it to no one else (hub.REPLIES)
-        client.push(encode("error", {"request": name, "msg": result.error or "refused"}))
+    else:  # under the name the robot gave it (robot_busy: its queue is full), else `error`
+        action = refused[-1].action if refused else "error"
+        client.push(encode(action, {"request": name, "msg": result.error or "refused"}))
     return None
 
 
