@@ -2,7 +2,9 @@
 
 import argparse
 import json
+import shutil
 import socket
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -13,7 +15,7 @@ from websockets.exceptions import InvalidStatus
 from rdbot.cli import CliError
 from rdbot.web.accounts import open_accounts
 from rdbot.web.app import create_app
-from rdbot.web.hosts import allowed_hosts
+from rdbot.web.hosts import allowed_hosts, certificate_names
 from rdbot.web.serving import LOCAL, Exposure, add_exposure_args, exposure_from_args
 
 STAFF = {"user": "admin", "pass": "robot2024"}
@@ -123,3 +125,17 @@ def test_a_bad_flag_is_a_one_line_error_naming_it(flags, named):
     add_exposure_args(parser)
     with pytest.raises(CliError, match=named):
         exposure_from_args(parser.parse_args(flags))
+
+
+@pytest.mark.skipif(shutil.which("openssl") is None, reason="needs the openssl command")
+def test_a_tls_certificates_names_are_answered(tmp_path: Path):
+    cert, key = tmp_path / "cert.pem", tmp_path / "key.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1",
+                    "-subj", "/CN=robot", "-addext", "subjectAltName=DNS:robot-3.ward.example,IP:10.0.0.9",
+                    "-keyout", str(key), "-out", str(cert)], check=True, capture_output=True)
+    names = certificate_names(cert)
+    assert names == ("robot-3.ward.example", "10.0.0.9")
+    hosts = Exposure(tls_names=names).hosts("127.0.0.1")
+    assert "robot-3.ward.example" in hosts and "10.0.0.9" in hosts
+    with pytest.raises(ValueError, match="not a readable PEM certificate"):
+        certificate_names(key)

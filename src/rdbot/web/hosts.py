@@ -11,7 +11,9 @@ addresses, the machine's host names, the TLS certificate's names, and what the o
 import contextlib
 import ipaddress
 import socket
+import ssl
 from collections.abc import Iterable, Sequence
+from pathlib import Path
 
 from starlette.middleware.trustedhost import TrustedHostMiddleware
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
@@ -47,6 +49,22 @@ def host_pattern(name: str) -> str:
         if ipaddress.ip_address(name).version == 6:
             return f"[{name}]"
     return name
+
+
+def certificate_names(cert_file: Path) -> tuple[str, ...]:
+    """The DNS names and IP addresses a PEM certificate is for (its subjectAltName, else its CN).
+
+    The hook for TLS: `Exposure(tls_names=certificate_names(cert))` answers them. Raises
+    ValueError naming the file when it is not a readable PEM certificate.
+    """
+    try:
+        decoded = ssl._ssl._test_decode_cert(str(cert_file))  # type: ignore[attr-defined]  # no public API
+    except (ssl.SSLError, OSError) as exc:
+        raise ValueError(f"{cert_file}: not a readable PEM certificate ({exc})") from None
+    names = [value for kind, value in decoded.get("subjectAltName", ()) if kind in ("DNS", "IP Address")]
+    if not names:
+        names = [value for rdn in decoded.get("subject", ()) for key, value in rdn if key == "commonName"]
+    return tuple(dict.fromkeys(n.strip() for n in names))
 
 
 def machine_names() -> list[str]:

@@ -8,8 +8,9 @@ then build the app and its server from the one `Exposure`:
 
 Proxy headers (X-Forwarded-For, X-Forwarded-Proto) are ignored unless `proxy` names the proxy
 that sends them: otherwise any local client could claim another address and escape the log-in
-limiter. TLS (`--tls CERT KEY`) hooks in here: its certificate's names go into `tls_names` (so
-the dashboard answers them), its files into `server_config`'s options.
+limiter. TLS (`--tls CERT KEY`) hooks in here: `Exposure(..., tls_names=certificate_names(CERT))`
+(`rdbot.web.hosts`) so the dashboard answers the certificate's names, and the files go into
+`server_config(..., ssl_certfile=CERT, ssl_keyfile=KEY)`.
 """
 
 import argparse
