@@ -124,7 +124,10 @@ class Record:
 # ---------------------------------------------------------------------- one validator per field
 
 ORDER_ID_CHARS = "1-40 letters, digits, '.', '_' or '-'"
-_ORDER_ID_RE = re.compile(r"[A-Za-z0-9._-]{1,40}")
+ORDER_ID_PATTERN = "[A-Za-z0-9._-]{1,40}"
+"""What an order id may be (the API's schema states it too)."""
+_ORDER_ID_RE = re.compile(ORDER_ID_PATTERN)
+MAX_ECHO = 64  # the most characters of a client's input an error message quotes
 KEYS = frozenset("0123456789ABCD*#")
 
 
@@ -137,7 +140,7 @@ def order_id(raw: object, what: str) -> str:
     if isinstance(raw, int) and not isinstance(raw, bool):
         raw = str(raw)
     if not isinstance(raw, str) or not _ORDER_ID_RE.fullmatch(raw):
-        raise VocabError(f"{what}: `id` must be {ORDER_ID_CHARS}, got {_short(raw)}")
+        raise VocabError(f"{what}: `id` must be {ORDER_ID_CHARS}, got {quoted(raw)}")
     return raw
 
 
@@ -146,7 +149,7 @@ def room_name(raw: object, rooms: Collection[str], what: str) -> str:
     if not isinstance(raw, str) or raw not in rooms:
         names = sorted(rooms)
         shown = ", ".join(names[:12]) + (", ..." if len(names) > 12 else "")
-        raise VocabError(f"{what}: unknown room {_short(raw)}; this site's rooms are {shown}")
+        raise VocabError(f"{what}: unknown room {quoted(raw)}; this site's rooms are {shown}")
     return raw
 
 
@@ -164,10 +167,15 @@ def keypad_key(raw: object) -> str:
         return str(raw)
     if isinstance(raw, str) and len(raw) == 1 and raw.upper() in KEYS:
         return raw.upper()
-    raise VocabError(f"keypad: field 'key' must be one of 0-9, A-D, * or #, got {_short(raw)}")
+    raise VocabError(f"keypad: field 'key' must be one of 0-9, A-D, * or #, got {quoted(raw)}")
 
 
-def _short(raw: object, limit: int = 64) -> str:
-    """`repr(raw)`, at most `limit` characters (an error never echoes a huge input)."""
-    text = repr(raw)
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+def quoted(value: object, *, bare: bool = False) -> str:
+    """`value` as an error message shows it: its repr (or `str` when `bare`), cut to `MAX_ECHO` characters.
+
+    A cut value ends with "…" and says how long it was, so a 5 MB id gets a one-line answer.
+    """
+    text = str(value) if bare else repr(value)
+    if len(text) <= MAX_ECHO:
+        return text
+    return f"{text[:MAX_ECHO]}… ({len(text)} characters)"

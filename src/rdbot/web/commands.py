@@ -7,7 +7,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from rdbot import vocab
-from rdbot.vocab import Actor, Request
+from rdbot.vocab import Actor, Request, quoted
 from rdbot.vocab import RequestKind as Command  # what a dashboard may ask of the robot (SPEC §5 names)
 
 
@@ -38,7 +38,7 @@ def parse_command(
         command = Command(name)
     except ValueError:
         expected = ", ".join(c.value for c in Command)
-        raise CommandError(f"unknown action {name!r}; expected one of: {expected}") from None
+        raise CommandError(f"unknown action {quoted(name)}; expected one of: {expected}") from None
     try:
         vocab.role_may(actor.role, command)
     except vocab.VocabError as exc:
