@@ -8,7 +8,7 @@ import sys
 import pytest
 
 from rdbot.cli import main
-from rdbot.protocol import Action, Command, Event, Telemetry
+from rdbot.protocol import Action, CheckedTelemetry, Command, Event, Form, Telemetry
 
 TELEMETRY = Telemetry(170, 5, 19, 200, -90, 1, Event.OBSTACLE, -3, 80)
 RDBOT = (sys.executable, "-c", "import sys; from rdbot.cli import main; sys.exit(main())")
@@ -59,15 +59,27 @@ def test_decode_a_capture_file(capsys, tmp_path, as_hex):
     packets, summary = decode_lines(out)
     assert status == 0
     assert packets == [
-        {"offset": 0, "packet": "command", "action": "FWD", "arg": 180},
-        {"offset": 9, "packet": "telemetry", "left": 170, "right": 5, "front": 19, "back": 200,
-         "imu_deg": -90, "button": 1, "event": "OBSTACLE", "delta_cm": -3, "battery": 80},
-        {"offset": 21, "packet": "command", "action": "STOP", "arg": 0},
+        {"offset": 0, "packet": "command", "form": "seed", "action": "FWD", "arg": 180},
+        {"offset": 9, "packet": "telemetry", "form": "seed", "left": 170, "right": 5, "front": 19,
+         "back": 200, "imu_deg": -90, "button": 1, "event": "OBSTACLE", "delta_cm": -3, "battery": 80},
+        {"offset": 21, "packet": "command", "form": "seed", "action": "STOP", "arg": 0},
     ]
     assert summary["format"] == ("hex" if as_hex else "raw")
     # Bytes 170, 5 of the telemetry read "aa 05", a STOP: the command decoder finds it, the output hides it.
     assert summary["telemetry"]["packets"] == 1 and summary["command"]["packets"] == 3
     assert summary["commands_inside_telemetry"] == 1
+
+
+def test_the_checked_forms_encode_and_decode(capsys, tmp_path):
+    status, out, _ = run(capsys, "wire", "encode", "--checked", "FWD", "180")
+    assert status == 0 and out.strip() == Command(Action.FWD, 180).to_bytes(Form.CHECKED).hex(" ")
+    odometer = CheckedTelemetry(200, 200, 200, 200, 0, 1, Event.NONE, 250, 90)
+    path = tmp_path / "capture"
+    path.write_bytes(bytes.fromhex(out) + odometer.to_bytes())
+    status, out, _ = run(capsys, "wire", "decode", str(path))
+    packets, summary = decode_lines(out)
+    assert [(p["packet"], p["form"]) for p in packets] == [("command", "checked"), ("telemetry", "checked")]
+    assert packets[1]["odometer_cm"] == 250 and summary["command"]["packets"] == 1
 
 
 def test_decode_reads_stdin(capsys, monkeypatch):

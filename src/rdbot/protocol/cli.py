@@ -15,11 +15,16 @@ from rdbot.cli import CliError
 from rdbot.protocol.decoder import Decoder
 from rdbot.protocol.packets import (
     BATTERY_UNKNOWN,
+    CHECKED_COMMAND_HEADER,
+    CHECKED_COMMAND_SIZE,
+    CHECKED_TELEMETRY_HEADER,
+    COMMAND_SIZE,
     NO_ECHO_CM,
     TELEMETRY_SIZE,
     Action,
     Command,
     Event,
+    Form,
     Telemetry,
 )
 
@@ -59,8 +64,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     encode = commands.add_parser(
         "encode", help="a command packet in hex, e.g. `rdbot wire encode FWD 180`",
-        description="Print the 6-byte command packet in hex.",
+        description="Print the command packet in hex: the seed's 6 bytes (0xAA), or with --checked "
+        "the checked 7 bytes (0xAC, CRC-8 last).",
     )
+    encode.add_argument("--checked", action="store_true", help="the checked form, 0xAC with a CRC-8")
     encode.add_argument(
         "action", metavar="ACTION", help="name (any case) or number: " + ", ".join(a.name for a in Action)
     )
@@ -95,16 +102,19 @@ def _run_decode(args: argparse.Namespace) -> int:
         decoder = Decoder(Telemetry)
         for offset, packet in decoder.feed_located(data):
             telemetry_starts.append(offset)
-            lines.append((offset, {"offset": offset, "packet": "telemetry", **_fields(packet)}))
+            form = _form(data[offset], CHECKED_TELEMETRY_HEADER)
+            lines.append((offset, {"offset": offset, "packet": "telemetry", "form": form, **_fields(packet)}))
         summary["telemetry"] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
     if args.kind in ("both", "command"):
         decoder = Decoder(Command)
         inside = 0
         for offset, packet in decoder.feed_located(data):
-            if _inside(telemetry_starts, offset):
+            form = _form(data[offset], CHECKED_COMMAND_HEADER)
+            size = CHECKED_COMMAND_SIZE if form == Form.CHECKED else COMMAND_SIZE
+            if _inside(telemetry_starts, offset, size):
                 inside += 1
                 continue
-            lines.append((offset, {"offset": offset, "packet": "command", **_fields(packet)}))
+            lines.append((offset, {"offset": offset, "packet": "command", "form": form, **_fields(packet)}))
         summary["command"] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
         if args.kind == "both":
             summary["commands_inside_telemetry"] = inside
@@ -152,9 +162,13 @@ def _looks_like_hex(raw: bytes) -> bool:
     return printable >= _TEXT_SHARE * len(raw) and has_digit and any(byte in b" \t\n" for byte in raw.strip())
 
 
-def _inside(telemetry_starts: list[int], offset: int) -> bool:
-    """Whether a command at `offset` lies in the bytes of a telemetry packet (a false command)."""
-    index = bisect.bisect_right(telemetry_starts, offset + Command.SIZE - 1)
+def _form(header: int, checked_header: int) -> str:
+    return str(Form.CHECKED if header == checked_header else Form.SEED)
+
+
+def _inside(telemetry_starts: list[int], offset: int, size: int) -> bool:
+    """Whether a command of `size` bytes at `offset` lies in the bytes of a telemetry packet (a false one)."""
+    index = bisect.bisect_right(telemetry_starts, offset + size - 1)
     return index > 0 and telemetry_starts[index - 1] + TELEMETRY_SIZE > offset
 
 
@@ -170,7 +184,7 @@ def _run_encode(args: argparse.Namespace) -> int:
         command = Command(action, arg)
     except ValueError as exc:
         raise CliError(str(exc)) from None
-    print(command.to_bytes().hex(" "))
+    print(command.to_bytes(Form.CHECKED if args.checked else Form.SEED).hex(" "))
     return 0
 
 
