@@ -200,6 +200,20 @@ def test_detections_recalibrate_report_the_correction_and_unknown_ids():
     assert any(m.action == "robot_pos" for m in out.messages)
 
 
+def test_a_sighting_while_telemetry_is_overdue_does_not_move_the_pose_but_counts_for_arrival():
+    loop = Loop(see=False)
+    loop.run(0.5)
+    before = loop.core.snapshot()
+    late = loop.t + 0.1  # two packets overdue: lost on the line, their distance not yet known
+    out = loop.core.tick(late, detections=[Detection(201), Detection(24, -1.0, 0.0)])
+    assert not [m for m in out.messages if m.action == "recalibration"]
+    assert len(out.errors) == 1 and "range_m" in out.errors[0]  # still checked
+    snap = loop.core.snapshot()
+    assert (snap["x"], snap["y"]) == (before["x"], before["y"])
+    out = loop.core.tick(late + 0.01, telemetry=loop.base.advance(0.05), detections=[Detection(201)])
+    assert [m.data["marker"] for m in out.messages if m.action == "recalibration"] == [201]
+
+
 def test_restart_resumes_with_the_given_start_pose():
     site = corridor_site()
     mission = MissionMachine(site.room_markers)

@@ -17,7 +17,7 @@ CONFIG = BrainConfig()
 
 
 def _ranges(packet: bytes) -> Ranges:
-    (sensed,) = TelemetryEdge().feed(packet)
+    (sensed,) = TelemetryEdge().feed(packet, 0.0)
     return Ranges.of(sensed)
 
 

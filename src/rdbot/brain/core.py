@@ -24,6 +24,7 @@ from rdbot.brain.safety import HEARTBEAT, OPEN_RANGES, STOP, Ranges
 from rdbot.brain.stall import Stall, StallDetector
 from rdbot.geometry import Detection, Pose, wrap_angle
 from rdbot.locate import Localiser, Recalibration, RecalKind, SavedPose
+from rdbot.locate.markers import check_detection
 from rdbot.locate.walls import WallMatcher
 from rdbot.mission import AuditEvent, MissionConfig, MissionMachine, MissionState, Outcome, SavedMission
 from rdbot.protocol import Action, Command, Event, Form
@@ -36,6 +37,7 @@ _SAVE_TURNED = math.radians(1.0)  # ...or turned this much
 _PIVOTS = {Action.RIGHT: 1.0, Action.LEFT: -1.0}  # the way each pivot turns θ
 _MOTIONS = frozenset({*_PIVOTS, Action.FWD, Action.BACK, Action.STOP, Action.UNLOCK})  # each ends the last
 _CRUISE_SMOOTHING = 0.1  # weight of each packet in the running odometry per packet of a drive
+_OVERDUE_PERIODS = 1.5  # no telemetry for this many periods: a packet was lost
 _STRAIGHT = math.radians(1.0)  # a packet turning at most this much (one IMU degree) goes straight
 
 
@@ -110,7 +112,8 @@ class BrainCore:
         self._walls = WallMatcher(site.walls(), site.meters_per_pixel)
         self._grid = site.grid()
         self._pilot = Pilot(self._grid, self._config)
-        self._edge = TelemetryEdge()  # the wire's edge: past it, metres, radians and fractions
+        # The wire's edge: past it, metres, radians and fractions.
+        self._edge = TelemetryEdge(self._config.telemetry_period_s)
         self._telemetry: Sensed | None = None
         self._ranges = OPEN_RANGES
         self._heard_at: float | None = None  # the last valid telemetry packet
@@ -143,7 +146,7 @@ class BrainCore:
             self._started_at = self._next_step = self._next_push = now
             if self._restored is not None:
                 self._apply(self._mission.restore(self._restored, now))
-        for packet in self._edge.feed(bytes(telemetry)):
+        for packet in self._edge.feed(bytes(telemetry), now):
             self._on_telemetry(packet, now)
         for request in requests:
             self._on_request(request, now)
@@ -194,9 +197,9 @@ class BrainCore:
     def _on_telemetry(self, packet: Sensed, now: float) -> None:
         previous = self._telemetry
         self._telemetry = packet
-        heard, self._heard_at = self._heard_at, now
+        self._heard_at = now
         self._ranges = Ranges.of(packet)
-        delta, guessed = packet.delta, self._gap_fill(packet, heard, now)
+        delta, guessed = packet.delta, self._gap_fill(packet)
         pose = self._localiser.update(packet.turn, delta + guessed, now, guessed_m=guessed)
         if self._driving:  # per packet: a checked packet after a loss carries the lost ones' distance too
             self._cruise_m += _CRUISE_SMOOTHING * (delta / (1 + packet.lost) - self._cruise_m)
@@ -229,7 +232,7 @@ class BrainCore:
         if previous is None or packet.battery != previous.battery:
             self._apply(self._mission.battery(packet.battery_pct, now))  # the mission counts in percent
 
-    def _gap_fill(self, packet: Sensed, heard: float | None, now: float) -> float:
+    def _gap_fill(self, packet: Sensed) -> float:
         """Metres to add for packets lost before `packet` that its distance does not cover (seed form).
 
         The base drives on what it was last told, so a drive's lost packets covered the distance per
@@ -238,9 +241,7 @@ class BrainCore:
         if packet.recovered or not self._driving:
             return 0.0
         c = self._config
-        by_time = 0 if heard is None else round((now - heard) / c.telemetry_period_s) - 1
-        lost = min(max(packet.lost, by_time), round(c.base_watchdog_s / c.telemetry_period_s))
-        return max(0, lost) * self._cruise_m
+        return min(packet.lost, round(c.base_watchdog_s / c.telemetry_period_s)) * self._cruise_m
 
     def _on_stall(self, stall: Stall, pose: Pose, now: float) -> Pose:
         """Stop, take back the odometry counted for nothing, tell staff (once a leg), let the guard evade."""
@@ -275,6 +276,9 @@ class BrainCore:
         self._apply(outcome)
 
     def _on_detection(self, detection: Detection, now: float) -> None:
+        if self._overdue(now):
+            self._sighted_only(detection, now)
+            return
         try:
             fix = self._localiser.recalibrate(detection, self._markers, now)
         except (ValueError, AttributeError) as exc:
@@ -288,6 +292,27 @@ class BrainCore:
         if fix.correction_m > self._config.goal_reach_m:
             self._pilot.replan_soon(now)
         self._pilot.saw(fix.marker_id, detection.range_m, pose, now)
+
+    def _overdue(self, now: float) -> bool:
+        """Whether a telemetry packet is overdue: lost, its distance not yet in the estimate."""
+        heard = self._heard_at
+        return heard is not None and now - heard > _OVERDUE_PERIODS * self._config.telemetry_period_s
+
+    def _sighted_only(self, detection: Detection, now: float) -> None:
+        """A sighting while packets are lost: it counts for the arrival, but does not move the pose.
+
+        The estimate lacks the distance the lost packets carry (the odometer brings it with the next
+        good one, or the seed form's gap fill): a fix now would pull the estimate to where the robot
+        is, and that distance would then be added on top, putting the estimate ahead by it at every
+        fix made in a gap - and teaching the odometry scale that the base over-reports.
+        """
+        try:
+            check_detection(detection)
+        except (ValueError, AttributeError) as exc:
+            self._refuse(f"marker detection refused: {exc}", None)
+            return
+        if detection.marker_id in self._markers:
+            self._pilot.saw(detection.marker_id, detection.range_m, self._localiser.pose, now)
 
     def _check_link(self, now: float) -> None:
         assert self._started_at is not None
@@ -449,6 +474,11 @@ class BrainCore:
                 self._hatch_open = False
 
     # -- the status snapshot -------------------------------------------------------------------------
+
+    @property
+    def telemetry_implausible(self) -> int:
+        """Telemetry packets the wire's edge dropped as moving or turning more than the robot can."""
+        return self._edge.implausible
 
     def snapshot(self) -> dict[str, Any]:
         """The whole state for `/status` and dashboards, JSON-able (codes never included)."""

@@ -8,8 +8,9 @@ metres, radians, a battery fraction and None for "unknown". Nothing after it see
 conversion needs: the last IMU reading (the heading is unwrapped across the int16 wrap), the last
 odometer (a checked packet's distance is the odometer's signed step since the last good packet,
 so lost packets lose no distance; the first checked packet, or the first after a seed one, only
-sets it), and where the last packet ended in the stream (the bytes between two packets tell how
-many were lost: a seed packet's delta then covers only itself, and `Sensed.recovered` says so).
+sets it), and where and when the last packet came (the bytes between two packets, or the time,
+tell how many were lost: a seed packet's delta then covers only itself, and `Sensed.recovered`
+says so).
 """
 
 from __future__ import annotations
@@ -32,6 +33,10 @@ from rdbot.protocol.packets import (
 
 CM_PER_M = 100.0  # the one place the wire's unit becomes the brain's
 NO_ECHO_M = NO_ECHO_CM / CM_PER_M  # a ranger with nothing in reach reads this far
+TELEMETRY_PERIOD_S = 0.05  # the base sends a packet this often (SPEC §1: 20 Hz)
+MAX_CM_PER_PACKET = 5  # top speed (0.45 m/s at PWM 255) is 2.3 cm a packet: twice that, and the carry
+MAX_TURN_DEG_PER_PACKET = 20  # a pivot turns about 6 degrees a packet
+RESYNC_AFTER = 3  # implausible packets in a row before the next is taken as a new reference
 
 
 def imu_delta_deg(previous: int, current: int) -> int:
@@ -78,42 +83,78 @@ class Sensed:
 
 
 class TelemetryEdge:
-    """Telemetry bytes of either form → `Sensed` values, in order (see the module docstring)."""
+    """Telemetry bytes of either form → `Sensed` values, in order (see the module docstring).
 
-    __slots__ = ("_decoder", "_imu", "_heading", "_odometer", "_end")
+    A packet whose distance or turn since the last one taken is more than the robot can do in
+    the time between them (`MAX_CM_PER_PACKET`, `MAX_TURN_DEG_PER_PACKET` a packet period) is
+    dropped and counted (`implausible`): a false frame, found in damaged bytes, whose CRC-8 passed
+    by chance (1 time in 256) - its random odometer would throw the estimate up to 1.28 m for a
+    packet. After `RESYNC_AFTER` such packets in a row the readings have truly jumped (a base that
+    restarted counts its yaw and odometer from 0 again): the next is taken as a new reference,
+    as the first packet is (no turn, no distance).
+    """
 
-    def __init__(self) -> None:
+    __slots__ = ("_decoder", "_period", "_imu", "_heading", "_odometer", "_end", "_heard", "_rejected",
+                 "_implausible")
+
+    def __init__(self, period_s: float = TELEMETRY_PERIOD_S) -> None:
         self._decoder: Decoder[Telemetry] = Decoder(Telemetry)
-        self._imu: int | None = None
+        self._period = period_s
+        self._imu: int | None = None  # the last IMU reading taken; None: the next packet is a reference
         self._heading = 0.0
         self._odometer: int | None = None  # the last checked packet's odometer; None after a seed one
-        self._end: int | None = None  # stream offset just after the last packet
+        self._end: int | None = None  # stream offset just after the last packet taken
+        self._heard: float | None = None  # when the last packet was taken
+        self._rejected = 0  # implausible packets in a row
+        self._implausible = 0
 
     @property
     def stats(self) -> DecoderStats:
         """The decoder's counters (packets, CRC failures, dropped bytes)."""
         return self._decoder.stats
 
-    def feed(self, chunk: bytes) -> list[Sensed]:
-        """The packets this chunk completes, converted."""
-        return [self._convert(offset, packet) for offset, packet in self._decoder.feed_located(chunk)]
+    @property
+    def implausible(self) -> int:
+        """Packets dropped because they moved or turned more than the robot can (see the class)."""
+        return self._implausible
 
-    def _convert(self, offset: int, packet: AnyTelemetry) -> Sensed:
-        lost = 0 if self._end is None else round((offset - self._end) / TELEMETRY_SIZE)
-        self._end = offset + TELEMETRY_SIZE
-        turn = 0.0 if self._imu is None else math.radians(imu_delta_deg(self._imu, packet.imu_deg))
-        self._imu = packet.imu_deg
-        self._heading += turn
-        if isinstance(packet, CheckedTelemetry):
-            previous, self._odometer = self._odometer, packet.odometer_cm
-            moved_cm = 0 if previous is None else odometer_step(previous, packet.odometer_cm)
-            recovered, form = previous is not None or not lost, Form.CHECKED
+    def feed(self, chunk: bytes, now: float) -> list[Sensed]:
+        """The packets this chunk completes, converted; `now` is when it arrived (seconds, monotonic)."""
+        located = self._decoder.feed_located(chunk)
+        converted = [self._convert(offset, packet, now) for offset, packet in located]
+        return [sensed for sensed in converted if sensed is not None]
+
+    def _convert(self, offset: int, packet: AnyTelemetry, now: float) -> Sensed | None:
+        lost = 0 if self._end is None else max(0, round((offset - self._end) / TELEMETRY_SIZE))
+        if self._heard is not None:  # a cut, or a line that drops the unread, leaves no bytes to count
+            lost = max(lost, round((now - self._heard) / self._period) - 1)
+        checked = isinstance(packet, CheckedTelemetry)
+        reference = self._imu is None or self._rejected >= RESYNC_AFTER
+        if reference:  # no turn; a seed packet's delta is its own, a checked odometer needs a previous one
+            turn_deg, moved_cm = 0, 0 if checked else packet.delta_cm
+            recovered = False if lost else self._imu is None
         else:
-            self._odometer = None
-            moved_cm, recovered, form = packet.delta_cm, not lost, Form.SEED
+            turn_deg = imu_delta_deg(self._imu, packet.imu_deg)
+            if checked:
+                previous = self._odometer
+                moved_cm = 0 if previous is None else odometer_step(previous, packet.odometer_cm)
+                recovered = previous is not None or not lost
+            else:
+                moved_cm, recovered = packet.delta_cm, not lost
+            packets = lost + 1
+            too_far = abs(moved_cm) > packets * MAX_CM_PER_PACKET
+            if too_far or abs(turn_deg) > packets * MAX_TURN_DEG_PER_PACKET:
+                self._rejected += 1
+                self._implausible += 1
+                return None
+        self._rejected = 0
+        self._end, self._heard, self._imu = offset + TELEMETRY_SIZE, now, packet.imu_deg
+        self._odometer = packet.odometer_cm if checked else None
+        turn = math.radians(turn_deg)
+        self._heading += turn
         battery = None if packet.battery == BATTERY_UNKNOWN else packet.battery / 100
         return Sensed(
             packet.left / CM_PER_M, packet.right / CM_PER_M, packet.front / CM_PER_M, packet.back / CM_PER_M,
             self._heading, turn, moved_cm / CM_PER_M, bool(packet.button), packet.event, battery, lost,
-            recovered, form,
+            recovered, Form.CHECKED if checked else Form.SEED,
         )

@@ -138,6 +138,7 @@ def summary(sim: Simulation, tally: _Tally, sim_s: float, wall_s: float) -> dict
             "command_dropped_bytes": base_stats.dropped_bytes,
             "command_unknown_actions": base_stats.unknown_actions,
             "command_crc_failures": base_stats.crc_failures,
+            "telemetry_implausible": sim.service.core.telemetry_implausible,
         },
         "alerts": len(tally.alerts),
         "distance_m": round(world.distance_m, 1),
