@@ -109,7 +109,7 @@ class Pilot:
         self._since = 0.0
         self._seen_at: float | None = None
         self._scans_sent = 0
-        self._turn_sent: tuple[float, float] = (0.0, 0.0)  # the last aligning pivot: heading then, time
+        self._turn_sent = (0.0, Pose(0.0, 0.0, 0.0), 0.0)  # the last aligning pivot: |error| deg, pose, time
         self._no_path_told = False
 
     @property
@@ -317,15 +317,16 @@ class Pilot:
         if abs(error) <= self._config.pivot_tolerance_deg:
             self._enter(PilotPhase.SCANNING, now)
             return PilotStep(STOP, reached)
-        self._turn_sent = (pose.theta, now)
+        self._turn_sent = (abs(error), pose, now)
         return PilotStep(_pivot(error), reached)
 
     def _align(self, pose: Pose, now: float) -> PilotStep:
         """Wait for the pivot to the goal's heading; send it again if the base shows no sign of it.
 
         A command lost on the line (a checked one that failed its CRC, dropped bytes) would leave the
-        robot facing away from the marker it has come to read: no turn at all after `_RESEND_S`
-        means the pivot never arrived, and the rest of the turn goes out again.
+        robot facing away from the marker it has come to read, and still driving on the FWD before
+        it: after `_RESEND_S`, no progress toward the heading, or the robot still moving, means the
+        pivot never arrived, and the rest of the turn goes out again.
         """
         assert self._goal is not None
         error = math.degrees(wrap_angle(self._goal.theta - pose.theta))
@@ -333,9 +334,10 @@ class Pilot:
         if abs(error) <= c.pivot_tolerance_deg or now - self._since >= c.pivot_timeout_s:
             self._enter(PilotPhase.SCANNING, now)
             return PilotStep(HEARTBEAT)
-        heading, sent_at = self._turn_sent
-        if now - sent_at >= _RESEND_S and abs(math.degrees(wrap_angle(pose.theta - heading))) < _STILL_DEG:
-            self._turn_sent = (pose.theta, now)
+        error_then, sent_from, sent_at = self._turn_sent
+        stuck = abs(error) > error_then - _STARTED_DEG or pose.distance_to(sent_from) > _MOVED_M
+        if now - sent_at >= _RESEND_S and stuck:
+            self._turn_sent = (abs(error), pose, now)
             self._since = now  # the pivot's time runs from the one the base will carry out
             return PilotStep(_pivot(error))
         return PilotStep(HEARTBEAT)
@@ -371,7 +373,8 @@ class Pilot:
 
 _SCAN = (-1.0, 2.0, -1.0)  # scan turns in units of scan_deg: left, right across, back to the middle
 _RESEND_S = 0.6  # an aligning pivot that has not begun this long after it was sent was lost
-_STILL_DEG = 2.0  # turned less than this: the pivot has not begun
+_STARTED_DEG = 5.0  # turned less than this toward the heading: the pivot has not begun
+_MOVED_M = 0.05  # moved more than this since: the base is still driving, the pivot never came
 
 
 def _densified(start: Point, points: Sequence[Point], spacing: float) -> tuple[Point, ...]:

@@ -47,8 +47,8 @@ class Decoder(Generic[P]):
     garbage, a 0xAA followed by 0..9 reads as a command; a checked one must also match its CRC-8.
     """
 
-    __slots__ = ("_frames", "_by_header", "_pending", "_offset", "_bytes", "_packets", "_dropped",
-                 "_rejects", "_form")
+    __slots__ = ("_frames", "_by_header", "_one_size", "_singles", "_pending", "_offset", "_bytes",
+                 "_packets", "_dropped", "_rejects", "_form")
 
     def __init__(self, packet_type: type[P]) -> None:
         frames = FRAMES.get(packet_type)
@@ -59,6 +59,9 @@ class Decoder(Generic[P]):
         for frame in frames:
             by_header[frame.header] = frame
         self._by_header = tuple(by_header)
+        # `feed` parses a chunk of exactly one packet of this size without a scan (the seed form's size).
+        self._one_size = size = frames[0].size
+        self._singles = tuple(None if f is None or f.size != size else (f.parse, f.form) for f in by_header)
         self._pending = b""
         self._offset = 0  # stream offset of self._pending[0]
         self._bytes = 0
@@ -91,10 +94,19 @@ class Decoder(Generic[P]):
 
     def feed(self, chunk: bytes) -> list[P]:
         """The packets completed by this chunk (any bytes-like object, any length), in order."""
-        if type(chunk) is bytes and chunk and not self._pending:
-            one = self._one(chunk)
+        if not self._pending and type(chunk) is bytes and len(chunk) == self._one_size:
+            # Exactly one whole packet, as a live line mostly brings: parsed without the scan (inlined
+            # here, not `_one`: a call is a tenth of the time of a packet).
+            one = self._singles[chunk[0]]
             if one is not None:
-                return one
+                parse, form = one
+                packets: list[P] = []
+                if parse(chunk, 0, 1, packets.append) is None:
+                    self._bytes += self._one_size
+                    self._packets += 1
+                    self._offset += self._one_size
+                    self._form = form
+                    return packets
         return self._scan(chunk, None)
 
     def feed_located(self, chunk: bytes) -> list[tuple[int, P]]:
