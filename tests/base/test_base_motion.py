@@ -96,10 +96,10 @@ def test_centering_steers_toward_the_larger_side_within_the_inner_wheel_bound(ri
     assert left == 180 and 130 <= right < 180
 
 
-def steering(gaps: list[int], period: float = 0.05) -> list[int]:
+def steering(gaps: list[int], period_us: int = 50_000) -> list[int]:
     """The steering differential after each update, for L-R taking these values (corridor 140 cm)."""
     law = WallCentering(CFG)
-    return [law.update(i * period, 70 + g // 2, 70 - g + g // 2, 0.0, 180) for i, g in enumerate(gaps)]
+    return [law.update(i * period_us, 70 + g // 2, 70 - g + g // 2, 0, 180) for i, g in enumerate(gaps)]
 
 
 def test_steering_grows_with_the_gap():

@@ -20,6 +20,7 @@ from __future__ import annotations
 import enum
 
 from rdbot.base.config import BaseConfig
+from rdbot.base.fixed import Fixed
 
 
 class CenteringRule(enum.Enum):
@@ -49,6 +50,11 @@ class _Signal(enum.Enum):
     HOLD = "hold"  # an intersection or no wall: no turning (gyro), and no nearer to either wall
 
 
+def inner_pwm(speed_pwm: int, config: BaseConfig) -> int:
+    """The inner wheel's share of `speed_pwm` when steering: speed × inner / cruise, halves rounded up."""
+    return (2 * speed_pwm * config.inner_pwm + config.cruise_pwm) // (2 * config.cruise_pwm)
+
+
 class WallCentering:
     """The steering law, sans-I/O: `update` gives the steering differential, positive = turn left.
 
@@ -56,68 +62,74 @@ class WallCentering:
     measures, and steers away from a side that comes closer than it was when the rule took over
     (counted twice, in L-R units: 1 cm sideways changes L-R by 2 cm), never toward an opening. The
     integral term, which learns the steady pull of mismatched wheels, is shared by both.
+
+    It computes as the firmware does (firmware/base/core/centering.cpp): the terms in thousandths of
+    a PWM step, the rate of L-R in thousandths of cm/s, every division rounding down.
     """
 
-    __slots__ = ("_cfg", "_next_t", "_last_t", "_signal", "_error", "_rate", "_sides", "_steer",
-                 "_integral", "rule")
+    __slots__ = ("_cfg", "_fx", "_next_us", "_last_us", "_signal", "_error", "_rate_m", "_sides", "_steer",
+                 "_integral_m", "rule")
 
-    def __init__(self, config: BaseConfig) -> None:
+    def __init__(self, config: BaseConfig, fixed: Fixed | None = None) -> None:
         self._cfg = config
+        self._fx = fixed or Fixed.of(config)
         self.rule = CenteringRule.CENTRED
         self.reset()
 
     def reset(self) -> None:
         """Forget the past (a new FWD command): the next `update` computes afresh."""
-        self._next_t = self._last_t = float("-inf")
+        self._next_us: int | None = None
+        self._last_us = 0
         self._signal: _Signal | None = None
-        self._error = 0.0  # at the previous update, L-R units
-        self._rate = 0.0  # smoothed d(error)/dt, cm/s
+        self._error = 0  # L-R at the previous update, cm
+        self._rate_m = 0  # smoothed d(error)/dt, thousandths of cm/s
         self._sides = (0, 0)  # L and R (cm) when the intersection began
         self._steer = 0
-        self._integral = 0.0  # PWM: learns the steady pull of mismatched wheels, kept across rules
+        self._integral_m = 0  # milli-PWM: learns the steady pull of mismatched wheels, kept across rules
 
-    def update(self, now: float, left_cm: int, right_cm: int, turn_dps: float, speed_pwm: int) -> int:
+    def update(self, now_us: int, left_cm: int, right_cm: int, turn: int, speed_pwm: int) -> int:
         """Steering differential in PWM for a forward speed `speed_pwm`: the inner wheel runs this much
-        slower (positive: the left wheel, turning left). `turn_dps` is the gyro's rate, clockwise > 0."""
-        cfg = self._cfg
-        if now < self._next_t:
+        slower (positive: the left wheel, turning left). `now_us` is the time in whole µs; `turn` the
+        gyro's dead-banded rate in `Fixed.gyro_dps` units (one °/s), clockwise > 0."""
+        cfg, fx = self._cfg, self._fx
+        if self._next_us is not None and now_us < self._next_us:
             return self._steer
-        self._next_t = now + cfg.centering_period_s - 1e-9
-        inner = round(speed_pwm * cfg.inner_pwm / cfg.cruise_pwm)
+        self._next_us = now_us + fx.centering_period_us
+        inner = inner_pwm(speed_pwm, cfg)
         authority = speed_pwm - inner
         rule = self.rule = centering_rule(left_cm, right_cm, cfg)
         if rule is CenteringRule.WALL_LEFT or rule is CenteringRule.WALL_RIGHT:
             # the inner wheel slows from `inner` at wall_close_cm to 0 at contact: a sharper turn the
             # closer the wall, so a robot pointed at it turns away before it scrapes
-            gap = min(left_cm, right_cm) / cfg.wall_close_cm
-            away = speed_pwm - round(inner * gap)
+            nearest = min(left_cm, right_cm)
+            away = speed_pwm - (2 * inner * nearest + cfg.wall_close_cm) // (2 * cfg.wall_close_cm)
             self._steer = -away if rule is CenteringRule.WALL_LEFT else away
             return self._steer
-        proportional, damping = self._pd(now, rule, left_cm, right_cm, turn_dps)
-        steer = proportional + self._integral + damping
-        if abs(steer) < authority:  # integrate only while unsaturated: no wind-up after a pivot
-            limit = cfg.integral_share * authority
-            self._integral += proportional * cfg.centering_period_s / cfg.integral_time_s
-            self._integral = max(-limit, min(limit, self._integral))
-        self._steer = max(-authority, min(authority, round(steer)))
+        proportional, damping = self._pd(now_us, rule, left_cm, right_cm, turn)
+        steer_m = proportional + self._integral_m + damping
+        if abs(steer_m) < authority * 1000:  # integrate only while unsaturated: no wind-up after a pivot
+            limit = fx.integral_share_m * authority
+            self._integral_m += proportional * fx.centering_period_us // fx.integral_time_us
+            self._integral_m = max(-limit, min(limit, self._integral_m))
+        self._steer = max(-authority, min(authority, (steer_m + 500) // 1000))
         return self._steer
 
-    def _pd(self, now: float, rule: CenteringRule, left_cm: int, right_cm: int,
-            turn_dps: float) -> tuple[float, float]:
-        """The proportional and damping terms, PWM, of the signal the rule selects."""
-        cfg = self._cfg
+    def _pd(self, now_us: int, rule: CenteringRule, left_cm: int, right_cm: int,
+            turn: int) -> tuple[int, int]:
+        """The proportional and damping terms, milli-PWM, of the signal the rule selects."""
+        cfg, fx = self._cfg, self._fx
         blind = cfg.sensor_max_cm
         if rule is CenteringRule.INTERSECTION or (left_cm >= blind and right_cm >= blind):
             if self._signal is not _Signal.HOLD:
                 self._signal, self._sides = _Signal.HOLD, (left_cm, right_cm)
             left_0, right_0 = self._sides
-            closer = 2.0 * (min(0, left_cm - left_0) - min(0, right_cm - right_0))  # < 0: push right
+            closer = 2 * (min(0, left_cm - left_0) - min(0, right_cm - right_0))  # < 0: push right
             # turning clockwise: steer left; integrated, this term also holds the heading, slowly
-            return cfg.turn_damping * turn_dps + cfg.centering_kp * closer, 0.0
-        error = float(left_cm - right_cm)
+            return fx.turn_damping_m * turn // fx.gyro_dps + fx.centering_kp_m * closer, 0
+        error = left_cm - right_cm
         if self._signal is _Signal.GAP:
-            raw = (error - self._error) / (now - self._last_t)
-            self._rate += cfg.rate_smoothing * (raw - self._rate)
-        self._signal, self._error, self._last_t = _Signal.GAP, error, now
-        proportional = 0.0 if rule is CenteringRule.CENTRED else cfg.centering_kp * error
-        return proportional, cfg.centering_kd * self._rate
+            raw_m = (error - self._error) * 1_000_000_000 // (now_us - self._last_us)
+            self._rate_m += fx.rate_smoothing_m * (raw_m - self._rate_m) // 1000
+        self._signal, self._error, self._last_us = _Signal.GAP, error, now_us
+        proportional = 0 if rule is CenteringRule.CENTRED else fx.centering_kp_m * error
+        return proportional, fx.centering_kd_m * self._rate_m // 1000

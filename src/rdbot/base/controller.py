@@ -19,6 +19,9 @@ Decisions where SPEC §2 leaves room:
   A repeated UNLOCK (the brain re-sends it at the door) changes nothing.
 - The watchdog trips once per silence; any valid packet (HEARTBEAT included) re-arms it.
 - Calibration takes one gyro sample per tick; motion commands are refused until it is done.
+
+It computes as the firmware does (firmware/base/core/base.cpp), in integers (`rdbot.base.fixed`):
+the yaw, the odometry and the centering law; the time is taken in whole microseconds.
 """
 
 from __future__ import annotations
@@ -30,6 +33,7 @@ from dataclasses import dataclass
 
 from rdbot.base.centering import CenteringRule, WallCentering
 from rdbot.base.config import BaseConfig
+from rdbot.base.fixed import Fixed
 from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
 from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, DecoderStats, Event
 from rdbot.protocol.packets import telemetry_bytes
@@ -91,8 +95,8 @@ def _lcd_line(text: str) -> str:
     return text[:LCD_WIDTH].ljust(LCD_WIDTH)
 
 
-def _int16(value: float) -> int:
-    return ((math.floor(value + 0.5) + 32768) & 0xFFFF) - 32768
+def _int16(value: int) -> int:
+    return ((value + 32768) & 0xFFFF) - 32768
 
 
 class BaseController:
@@ -113,16 +117,17 @@ class BaseController:
             Action.CLOSE_SERVO: self._on_servo,
             Action.LCD_MSG: self._on_lcd,
         }
-        self._centering = WallCentering(cfg)
-        self._cm_per_s = [cfg.wheel_speed_mps(pwm) * 50.0 for pwm in range(-255, 256)]  # half, in cm/s
+        self._fx = fx = Fixed.of(cfg)
+        self._centering = WallCentering(cfg, fx)
         self._t0: float | None = None
         self._t_last = 0.0
+        self._t_last_us = 0
         self._telemetry_index = -1
         self._last_packet_t = 0.0
         self._watchdog_tripped = False
         self._motion = BaseMode.STOPPED
         self._speed = 0  # PWM of the current motion command
-        self._pivot_goal: float | None = None  # yaw (deg) at which the pivot stops
+        self._pivot_goal: int | None = None  # yaw (Fixed.yaw_degree units) at which the pivot stops
         self._left = 0  # ramped signed PWM actually commanded, per wheel
         self._right = 0
         self._ramping = False
@@ -135,10 +140,9 @@ class BaseController:
         self._lcd = (_lcd_line("Robot pret"), _lcd_line("En attente..."))
         self._samples = 0
         self._sample_sum = 0
-        self._bias = 0.0
-        self._yaw = 0.0
-        self._turn_dps = 0.0  # the gyro's rate past its dead band, clockwise > 0
-        self._odometry_cm = 0.0  # estimated distance not yet reported
+        self._yaw = 0  # Fixed.yaw_degree units, clockwise > 0
+        self._turn = 0  # the gyro's rate past its dead band, Fixed.gyro_dps units, clockwise > 0
+        self._odometry = 0  # estimated distance not yet reported, Fixed.odometry_cm units
         self._events: deque[list] = deque()  # [event, packets left to carry it]
         self._counts = dict.fromkeys(("commands", "refused", "bad_arguments", "obstacle_stops",
                                       "watchdog_trips"), 0)
@@ -175,12 +179,12 @@ class BaseController:
     @property
     def gyro_bias_raw(self) -> float:
         """The gyro Z bias measured at start-up, raw units (0 until calibrated)."""
-        return self._bias
+        return self._sample_sum / self._samples if self.calibrated else 0.0
 
     @property
     def yaw_deg(self) -> float:
         """Integrated yaw since start, degrees, positive clockwise seen from above (not wrapped)."""
-        return self._yaw
+        return self._yaw / self._fx.yaw_degree
 
     @property
     def centering_rule(self) -> CenteringRule:
@@ -210,11 +214,13 @@ class BaseController:
         cfg = self._cfg
         if self._t0 is None:
             self._t0 = self._t_last = self._last_packet_t = now
-        dt = now - self._t_last
-        if dt < 0:
+            self._t_last_us = round(now * 1_000_000)
+        if now < self._t_last:
             raise ValueError(f"tick time went backwards: {now} s after {self._t_last} s; pass monotonic time")
+        now_us = round(now * 1_000_000)
         self._t_last = now
-        self._integrate(dt, readings.gyro_z_raw)
+        self._integrate(now_us - self._t_last_us, readings.gyro_z_raw)
+        self._t_last_us = now_us
 
         maximum = cfg.sensor_max_cm
         front, back = readings.front_cm, readings.back_cm
@@ -234,7 +240,7 @@ class BaseController:
                     self._handlers[command.action](command)
 
         self._safety(now, front, back, readings.button)
-        self._drive_wheels(now, readings)
+        self._drive_wheels(now, now_us, readings)
         # floor(x) > index exactly when x >= index + 1: the packet's encoding only runs when one is due
         if (now - self._t0) / cfg.telemetry_period_s + _EPS >= self._telemetry_index + 1:
             return self._output(self._telemetry(now, readings, front, back))
@@ -283,7 +289,7 @@ class BaseController:
             self._motion = BaseMode.PIVOT_RIGHT if clockwise else BaseMode.PIVOT_LEFT
             self._speed = self._cfg.pivot_pwm
             angle = command.arg if clockwise else -command.arg
-            self._pivot_goal = self._yaw + angle if angle else None
+            self._pivot_goal = self._yaw + angle * self._fx.yaw_degree if angle else None
 
     def _on_stop(self, command: Command) -> None:
         self._accept()
@@ -342,21 +348,19 @@ class BaseController:
     def _event(self, event: Event) -> None:
         self._events.append([event, self._cfg.event_repeats])
 
-    def _integrate(self, dt: float, gyro_raw: int) -> None:
-        cfg = self._cfg
-        if self._samples < cfg.calibration_samples:
+    def _integrate(self, dt_us: int, gyro_raw: int) -> None:
+        samples = self._cfg.calibration_samples
+        if self._samples < samples:
             self._samples += 1
             self._sample_sum += gyro_raw
-            if self._samples == cfg.calibration_samples:
-                self._bias = self._sample_sum / self._samples
-        else:
-            rate = (gyro_raw - self._bias) / cfg.gyro_lsb_per_dps
-            self._turn_dps = rate if abs(rate) >= cfg.gyro_dead_band_dps else 0.0
-            self._yaw += self._turn_dps * dt
+        else:  # the rate against the bias, both times the sample count: no division
+            rate = gyro_raw * samples - self._sample_sum
+            self._turn = rate if abs(rate) >= self._fx.gyro_dead_band else 0
+            self._yaw += self._turn * dt_us
         left, right = self._left, self._right
         if left or right:  # the robot moves at the mean of its wheels' speeds
-            table = self._cm_per_s
-            self._odometry_cm += (table[left + 255] + table[right + 255]) * dt
+            table = self._fx.wheel_um_s
+            self._odometry += (table[left + 255] + table[right + 255]) * dt_us
 
     def _safety(self, now: float, front: int, back: int, button: bool) -> None:
         cfg = self._cfg
@@ -386,12 +390,12 @@ class BaseController:
         self._counts["obstacle_stops"] += 1
         self._event(Event.OBSTACLE)
 
-    def _targets(self, now: float, readings: Readings) -> tuple[int, int]:
+    def _targets(self, now_us: int, readings: Readings) -> tuple[int, int]:
         motion, speed = self._motion, self._speed
         if motion is BaseMode.FORWARD:
             maximum = self._cfg.sensor_max_cm
-            steer = self._centering.update(now, min(readings.left_cm, maximum),
-                                           min(readings.right_cm, maximum), self._turn_dps, speed)
+            steer = self._centering.update(now_us, min(readings.left_cm, maximum),
+                                           min(readings.right_cm, maximum), self._turn, speed)
             return (speed - steer, speed) if steer > 0 else (speed, speed + steer)
         if motion is BaseMode.BACKWARD:
             return -speed, -speed
@@ -401,8 +405,8 @@ class BaseController:
             return speed, -speed
         return 0, 0
 
-    def _drive_wheels(self, now: float, readings: Readings) -> None:
-        left_target, right_target = self._targets(now, readings)
+    def _drive_wheels(self, now: float, now_us: int, readings: Readings) -> None:
+        left_target, right_target = self._targets(now_us, readings)
         self._left_target, self._right_target = left_target, right_target
         if self._left == left_target and self._right == right_target:
             self._ramping = False
@@ -428,12 +432,15 @@ class BaseController:
             pending[1] -= 1
             if not pending[1]:
                 self._events.popleft()
-        delta = max(-128, min(127, int(self._odometry_cm)))
-        self._odometry_cm -= delta
+        unit = self._fx.odometry_cm
+        whole = abs(self._odometry) // unit  # toward zero: the remainder waits for the next packet
+        delta = max(-128, min(127, whole if self._odometry >= 0 else -whole))
+        self._odometry -= delta * unit
         maximum = self._cfg.sensor_max_cm
         battery = readings.battery_pct
         return telemetry_bytes(
-            min(readings.left_cm, maximum), min(readings.right_cm, maximum), front, back, _int16(self._yaw),
+            min(readings.left_cm, maximum), min(readings.right_cm, maximum), front, back,
+            _int16((2 * self._yaw + self._fx.yaw_degree) // (2 * self._fx.yaw_degree)),
             int(readings.button), event, delta, BATTERY_UNKNOWN if battery is None else battery,
         )
 
