@@ -100,3 +100,22 @@ def test_wheel_drive_signed_pwm():
     assert WheelDrive(120, forward=False).signed_pwm == -120
     with pytest.raises(ValueError, match="pwm"):
         WheelDrive(300)
+
+
+def test_the_battery_divider_reads_as_percent_and_no_divider_as_unknown():
+    from rdbot.base.fixed import Fixed, battery_percent
+
+    fixed = Fixed.of(BaseConfig())
+    assert battery_percent(0, fixed) is None and battery_percent(20, fixed) is None  # < 0.1 V: nothing fitted
+    assert battery_percent(440, fixed) == 0  # 2.15 V at the pin, 6.45 V: below empty
+    assert battery_percent(573, fixed) == 100  # 2.80 V, 8.40 V: full
+    assert battery_percent(1023, fixed) == 100
+    middle = battery_percent(509, fixed)  # 2.487 V at the pin: 7.46 V, about half
+    assert middle is not None and 45 <= middle <= 50
+    values = [battery_percent(adc, fixed) or 0 for adc in range(21, 1024)]
+    assert values == sorted(values), "more volts never read as less charge"
+    with pytest.raises(ValueError, match="battery ADC reading must be 0..1023"):
+        battery_percent(1024, fixed)
+    with pytest.raises(ValueError, match="battery_empty_v"):
+        BaseConfig(battery_empty_v=9.0)
+    assert BaseConfig().pins.battery_sense == "A1"

@@ -54,6 +54,10 @@ class BaseConfig:
     full_speed_mps: float = 0.45
     dead_pwm: int = 30
     max_pivot_deg: int = 360
+    battery_divider_ratio: float = 3.0  # battery volts per volt at the battery_sense pin (A1)
+    battery_empty_v: float = 6.6  # 0 %: a 2S pack at 3.3 V a cell
+    battery_full_v: float = 8.4  # 100 %: 4.2 V a cell
+    battery_floor_v: float = 0.1  # below this at the pin: no divider fitted, the charge is unknown
     pins: Pinout = field(default_factory=Pinout)
 
     def __post_init__(self) -> None:
@@ -70,6 +74,12 @@ class BaseConfig:
         for name in ("gyro_dead_band_dps", "centering_kp", "centering_kd", "turn_damping"):
             value = getattr(self, name)
             _check(value >= 0, name, "0 or more", value)
+        _check(self.battery_divider_ratio >= 1, "battery_divider_ratio", "1 or more (a divider)",
+               self.battery_divider_ratio)
+        _check(0 < self.battery_empty_v < self.battery_full_v, "battery_empty_v",
+               f"positive and below battery_full_v ({self.battery_full_v})", self.battery_empty_v)
+        _check(0 <= self.battery_floor_v < 5, "battery_floor_v", "in [0, 5) V (the ADC reference)",
+               self.battery_floor_v)
         _check(0 < self.rate_smoothing <= 1, "rate_smoothing", "in (0, 1]", self.rate_smoothing)
         _check(0 <= self.integral_share <= 1, "integral_share", "in [0, 1]", self.integral_share)
         for name in ("sensor_max_cm", "front_stop_cm", "back_stop_cm", "intersection_cm", "wall_close_cm",

@@ -45,6 +45,11 @@ class Fixed:
     full_speed_um_s: int
     odometry_cm: int
     wheel_um_s: tuple[int, ...]  # ground speed by signed PWM, index PWM + 255
+    battery_divider_m: int
+    battery_empty_mv: int
+    battery_full_mv: int
+    battery_floor_mv: int
+    adc_reference_mv: int
 
     @classmethod
     def of(cls, cfg: BaseConfig) -> Fixed:
@@ -75,5 +80,24 @@ class Fixed:
             full_speed_um_s=full,
             odometry_cm=2 * 10_000 * 1_000_000,
             wheel_um_s=tuple(speed(pwm) for pwm in range(-255, 256)),
+            battery_divider_m=_milli(cfg.battery_divider_ratio),
+            battery_empty_mv=_milli(cfg.battery_empty_v),
+            battery_full_mv=_milli(cfg.battery_full_v),
+            battery_floor_mv=_milli(cfg.battery_floor_v),
+            adc_reference_mv=5000,
         )
 
+
+def battery_percent(adc: int, fixed: Fixed) -> int | None:
+    """Charge in percent from the 10-bit ADC reading of the divider on `battery_sense` (A1), as the
+    firmware computes it; None (255 on the wire) when the pin reads below the floor: no divider fitted."""
+    if not 0 <= adc <= 1023:
+        raise ValueError(f"battery ADC reading must be 0..1023 (10 bits), got {adc!r}; fix the driver")
+    pin_mv = adc * fixed.adc_reference_mv // 1023
+    if pin_mv < fixed.battery_floor_mv:
+        return None
+    battery_mv = pin_mv * fixed.battery_divider_m // 1000
+    if battery_mv <= fixed.battery_empty_mv:
+        return 0
+    span = fixed.battery_full_mv - fixed.battery_empty_mv
+    return min(100, (battery_mv - fixed.battery_empty_mv) * 100 // span)

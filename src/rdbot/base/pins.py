@@ -31,6 +31,7 @@ class Pinout:
     ultrasonic_back: int = 7
     servo: int = 10
     payload_button: str = "A0"
+    battery_sense: str = "A1"  # the battery's voltage through a divider (docs/hardware.md)
     lcd_i2c_address: int = 0x27
     imu_i2c_address: int = 0x68
     sd_cs: int = 4
