@@ -23,6 +23,36 @@ def test_front_obstacle_stops_in_the_same_tick_as_the_reading(rig):
     assert rig.controller.stats.obstacle_stops == 1
 
 
+def test_every_obstacle_stop_shows_obstacle_on_the_lcd(rig):
+    cruising(rig)
+    rig.set(front_cm=19)
+    assert rig.tick().lcd == ("Obstacle !".ljust(16), " " * 16)
+    rig.send(Action.LCD_MSG, 4)
+    rig.set(front_cm=100)
+    rig.send(Action.BACK)
+    rig.run(300)
+    rig.set(back_cm=10)
+    assert rig.tick().lcd == ("Obstacle !".ljust(16), " " * 16)
+    assert rig.controller.stats.obstacle_stops == 2
+
+
+def test_at_most_eight_events_wait_and_a_ninth_drops_the_oldest(rig):
+    cruising(rig)
+    rig.tick()  # the packet due at the end of the cruise
+    first = len(rig.packets)
+    for _ in range(9):  # nine stops before one packet can carry them: only the newest eight are sent
+        rig.set(front_cm=100)
+        rig.send(Action.FWD)
+        rig.tick()
+        rig.set(front_cm=10)
+        rig.tick()
+    assert len(rig.packets) == first, "the 18 ms of stops fall between two packets"
+    rig.run(3000)
+    events = [p.event for _, p in rig.packets[first:]]
+    assert rig.controller.stats.obstacle_stops == 9
+    assert events.count(Event.OBSTACLE) == 3 * 8
+
+
 def test_front_at_exactly_20_cm_does_not_stop(rig):
     cruising(rig)
     rig.set(front_cm=20)

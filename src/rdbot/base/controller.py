@@ -19,6 +19,8 @@ Decisions where SPEC §2 leaves room:
   A repeated UNLOCK (the brain re-sends it at the door) changes nothing.
 - The watchdog trips once per silence; any valid packet (HEARTBEAT included) re-arms it.
 - Calibration takes one gyro sample per tick; motion commands are refused until it is done.
+- Every emergency stop for an obstacle shows LCD message 6, "Obstacle !".
+- At most `EVENT_QUEUE` events wait to be sent (the firmware's static memory); a ninth drops the oldest.
 
 It computes as the firmware does (firmware/base/core/base.cpp), in integers (`rdbot.base.fixed`):
 the yaw, the odometry and the centering law; the time is taken in whole microseconds.
@@ -53,6 +55,7 @@ LCD_MESSAGES: dict[int, tuple[str, str]] = {
 LCD_STARS_BASE = 100  # LCD_MSG 100+n: "Code: " and n stars, n = 0..6
 LCD_MAX_STARS = 6
 UNLOCK_CODE_MAX = 999_999
+EVENT_QUEUE = 8
 
 
 class BaseMode(enum.Enum):
@@ -143,7 +146,7 @@ class BaseController:
         self._yaw = 0  # Fixed.yaw_degree units, clockwise > 0
         self._turn = 0  # the gyro's rate past its dead band, Fixed.gyro_dps units, clockwise > 0
         self._odometry = 0  # estimated distance not yet reported, Fixed.odometry_cm units
-        self._events: deque[list] = deque()  # [event, packets left to carry it]
+        self._events: deque[list] = deque(maxlen=EVENT_QUEUE)  # [event, packets left to carry it]
         self._counts = dict.fromkeys(("commands", "refused", "bad_arguments", "obstacle_stops",
                                       "watchdog_trips"), 0)
         self._left_target = self._right_target = 0
@@ -388,6 +391,7 @@ class BaseController:
     def _obstacle_stop(self) -> None:
         self._halt()
         self._counts["obstacle_stops"] += 1
+        self._show(*LCD_MESSAGES[6])
         self._event(Event.OBSTACLE)
 
     def _targets(self, now_us: int, readings: Readings) -> tuple[int, int]:
