@@ -1,0 +1,57 @@
+// R.D's base firmware (SPEC §2) for the Arduino Uno with the Motor Shield R3.
+//
+// A thin layer: each loop reads the UART and the sensors, hands them to the core (core/, plain
+// C++ shared with the host build that the tests run against the Python base), and drives the
+// pins with what it returns. Static memory only.
+#include <Wire.h>
+
+#include "board.h"
+#include "core/base.h"
+#include "core/battery.h"
+#include "imu.h"
+#include "lcd.h"
+#include "rangers.h"
+
+static BaseCore core;
+static Actuators out;
+static bool imu_ok;
+static uint8_t battery_pct = 255;
+static uint32_t next_battery_us;
+
+void setup() {
+  board::begin();
+  Serial.begin(115200);
+  Wire.begin();
+  lcd::begin();
+  imu_ok = imu::begin();
+  if (!imu_ok) core.imu_missing();  // an LCD error, no calibration, no motion; telemetry still flows
+  rangers::begin();
+  next_battery_us = micros();
+}
+
+void loop() {
+  const uint32_t now = micros();
+  rangers::poll(now);
+  if (int32_t(now - next_battery_us) >= 0) {  // 20 Hz, as the telemetry reports it
+    battery_pct = battery_percent(board::battery_adc());
+    next_battery_us = now + 50000;
+  }
+  uint8_t received[SERIAL_RX_BUFFER_SIZE];
+  uint8_t count = 0;
+  while (count < sizeof received && Serial.available() > 0) received[count++] = uint8_t(Serial.read());
+  Sensors sensors;
+  uint8_t cm[4];
+  rangers::read(cm);
+  sensors.left_cm = cm[0];
+  sensors.right_cm = cm[1];
+  sensors.front_cm = cm[2];
+  sensors.back_cm = cm[3];
+  sensors.gyro_z_raw = imu_ok ? imu::gyro_z() : 0;
+  sensors.button = board::tray_present();
+  sensors.battery_pct = battery_pct;
+  core.tick(now, received, count, sensors, out);
+  if (out.tx_length) Serial.write(out.tx, out.tx_length);
+  board::drive(out.left, out.right);
+  board::servo(out.servo_deg);
+  lcd::update(out.lcd);
+}
