@@ -29,7 +29,6 @@ the yaw, the odometry and the centering law; the time is taken in whole microsec
 from __future__ import annotations
 
 import enum
-import math
 from collections import deque
 from dataclasses import dataclass
 
@@ -40,7 +39,6 @@ from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
 from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, Decoder, DecoderStats, Event
 from rdbot.protocol.packets import telemetry_bytes
 
-_EPS = 1e-9  # seconds: tolerance for comparing float times built by different sums
 _NO_TX = b""
 
 LCD_MESSAGES: dict[int, tuple[str, str]] = {
@@ -122,11 +120,11 @@ class BaseController:
         }
         self._fx = fx = Fixed.of(cfg)
         self._centering = WallCentering(cfg, fx)
-        self._t0: float | None = None
+        self._t0_us: int | None = None  # the first tick's time, whole µs
         self._t_last = 0.0
         self._t_last_us = 0
         self._telemetry_index = -1
-        self._last_packet_t = 0.0
+        self._last_packet_us = 0
         self._watchdog_tripped = False
         self._motion = BaseMode.STOPPED
         self._speed = 0  # PWM of the current motion command
@@ -134,7 +132,7 @@ class BaseController:
         self._left = 0  # ramped signed PWM actually commanded, per wheel
         self._right = 0
         self._ramping = False
-        self._next_step_t = -math.inf
+        self._next_step_us: int | None = None  # when the next ramp step is due (None: whenever)
         self._front_hold = False
         self._back_hold = False
         self._delivery = False
@@ -215,12 +213,12 @@ class BaseController:
         """Advance to `now` (seconds, monotonic) with the bytes received since the last tick and a sensor
         sample; returns what to send and how to drive the actuators until the next tick."""
         cfg = self._cfg
-        if self._t0 is None:
-            self._t0 = self._t_last = self._last_packet_t = now
-            self._t_last_us = round(now * 1_000_000)
+        now_us = round(now * 1_000_000)  # every comparison of times is exact, in whole µs
+        if self._t0_us is None:
+            self._t_last = now
+            self._t0_us = self._t_last_us = self._last_packet_us = now_us
         if now < self._t_last:
             raise ValueError(f"tick time went backwards: {now} s after {self._t_last} s; pass monotonic time")
-        now_us = round(now * 1_000_000)
         self._t_last = now
         self._integrate(now_us - self._t_last_us, readings.gyro_z_raw)
         self._t_last_us = now_us
@@ -237,16 +235,17 @@ class BaseController:
         if received:
             commands = self._decoder.feed(received)
             if commands:
-                self._last_packet_t = now
+                self._last_packet_us = now_us
                 self._watchdog_tripped = False
                 for command in commands:
                     self._handlers[command.action](command)
 
-        self._safety(now, front, back, readings.button)
-        self._drive_wheels(now, now_us, readings)
-        # floor(x) > index exactly when x >= index + 1: the packet's encoding only runs when one is due
-        if (now - self._t0) / cfg.telemetry_period_s + _EPS >= self._telemetry_index + 1:
-            return self._output(self._telemetry(now, readings, front, back))
+        self._safety(now_us, front, back, readings.button)
+        self._drive_wheels(now_us, readings)
+        index = (now_us - self._t0_us) // self._fx.telemetry_period_us
+        if index > self._telemetry_index:
+            self._telemetry_index = index
+            return self._output(self._telemetry(readings, front, back))
         return self._output(_NO_TX)
 
     # -- commands ----------------------------------------------------------------------------------
@@ -365,7 +364,7 @@ class BaseController:
             table = self._fx.wheel_um_s
             self._odometry += (table[left + 255] + table[right + 255]) * dt_us
 
-    def _safety(self, now: float, front: int, back: int, button: bool) -> None:
+    def _safety(self, now_us: int, front: int, back: int, button: bool) -> None:
         cfg = self._cfg
         motion = self._motion
         if motion is BaseMode.FORWARD and front < cfg.front_stop_cm:
@@ -374,7 +373,7 @@ class BaseController:
         elif motion is BaseMode.BACKWARD and back < cfg.back_stop_cm:
             self._back_hold = True
             self._obstacle_stop()
-        if not self._watchdog_tripped and now - self._last_packet_t >= cfg.watchdog_s - _EPS:
+        if not self._watchdog_tripped and now_us - self._last_packet_us >= self._fx.watchdog_us:
             self._watchdog_tripped = True
             self._counts["watchdog_trips"] += 1
             self._halt()
@@ -409,26 +408,24 @@ class BaseController:
             return speed, -speed
         return 0, 0
 
-    def _drive_wheels(self, now: float, now_us: int, readings: Readings) -> None:
+    def _drive_wheels(self, now_us: int, readings: Readings) -> None:
         left_target, right_target = self._targets(now_us, readings)
         self._left_target, self._right_target = left_target, right_target
         if self._left == left_target and self._right == right_target:
             self._ramping = False
             return
-        period, step = self._cfg.ramp_period_s, self._cfg.ramp_step_pwm
-        due = self._next_step_t if self._ramping else max(self._next_step_t, now)
-        while due <= now + _EPS and (self._left != left_target or self._right != right_target):
+        period, step = self._fx.ramp_period_us, self._cfg.ramp_step_pwm
+        due = self._next_step_us
+        if due is None or (not self._ramping and due < now_us):
+            due = now_us
+        while due <= now_us and (self._left != left_target or self._right != right_target):
             self._left = _ramp_step(self._left, left_target, step)
             self._right = _ramp_step(self._right, right_target, step)
             due += period
-        self._next_step_t = due
+        self._next_step_us = due
         self._ramping = self._left != left_target or self._right != right_target
 
-    def _telemetry(self, now: float, readings: Readings, front: int, back: int) -> bytes:
-        index = math.floor((now - self._t0) / self._cfg.telemetry_period_s + _EPS)
-        if index <= self._telemetry_index:
-            return _NO_TX
-        self._telemetry_index = index
+    def _telemetry(self, readings: Readings, front: int, back: int) -> bytes:
         event = Event.NONE
         if self._events:
             pending = self._events[0]
