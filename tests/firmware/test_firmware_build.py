@@ -56,3 +56,14 @@ def test_the_compiled_figures_are_the_python_base_defaults(library):
     assert codec.config("event_queue") == 8
     assert compared >= 30
     assert codec.config("unknown") is None
+
+
+def test_the_wiring_table_of_the_docs_is_generated_from_the_header():
+    from pathlib import Path
+
+    from rdbot.base.wiring import PINS_H, wiring_table
+
+    docs = (Path(__file__).resolve().parents[2] / "docs" / "hardware.md").read_text("utf-8")
+    between = docs.split("<!-- wiring:begin -->\n")[1].split("<!-- wiring:end -->")[0]
+    assert between == wiring_table(PINS_H.read_text("utf-8"))
+    assert "| `battery_sense` | A1 | PC1 (ADC1) |" in between and between.count("\n") == 17
