@@ -4,6 +4,7 @@
 // C++ shared with the host build that the tests run against the Python base), and drives the
 // pins with what it returns. Static memory only.
 #include <Wire.h>
+#include <avr/wdt.h>
 
 #include "board.h"
 #include "core/base.h"
@@ -27,9 +28,11 @@ void setup() {
   if (!imu_ok) core.imu_missing();  // an LCD error, no calibration, no motion; telemetry still flows
   rangers::begin();
   next_battery_us = micros();
+  wdt_enable(WDTO_500MS);  // a loop stuck half a second (an I2C bus hung) resets the Uno: the wheels stop
 }
 
 void loop() {
+  wdt_reset();
   const uint32_t now = micros();
   rangers::poll(now);
   if (int32_t(now - next_battery_us) >= 0) {  // 20 Hz, as the telemetry reports it

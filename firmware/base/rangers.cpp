@@ -16,7 +16,7 @@ constexpr uint32_t US_PER_CM = 58;
 enum : uint8_t { WAITING, ECHO, DONE };
 static volatile uint8_t state = DONE;
 static volatile uint32_t rise_us, width_us;
-static uint8_t current = 0;
+static volatile uint8_t current = 0;  // the ranger being read (the interrupt reads it too)
 static uint32_t slot_start;
 static uint8_t distances[4] = {cfg::SENSOR_MAX_CM, cfg::SENSOR_MAX_CM, cfg::SENSOR_MAX_CM, cfg::SENSOR_MAX_CM};
 
