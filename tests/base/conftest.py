@@ -7,15 +7,16 @@ import dataclasses
 import pytest
 
 from rdbot.base import BaseConfig, BaseController, Outputs, Readings
+from rdbot.base.firmware import FirmwareBase
 from rdbot.protocol import Action, Command, Telemetry
 
 
 class Rig:
     """Ticks a controller every `step_ms` milliseconds, recording outputs and decoded telemetry."""
 
-    def __init__(self, config: BaseConfig | None = None, step_ms: int = 1) -> None:
+    def __init__(self, config: BaseConfig | None = None, step_ms: int = 1, controller=None) -> None:
         self.config = config or BaseConfig()
-        self.controller = BaseController(self.config)
+        self.controller = controller or BaseController(self.config)
         self.step_ms = step_ms
         self.ms = 0  # virtual time of the next tick, integer milliseconds so times stay exact
         self.readings = Readings(100, 100, 200, 200, 0, True, None)
@@ -67,10 +68,14 @@ class Rig:
         return self.outputs.left.signed_pwm, self.outputs.right.signed_pwm
 
 
-@pytest.fixture
-def rig() -> Rig:
-    """A calibrated base, stopped, in a 200 cm-wide clear corridor centre (100 cm each side)."""
-    r = Rig()
+@pytest.fixture(params=["python", "firmware"])
+def rig(request) -> Rig:
+    """A calibrated base, stopped, in a 200 cm-wide clear corridor centre (100 cm each side): the
+    Python base, then the firmware's core (its host build), so every behaviour is checked on both."""
+    controller = None
+    if request.param == "firmware":
+        controller = FirmwareBase(request.getfixturevalue("library"))
+    r = Rig(controller=controller)
     r.calibrate()
     return r
 

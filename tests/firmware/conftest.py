@@ -1,4 +1,4 @@
-"""Builds the firmware once a session (the host library for every test, the AVR image for the build tests)."""
+"""Builds the Uno image once a session, for the build tests (tests/conftest.py builds the host library)."""
 
 from __future__ import annotations
 
@@ -6,13 +6,7 @@ import subprocess
 
 import pytest
 
-from rdbot.base.firmware import FIRMWARE_DIR, build_host_library, load_library
-
-
-@pytest.fixture(scope="session")
-def library():
-    """The core's host build, freshly made from firmware/base/core."""
-    return load_library(build_host_library())
+from rdbot.base.firmware import FIRMWARE_DIR
 
 
 @pytest.fixture(scope="session")

@@ -15,7 +15,9 @@ import subprocess
 from pathlib import Path
 
 from rdbot.base.centering import CenteringRule
+from rdbot.base.config import BaseConfig
 from rdbot.base.controller import BaseMode, BaseStats
+from rdbot.base.fixed import Fixed
 from rdbot.base.hal import Outputs, Readings, WheelDrive
 from rdbot.protocol import BATTERY_UNKNOWN, Action, Command, DecoderStats
 
@@ -85,7 +87,13 @@ def load_library(path: Path | None = None) -> ctypes.CDLL:
 
 
 class FirmwareBase:
-    """The C++ core behind `BaseController`'s interface: `tick` and its read-only state."""
+    """The C++ core behind `BaseController`'s interface: `tick` and its read-only state.
+
+    Its figures are compiled in (firmware/base/core/config.h): `BaseConfig()`'s defaults.
+    """
+
+    config = BaseConfig()
+    _fixed = Fixed.of(config)
 
     def __init__(self, library: ctypes.CDLL | None = None) -> None:
         self._lib = lib = library or load_library()
@@ -157,6 +165,16 @@ class FirmwareBase:
         bytes_in, packets, dropped, crc, unknown = self._read_state()[10:15]
         return DecoderStats(bytes_in=bytes_in, packets=packets, dropped_bytes=dropped, crc_failures=crc,
                             unknown_actions=unknown)
+
+    @property
+    def yaw_deg(self) -> float:
+        """Integrated yaw since start, degrees, positive clockwise seen from above (not wrapped)."""
+        return self.yaw_raw / self._fixed.yaw_degree
+
+    @property
+    def gyro_bias_raw(self) -> float:
+        """The gyro Z bias measured at start-up, raw units (0 until calibrated)."""
+        return self.gyro_sum_raw / self.config.calibration_samples if self.calibrated else 0.0
 
     @property
     def yaw_raw(self) -> int:
