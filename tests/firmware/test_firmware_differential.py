@@ -48,7 +48,12 @@ COMMAND = st.builds(lambda action, arg: Command(Action(action), arg).to_bytes(),
 DELIVERY = st.just(Command(Action.UNLOCK, 123_456).to_bytes() + Command(Action.OPEN_SERVO).to_bytes())
 UNKNOWN = st.builds(lambda action, tail: bytes([0xAA, action]) + tail, st.integers(10, 255),
                     st.binary(min_size=4, max_size=4))
-PAYLOAD = st.lists(st.one_of(COMMAND, COMMAND, COMMAND, DELIVERY, UNKNOWN, st.binary(max_size=9)), max_size=4)
+MOTION = st.builds(lambda action, arg: Command(Action(action), arg).to_bytes(), st.integers(1, 4),
+                   st.one_of(st.just(0), st.integers(1, 255)))
+CLOSE = st.just(Command(Action.CLOSE_SERVO).to_bytes())
+PAYLOAD = st.lists(st.one_of(MOTION, MOTION, MOTION, COMMAND, COMMAND, DELIVERY, CLOSE, UNKNOWN,
+                             st.binary(max_size=9)), max_size=4)
+CLEAR = st.integers(21, 255)  # nothing ahead (or behind)
 DISTANCE = st.one_of(st.sampled_from([0, 5, 14, 15, 19, 20, 21, 60, 199, 200, 201, 255]), st.integers(0, 255))
 
 
@@ -57,13 +62,13 @@ def segments(draw) -> dict:
     """A stretch of ticks with one tick period, bytes arriving at its start and slowly varying sensors."""
     return {
         "ticks": draw(st.integers(1, 40)),
-        "step_us": draw(st.sampled_from([1000, 2000, 5000, 5000, 5000, 10_000, 12_000, 12_345, 50_000,
-                                         700_000])),
+        "step_us": draw(st.sampled_from([5000, 1000, 2000, 5000, 5000, 5000, 10_000, 12_000, 12_345, 5000,
+                                         50_000, 5000, 700_000])),
         "payload": b"".join(draw(PAYLOAD)),
         "split": draw(st.integers(0, 12)),
         "sides": (draw(DISTANCE), draw(DISTANCE), draw(st.integers(-3, 3)), draw(st.integers(-3, 3))),
-        "front": draw(DISTANCE),
-        "back": draw(DISTANCE),
+        "front": draw(CLEAR | DISTANCE),
+        "back": draw(CLEAR | DISTANCE),
         "gyro": (draw(st.integers(-6000, 6000)), draw(st.integers(0, 300))),
         "button": draw(st.booleans()),
         "battery": draw(st.none() | st.integers(0, 100)),
@@ -113,7 +118,7 @@ def calibrated(library, start_us: int, bias: int) -> Twins:
 @settings(max_examples=2000, deadline=None, suppress_health_check=[HealthCheck.too_slow,
                                                                    HealthCheck.data_too_large])
 @given(plan=st.lists(segments(), min_size=1, max_size=10),
-       start=st.sampled_from(["fresh", "calibrated", "calibrated", "calibrated", "wrapping"]),
+       start=st.sampled_from(["calibrated", "fresh", "calibrated", "calibrated", "wrapping"]),
        bias=st.sampled_from([0, -45, 120]))
 def test_the_core_and_the_python_base_agree_on_generated_sequences(library, plan, start, bias):
     if start == "fresh":
