@@ -16,7 +16,7 @@ constexpr uint8_t ULTRASONIC_FRONT = 6;    // front ranger's signal pin
 constexpr uint8_t ULTRASONIC_BACK = 7;     // back ranger's signal pin
 constexpr uint8_t SERVO = 10;              // MG90S hatch servo signal: Timer1 OC1B
 constexpr uint8_t PAYLOAD_BUTTON = A0;     // tray button to GND (internal pull-up; LOW = tray present)
-constexpr uint8_t BATTERY_SENSE = A1;      // battery divider midpoint (see BATTERY_DIVIDER_M)
+constexpr uint8_t BATTERY_SENSE = A1;      // battery divider midpoint (ratio: core/config.h)
 constexpr uint8_t LCD_I2C_ADDRESS = 0x27;  // 16x2 LCD's PCF8574 backpack on SDA A4 / SCL A5
 constexpr uint8_t IMU_I2C_ADDRESS = 0x68;  // MPU6050 on SDA A4 / SCL A5 (AD0 to GND)
 
