@@ -115,12 +115,17 @@ def _register_scenario(subparsers: Any) -> None:
                      help="keep the store in this folder (default: a temporary one)")
     run.add_argument("--json", type=Path, default=None, metavar="PATH",
                      help="also write the summary as JSON here")
+    run.add_argument("--base", choices=("python", "firmware"), default="python",
+                     help="the Python base controller or the firmware in simavr (default %(default)s)")
+    run.add_argument("--firmware", type=Path, default=None, metavar="ELF",
+                     help="the firmware for --base firmware (default firmware/base/build/base.elf)")
     run.set_defaults(run=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from rdbot.base.simavr import FirmwareError
     from rdbot.protocol import parse_faults
     from rdbot.run import scenario
     from rdbot.run.lockstep import SimOptions, parked_trolleys
@@ -143,15 +148,18 @@ def _run(args: argparse.Namespace) -> int:
     home = site.markers[site.kitchen_marker].pose
     options = SimOptions(
         seed=args.seed, people=args.people, obstacles=parked_trolleys(site, args.trolleys, rng, (home,)),
-        faults=faults, orders=rooms, battery_pct=args.battery,
+        faults=faults, orders=rooms, battery_pct=args.battery, firmware=_firmware(args),
     )
-    with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
-        sim = scenario.simulation(site, data or Path(tmp), options)
-        try:
-            bar = _bar if sys.stderr.isatty() else None
-            result = scenario.run(sim, max_sim_s=args.max_sim_s, progress=bar)
-        finally:
-            sim.close()
+    try:
+        with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
+            sim = scenario.simulation(site, data or Path(tmp), options)
+            try:
+                bar = _bar if sys.stderr.isatty() else None
+                result = scenario.run(sim, max_sim_s=args.max_sim_s, progress=bar)
+            finally:
+                sim.close()
+    except FirmwareError as exc:
+        raise CliError(f"--firmware: {exc}") from None
     if sys.stderr.isatty():
         print("\r" + " " * 60 + "\r", end="", file=sys.stderr)
     print(scenario.format_summary(result))
@@ -161,6 +169,17 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise CliError(f"cannot write --json {args.json}: {exc.strerror or exc}") from None
     return 0 if result["failed"] == 0 and result["unfinished"] == 0 and result["collisions"] == 0 else 1
+
+
+def _firmware(args: argparse.Namespace) -> Path | None:
+    """The ELF `--base firmware` runs (the built firmware/base by default); None for the Python base."""
+    if args.base == "python":
+        if args.firmware is not None:
+            raise CliError("--firmware goes with --base firmware: add it, or drop --firmware")
+        return None
+    from rdbot.base.simavr import SIM_DIR
+
+    return args.firmware if args.firmware is not None else SIM_DIR.parent / "base" / "build" / "base.elf"
 
 
 def _bar(done: float, total: float) -> None:
@@ -208,6 +227,9 @@ def _register_realtime(subparsers: Any) -> None:
                       help="run this many times faster than real time (default %(default)s)")
     base.add_argument("--duration", type=float, default=None, metavar="S",
                       help="stop after this many simulated seconds (default: run until stopped)")
+    base.add_argument("--firmware", type=Path, default=None, metavar="ELF",
+                      help="run this AVR firmware (e.g. firmware/base/build/base.elf) in simavr as the base, "
+                      "in place of the Python base controller")
     base.set_defaults(run=_base)
 
 
@@ -350,6 +372,7 @@ def _check_counts(args: argparse.Namespace, *names: str) -> None:
 
 
 def _base(args: argparse.Namespace) -> int:
+    from rdbot.base.simavr import FirmwareError
     from rdbot.protocol import LinkError
     from rdbot.run.realtime import run_virtual_base
 
@@ -364,9 +387,12 @@ def _base(args: argparse.Namespace) -> int:
     try:
         run_virtual_base(site, link, camera_url=args.brain_url.rstrip("/") + "/aruco",
                          camera_token=args.camera_token, seed=args.seed, people=args.people,
-                         speed=args.speed, duration_s=args.duration, on_ready=lambda s: print(s, flush=True))
+                         speed=args.speed, duration_s=args.duration, firmware=args.firmware,
+                         on_ready=lambda s: print(s, flush=True))
     except LinkError as exc:
         raise CliError(f"the serial line failed: {exc}") from None
+    except FirmwareError as exc:
+        raise CliError(f"--firmware: {exc}") from None
     finally:
         link.close()
     return 0

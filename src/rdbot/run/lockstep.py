@@ -22,6 +22,8 @@ from typing import Any
 import numpy as np
 
 from rdbot.base.controller import BaseConfig, BaseController
+from rdbot.base.hal import Controller
+from rdbot.base.simavr import FirmwareBase
 from rdbot.brain.api import Actor, Message, Request, Role
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Pose
@@ -52,6 +54,7 @@ class SimOptions:
     delays: Delays = field(default_factory=Delays)
     scripted: bool = True  # scripted nurse and patients; False: only hands for trays (people use the web)
     world: WorldParams | None = None
+    firmware: Path | None = None  # an AVR ELF: the base is that firmware in simavr, not BaseController
 
 
 class Simulation:
@@ -69,7 +72,10 @@ class Simulation:
         self.world = World(
             floor, home, markers=site.markers.values(), params=params, seed=opts.seed, people=opts.people
         )
-        self.base = BaseController(BaseConfig.from_settings(site.base_settings))
+        self.base: Controller = (
+            BaseController(BaseConfig.from_settings(site.base_settings)) if opts.firmware is None
+            else FirmwareBase(opts.firmware)
+        )
         self.brain_link, self.base_link = memory_pair(lambda: self.now, faults=opts.faults, seed=opts.seed)
         self._store_path = store_path
         self.store = Store(store_path, durable=False)
@@ -188,8 +194,10 @@ class Simulation:
         return math.hypot(snap["x"] - truth.x, snap["y"] - truth.y)
 
     def close(self) -> None:
-        """Release the store."""
+        """Release the store, and the firmware's simulator if the base is one."""
         self.store.close()
+        if isinstance(self.base, FirmwareBase):
+            self.base.close()
 
 
 def parked_trolleys(

@@ -28,7 +28,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 from rdbot.base.controller import BaseConfig, BaseController
-from rdbot.base.hal import run_once
+from rdbot.base.hal import Controller, run_once
+from rdbot.base.simavr import FirmwareBase
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Detection
 from rdbot.protocol import LinkError, SerialLink
@@ -249,26 +250,37 @@ def run_virtual_base(
     speed: float = 1.0,
     step_s: float = 0.005,
     duration_s: float | None = None,
+    firmware: Path | None = None,
     on_ready: Callable[[str], None] = print,
 ) -> World:
-    """Drive the simulated robot with the real base controller on `link`, paced to the wall clock."""
+    """Drive the simulated robot with the base on `link`, paced to the wall clock.
+
+    The base is the Python base controller, or with `firmware` (an AVR ELF) that firmware running
+    in simavr (`rdbot.base.simavr.FirmwareBase`), its own clock paced like the world's.
+    """
     home = site.markers[site.kitchen_marker].pose
     world = World(Floor(site.walls(), site.meters_per_pixel), home, markers=site.markers.values(),
                   seed=seed, people=people)
-    base = BaseController(BaseConfig.from_settings(site.base_settings))
+    base: Controller = (BaseController(BaseConfig.from_settings(site.base_settings)) if firmware is None
+                        else FirmwareBase(firmware))
     hardware = sim_hardware(world)
     hands = WardHands(world, home)
     camera = CameraUplink(camera_url, camera_token) if camera_url else None
-    on_ready(f"virtual base ready on {link.name} (seed {seed}, {people} people, speed {speed}x)")
+    which = "" if firmware is None else f", firmware {firmware} in simavr"
+    on_ready(f"virtual base ready on {link.name} (seed {seed}, {people} people, speed {speed}x{which})")
     start = time.monotonic()
-    while duration_s is None or world.now < duration_s:
-        target = (time.monotonic() - start) * speed
-        while world.now < target:
-            run_once(base, hardware, link, world.now)
-            world.step(step_s)
-            hands.step()
-            for detection in world.take_detections():
-                if camera is not None:
-                    camera.send(detection)
-        time.sleep(max(0.0, start + world.now / speed - time.monotonic()))  # until the next step is due
+    try:
+        while duration_s is None or world.now < duration_s:
+            target = (time.monotonic() - start) * speed
+            while world.now < target:
+                run_once(base, hardware, link, world.now)
+                world.step(step_s)
+                hands.step()
+                for detection in world.take_detections():
+                    if camera is not None:
+                        camera.send(detection)
+            time.sleep(max(0.0, start + world.now / speed - time.monotonic()))  # until the next step is due
+    finally:
+        if isinstance(base, FirmwareBase):
+            base.close()
     return world
