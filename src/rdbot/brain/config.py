@@ -77,7 +77,11 @@ class BrainConfig:
 
     @classmethod
     def from_settings(cls, settings: Mapping[str, Any] | None) -> BrainConfig:
-        """The defaults overridden by a site's `[brain]` table; an unknown key is refused by name."""
+        """The defaults overridden by a site's `[brain]` table; an unknown key is refused by name.
+
+        Its `[brain.pins]` sub-table is the brain's wiring (`rdbot.brain.pins.BrainPins`), not a figure.
+        """
+        settings = {k: v for k, v in (settings or {}).items() if k != "pins"}
         if not settings:
             return cls()
         known = {f.name for f in dataclasses.fields(cls)}

@@ -208,6 +208,9 @@ def _register_realtime(subparsers: Any) -> None:
     brain.add_argument("--no-supervisor", action="store_true", help="run the brain loop in this process")
     brain.add_argument("--virtual-base", action="store_true",
                        help="the base on SERIAL is `rdbot base` (simulated): offer the dashboard's keypad")
+    brain.add_argument("--keypad", choices=("none", "gpio"), default="none",
+                       help="gpio: read the robot's 4×4 keypad on a Raspberry Pi's GPIO, pins from "
+                       "the site's [brain.pins] (default %(default)s)")
     brain.set_defaults(run=_brain)
     base = subparsers.add_parser(
         "base",
@@ -262,6 +265,8 @@ def _brain(args: argparse.Namespace) -> int:
     _check_serial(args.serial)
     _check_bindable(args.host, args.port)
     _check_accounts(data, site.rooms)
+    if args.keypad == "gpio":
+        _keypad_pins(site)
     if args.no_supervisor:
         return _brain_worker(args, site, data)
     return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
@@ -270,7 +275,20 @@ def _brain(args: argparse.Namespace) -> int:
 def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
     argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
             "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor"]
-    return argv + (["--virtual-base"] if args.virtual_base else [])
+    return argv + (["--virtual-base"] if args.virtual_base else []) + ["--keypad", args.keypad]
+
+
+def _keypad_pins(site: Any) -> Any:
+    """The keypad's pins, once this machine is known to have GPIO; a one-line CliError if not."""
+    from rdbot.brain.pins import BrainPins
+    from rdbot.run.gpio_keypad import KeypadUnavailable, default_factory
+
+    try:
+        pins = BrainPins.from_settings(site.brain_settings)
+        default_factory()
+    except (ValueError, KeypadUnavailable) as exc:
+        raise CliError(f"--keypad gpio: {exc}") from None
+    return pins
 
 
 def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
@@ -281,6 +299,12 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
     from rdbot.run.supervisor import Heartbeat
 
     beat = Heartbeat.from_env()
+    keypad = None
+    if args.keypad == "gpio":
+        from rdbot.run.gpio_keypad import GpioKeypad
+
+        pins = _keypad_pins(site)
+        keypad = lambda on_key: GpioKeypad(pins, on_key)  # noqa: E731 (built inside the brain's loop)
     link = _open_serial(args.serial)
 
     def ready(text: str) -> None:
@@ -289,7 +313,7 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
 
     try:
         asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port, heartbeat=beat,
-                                simulation=args.virtual_base, on_ready=ready))
+                                simulation=args.virtual_base, keypad=keypad, on_ready=ready))
     except OSError as exc:
         raise CliError(str(exc)) from None
     finally:

@@ -26,6 +26,7 @@ import urllib.parse
 import urllib.request
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from rdbot.base.controller import BaseConfig, BaseController
 from rdbot.base.hal import Controller, run_once
@@ -34,6 +35,7 @@ from rdbot.brain.core import BrainCore
 from rdbot.geometry import Detection
 from rdbot.protocol import LinkError, SerialLink
 from rdbot.run.actors import WardHands
+from rdbot.run.gpio_keypad import key_request
 from rdbot.run.service import BrainService
 from rdbot.run.supervisor import Heartbeat
 from rdbot.sim.floor import Floor
@@ -140,6 +142,7 @@ async def serve_brain(
     tick_s: float = 0.02,
     heartbeat: Heartbeat | None = None,
     simulation: bool = False,
+    keypad: Callable[[Callable[[str], None]], Any] | None = None,
     on_ready: Callable[[str], None] = print,
     log: Callable[[str], None] = lambda text: print(f"rdbot brain: {text}", file=sys.stderr, flush=True),
 ) -> None:
@@ -148,7 +151,9 @@ async def serve_brain(
     Returns when the web server is stopped (SIGINT/SIGTERM); raises `OSError` if it cannot
     serve on host:port, and whatever breaks a tick (the supervisor then restarts the process).
     `simulation` says the base on the line is a simulated one (`rdbot base`): the dashboard
-    shows it and offers its virtual keypad.
+    shows it and offers its virtual keypad. `keypad` builds the robot's own keypad (a
+    `rdbot.run.gpio_keypad.GpioKeypad`) from the callback its keys go to, from its own thread:
+    each becomes the brain request the virtual keypad sends.
     """
     import uvicorn
 
@@ -168,6 +173,13 @@ async def serve_brain(
             if not failed.done():
                 failed.set_exception(exc)
 
+    def submit_key(key: str) -> None:
+        try:
+            service.tick(requests=(key_request(key),))
+        except Exception as exc:  # as a broken tick on bytes: a panic reset
+            if not failed.done():
+                failed.set_exception(exc)
+
     line = _Line(link, loop, on_bytes, log)
     core = BrainCore(site, restored=store.restore(), last_pose=store.restore_pose())
     service = BrainService(site, core, store, line, time.monotonic, simulation=simulation)
@@ -184,6 +196,9 @@ async def serve_brain(
     gc.collect()
     gc.freeze()  # what start-up built (site, grid, app) lives forever: no full collection walks it again
     tasks = {asyncio.create_task(ticker()), asyncio.create_task(server.serve()), failed}
+    pad = keypad(lambda key: loop.call_soon_threadsafe(submit_key, key)) if keypad is not None else None
+    if pad is not None:
+        pad.start()
     try:
         while not server.started and not any(t.done() for t in tasks):
             await asyncio.sleep(0.05)
@@ -197,6 +212,8 @@ async def serve_brain(
         if not server.started:
             raise OSError(f"cannot serve the dashboard on {host}:{port} (in use, or not an address here)")
     finally:
+        if pad is not None:
+            pad.close()
         for task in tasks:
             task.cancel()
         line.close()
