@@ -5,7 +5,7 @@ CFLAGS += -std=c11 -Wall -Wextra -Wno-unused-parameter
 LDLIBS = -lsimavr -lelf
 
 BUILD = build
-SRC = rdsim.c board.c i2c.c
+SRC = rdsim.c board.c i2c.c timers.c
 
 $(BUILD)/rdsim: $(SRC) board.h | $(BUILD)
 	$(CC) $(CFLAGS) -o $@ $(SRC) $(LDLIBS)

@@ -98,7 +98,7 @@ static void servo_pin(avr_irq_t *irq, uint32_t value, void *param)
 
 /* The pulse OC1B makes, from Timer1's registers (ATmega328P datasheet, 16-bit Timer/Counter1): in a
  * PWM mode with COM1B set, the high time and period in CPU cycles; 0 when OC1B is not a PWM.
- * (simavr 1.6's Timer1 does not re-read ICR1 nor OCR1B in mode 14, so its pin is not trusted.) */
+ * (simavr 1.6's timer waveforms are approximate: see timers.c.) */
 static int oc1b_pulse(avr_t *avr, uint64_t *high, uint64_t *period)
 {
 	static const unsigned prescale[8] = { 0, 1, 8, 64, 256, 1024, 0, 0 };

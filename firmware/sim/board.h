@@ -67,6 +67,7 @@ void board_uart_feed(board_t *b, const uint8_t *data, unsigned len);
 void board_report(board_t *b, char *out, unsigned size);
 
 void i2c_init(board_t *b);
+void timers_fix(avr_t *avr);
 void lcd_lines(const hd44780_t *lcd, uint8_t line1[16], uint8_t line2[16]);
 
 #endif

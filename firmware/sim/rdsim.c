@@ -24,6 +24,7 @@
 #include <simavr/sim_avr.h>
 #include <simavr/sim_elf.h>
 #include <simavr/sim_cycle_timers.h>
+#include <simavr/avr_extint.h>
 #include "board.h"
 
 #define EM_AVR 83
@@ -321,6 +322,12 @@ int main(int argc, char **argv)
 	avr->vcc = avr->avcc = 5000;  /* the Uno's 5 V rail is the ADC's AVcc reference */
 	avr->aref = 5000;
 	avr->sleep = idle;
+	/* simavr polls INT0/INT1 (PD2, PD3) every cycle while the pin is low in the low-level mode,
+	 * ISC = 0, the reset default, enabled in EIMSK or not: PD3 is the left motor's PWM, so a
+	 * stopped motor would cost a callback a cycle. A low-level INT0/INT1 is then an edge. */
+	avr_extint_set_strict_lvl_trig(avr, 0, 0);
+	avr_extint_set_strict_lvl_trig(avr, 1, 0);
+	timers_fix(avr);
 	avr->log = LOG_WARNING;
 	board_init(&board, avr);
 	board.imu_present = imu;

@@ -1,0 +1,99 @@
+"""Hardware-in-the-loop benchmark: simavr's speed running a firmware, busy-polling and sleeping.
+
+Run: python bench/hil.py [--seconds S] [--elf FIRMWARE.elf]. Builds firmware/sim and the test
+sketch firmware/sim/test/boardtest, then runs the sketch for S simulated seconds (default 5) four
+ways: its loop() busy-polling the UART, or sleeping (SLEEP_MODE_IDLE) between Timer0's ticks; each
+in 100 ms runs of the harness, and in 5 ms ticks through FirmwareBase (the lock-step runner's
+step, sensors set and outputs read each time). Prints simulated seconds per wall second (the
+real-time factor) and effective MHz (AVR cycles per wall second), both sides of each ratio in
+the same run; a real Uno is 1x, 16 MHz. With --elf, the same for that firmware (e.g.
+firmware/base/build/base.elf) as it runs by itself, no command sent.
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import tempfile
+import time
+from pathlib import Path
+
+from rdbot.base.hal import Readings
+from rdbot.base.simavr import F_CPU, SIM_DIR, FirmwareBase, Harness
+
+SKETCH = SIM_DIR / "test" / "boardtest"
+CHUNK_S = 0.1
+TICK_S = 0.005
+READINGS = Readings(80, 90, 150, 200, 120, False, 80)
+
+
+def _build_sketch(out: Path) -> Path:
+    subprocess.run(["make", "-s", "-C", str(SKETCH), f"OBJDIR={out}"], check=True, capture_output=True)
+    return out / "boardtest_.elf"
+
+
+def _harness_run(elf: Path, seconds: float, sleepy: bool) -> float:
+    """Wall seconds for `seconds` of simulated time in CHUNK_S runs (after a 0.3 s start-up)."""
+    harness = Harness(elf)
+    try:
+        harness.run(round(0.3 * F_CPU))
+        if sleepy:
+            harness.exchange(["uart 7a"])  # 'z': sleep between loop()s
+            harness.run(round(0.01 * F_CPU))
+        chunk = round(CHUNK_S * F_CPU)
+        start = time.perf_counter()
+        for _ in range(round(seconds / CHUNK_S)):
+            harness.run(chunk)
+        return time.perf_counter() - start
+    finally:
+        harness.close()
+
+
+def _ticked(elf: Path, seconds: float, sleepy: bool) -> float:
+    """Wall seconds for `seconds` of FirmwareBase.tick every TICK_S (after a 0.3 s start-up)."""
+    base = FirmwareBase(elf)
+    try:
+        now = 0.0
+        while now < 0.3:
+            base.tick(now, b"", READINGS)
+            now += TICK_S
+        base.tick(now, b"z" if sleepy else b"", READINGS)
+        start = time.perf_counter()
+        for _ in range(round(seconds / TICK_S)):
+            now += TICK_S
+            base.tick(now, b"", READINGS)
+        return time.perf_counter() - start
+    finally:
+        base.close()
+
+
+def _row(name: str, sim_s: float, wall_s: float) -> None:
+    print(f"  {name:44} {sim_s:5.1f} s in {wall_s:6.2f} s wall: {sim_s / wall_s:6.2f}x real time, "
+          f"{sim_s * F_CPU / wall_s / 1e6:6.1f} MHz")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--seconds", type=float, default=5.0, help="simulated seconds per run (default 5)")
+    parser.add_argument("--elf", type=Path, default=None, help="also measure this firmware")
+    args = parser.parse_args()
+    subprocess.run(["make", "-s", "-C", str(SIM_DIR)], check=True)
+    with tempfile.TemporaryDirectory(prefix="rdbot-hil-") as tmp:
+        elf = _build_sketch(Path(tmp))
+        s = args.seconds
+        print(f"simavr (ATmega328P at 16 MHz) running firmware/sim/test/boardtest, {s:g} simulated s a row")
+        busy, sleepy = _harness_run(elf, s, False), _harness_run(elf, s, True)
+        _row("busy loop(), 100 ms runs", s, busy)
+        _row("sleeping loop() (SLEEP_MODE_IDLE), 100 ms runs", s, sleepy)
+        print(f"  sleeping / busy: {busy / sleepy:.1f}x faster")
+        busy_t, sleepy_t = _ticked(elf, s, False), _ticked(elf, s, True)
+        _row("busy loop(), FirmwareBase.tick every 5 ms", s, busy_t)
+        _row("sleeping loop(), FirmwareBase.tick every 5 ms", s, sleepy_t)
+        print(f"  5 ms ticks / 100 ms runs, wall time: busy {busy_t / busy:.2f}x, "
+              f"sleeping {sleepy_t / sleepy:.2f}x")
+        if args.elf is not None:
+            _row(f"{args.elf.name}, by itself, 100 ms runs", s, _harness_run(args.elf, s, False))
+
+
+if __name__ == "__main__":
+    main()
