@@ -7,7 +7,10 @@
  *   run CYCLES -> "ok <report>" after CYCLES of simulated time;  state -> "ok <report>";  quit
  * Bad commands answer "err <why>" and change nothing. --pty bridges UART0 to a pseudo-terminal
  * (its path is in the "ready" line) instead of the "uart" command and the report's "tx=";
- * --realtime runs the AVR paced to the wall clock by itself ("run" is refused).
+ * --realtime runs the AVR paced to the wall clock by itself ("run" is refused), until killed
+ * (its stdin may be closed: the sensors then keep their values), so that
+ *   rdsim --pty --realtime base.elf   and   rdbot brain --serial /dev/pts/N
+ * are the brain and the flashed program, as over a real Uno's USB.
  * A missing or non-AVR FIRMWARE is refused with one line and exit status 2. */
 #define _XOPEN_SOURCE 700
 #define _DEFAULT_SOURCE
@@ -264,13 +267,15 @@ static double wall_s(void)
 static void run_realtime(void)
 {
 	double start = wall_s();
+	int control = 1;  /* stdin still open: without it the AVR runs on, unchanged, until killed */
 	fcntl(0, F_SETFL, O_NONBLOCK);
 	for (;;) {
-		struct pollfd fds[2] = { { .fd = 0, .events = POLLIN }, { .fd = board.pty_fd, .events = POLLIN } };
+		struct pollfd fds[2] = { { .fd = control ? 0 : -1, .events = POLLIN },
+		                         { .fd = board.pty_fd, .events = POLLIN } };
 		double ahead = (double)deadline / F_CPU_HZ - (wall_s() - start);
-		poll(fds, board.pty_fd >= 0 ? 2 : 1, ahead > 0 ? (int)(ahead * 1000) : 0);
+		poll(fds, 2, ahead > 0 ? (int)(ahead * 1000) : 0);
 		if ((fds[0].revents & (POLLIN | POLLHUP)) && !read_commands())
-			return;
+			control = 0;
 		avr_cycle_count_t due = (avr_cycle_count_t)((wall_s() - start) * F_CPU_HZ);
 		if (due > deadline + SLICE_CYCLES) {
 			deadline = due;

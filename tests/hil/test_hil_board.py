@@ -154,3 +154,21 @@ def test_refuses_what_is_not_an_avr_elf(rdsim: Path, path: str, says: str) -> No
     assert done.stdout == ""
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and says in lines[0]
+
+
+def test_realtime_on_a_pty_as_a_brain_would_see_it(rdsim: Path, boardtest_elf: Path) -> None:
+    """`rdsim --pty --realtime`: the AVR on the wall clock, a serial client talking to it, stdin closed."""
+    proc = subprocess.Popen([str(rdsim), "--pty", "--realtime", str(boardtest_elf)], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True)
+    try:
+        assert proc.stdout is not None and proc.stdin is not None
+        ready = proc.stdout.readline()
+        path = ready.split("pty=")[1].strip()
+        proc.stdin.close()  # no control channel: the firmware runs on by itself
+        port = serial.Serial(path, 115200, timeout=10)  # its open may flush a "READY" already sent
+        port.write(b"eA")
+        assert port.read_until(b"B").endswith(b"B")
+        port.close()
+    finally:
+        proc.kill()
+        proc.wait()
