@@ -165,9 +165,14 @@ def test_realtime_on_a_pty_as_a_brain_would_see_it(rdsim: Path, boardtest_elf: P
         ready = proc.stdout.readline()
         path = ready.split("pty=")[1].strip()
         proc.stdin.close()  # no control channel: the firmware runs on by itself
-        port = serial.Serial(path, 115200, timeout=10)  # its open may flush a "READY" already sent
-        port.write(b"eA")
-        assert port.read_until(b"B").endswith(b"B")
+        port = serial.Serial(path, 115200, timeout=0.5)  # its open may flush a "READY" already sent
+        heard = b""
+        for _ in range(40):  # bytes sent before the sketch's Serial.begin() are lost, as on an Uno
+            port.write(b"eA")
+            heard += port.read_until(b"B")
+            if heard.endswith(b"B"):
+                break
+        assert heard.endswith(b"B"), heard
         port.close()
     finally:
         proc.kill()
