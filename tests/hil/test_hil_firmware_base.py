@@ -132,3 +132,19 @@ def test_rdbot_base_refuses_a_bad_firmware(tmp_path: Path) -> None:
     os.close(slave)
     assert done.returncode == 2
     assert done.stderr.strip().count("\n") == 0 and "not an ELF" in done.stderr
+
+
+def test_the_lock_step_runner_takes_the_firmware_as_its_base(boardtest_elf: Path, tmp_path: Path) -> None:
+    from rdbot.run.lockstep import SimOptions, Simulation
+
+    options = SimOptions(firmware=boardtest_elf, scripted=False)
+    sim = Simulation(demo_site(), tmp_path / "rdbot.sqlite", options)
+    try:
+        assert isinstance(sim.base, FirmwareBase)
+        sim.run_for(1.0)
+        assert sim.base.cycles == round(sim.world.now * 16_000_000) - round(0.005 * 16_000_000)
+        assert sim.base.protocol_stats.packets > 0  # the brain's commands reached the UART
+        assert sim.world.lcd == ("boardtest       ", " " * 16)  # the sketch's LCD, on the simulated robot
+    finally:
+        sim.close()
+    assert sim.base._harness._proc.poll() is not None  # noqa: SLF001 (closing the run stops simavr)
