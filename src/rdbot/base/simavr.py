@@ -62,7 +62,8 @@ class Harness:
 
     def __init__(self, elf: str | Path, *, pty: bool = False, imu: bool = True) -> None:
         argv = [str(harness_binary()), *(["--pty"] if pty else []), *([] if imu else ["--no-imu"]), str(elf)]
-        self.log = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115 (lives as long as the process) simavr's own errors, never a pipe that could fill
+        # simavr's own errors go to a file, never a pipe that could fill and block it; kept while it runs
+        self.log = tempfile.TemporaryFile(mode="w+")  # noqa: SIM115
         self._proc = subprocess.Popen(argv, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                                       stderr=self.log, text=True, bufsize=1)
         ready = self._proc.stdout.readline() if self._proc.stdout else ""
@@ -99,26 +100,20 @@ class Harness:
 
     def close(self) -> None:
         """Stop the process."""
-        if self._proc.poll() is None:
+        proc = self._proc
+        if proc.poll() is None:
             try:
-                self.exchange_quiet("quit")
-                self._proc.wait(timeout=2)
-            except (subprocess.TimeoutExpired, FirmwareError):
-                self._proc.kill()
-                self._proc.wait()
-        for stream in (self._proc.stdin, self._proc.stdout):
+                assert proc.stdin is not None
+                proc.stdin.write("quit\n")
+                proc.stdin.flush()
+                proc.wait(timeout=2)
+            except (BrokenPipeError, OSError, subprocess.TimeoutExpired):
+                proc.kill()
+                proc.wait()
+        for stream in (proc.stdin, proc.stdout):
             if stream is not None:
                 stream.close()
         self.log.close()
-
-    def exchange_quiet(self, command: str) -> None:
-        """Send one command that has no reply (`quit`)."""
-        assert self._proc.stdin is not None
-        try:
-            self._proc.stdin.write(command + "\n")
-            self._proc.stdin.flush()
-        except (BrokenPipeError, OSError):
-            pass
 
 
 @dataclass(frozen=True, slots=True)

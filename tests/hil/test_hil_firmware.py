@@ -1,0 +1,125 @@
+"""R.D's firmware (firmware/base, issue 14) in simavr: the wire, the watchdog, the LCD, the hatch, a delivery.
+
+These run once firmware/base is on the branch (`make -C firmware/base` must then build it);
+before that they are skipped, saying so. The base's pins and devices are BOARD.md's.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from rdbot.base.hal import Readings
+from rdbot.base.simavr import SIM_DIR, FirmwareBase
+from rdbot.protocol import Action, Command, Decoder, Telemetry
+from rdbot.run import scenario
+from rdbot.run.lockstep import SimOptions
+from rdbot.sites import demo_site
+
+BASE_DIR = SIM_DIR.parent / "base"
+VECTORS = Path(__file__).resolve().parents[2] / "src" / "rdbot" / "protocol" / "golden_vectors.json"
+GOLDEN = json.loads(VECTORS.read_text())
+TICK_S = 0.001
+IDLE = Readings(200, 200, 200, 200, 0, True, None)
+SETTLE_S = 3.0  # past the gyro's bias calibration at start, heartbeats keeping the watchdog fed
+
+
+@pytest.fixture(scope="module")
+def base_elf(rdsim: Path) -> Path:
+    if not (BASE_DIR / "Makefile").exists():
+        pytest.skip("firmware/base is not on this branch yet (issue 14): nothing to run in simavr")
+    done = subprocess.run(["make", "-C", str(BASE_DIR)], capture_output=True, text=True)
+    assert done.returncode == 0, done.stdout[-2000:] + done.stderr[-2000:]
+    return BASE_DIR / "build" / "base.elf"
+
+
+class Uno:
+    """The firmware on 1 ms ticks: sends commands, collects its telemetry and each tick's outputs."""
+
+    def __init__(self, elf: Path, readings: Readings = IDLE) -> None:
+        self.base = FirmwareBase(elf)
+        self.readings = readings
+        self.now = 0.0
+        self.decoder = Decoder(Telemetry)
+        self.packets: list[tuple[float, Telemetry, bytes]] = []
+        self.outputs = self.base.tick(0.0, b"", readings)
+        self._raw = b""
+
+    def run(self, seconds: float, send: bytes = b"", heartbeat_s: float | None = None) -> None:
+        end, next_beat = self.now + seconds, self.now
+        while self.now < end - 1e-9:
+            self.now += TICK_S
+            if heartbeat_s is not None and self.now >= next_beat:
+                send += Command(Action.HEARTBEAT).to_bytes()
+                next_beat += heartbeat_s
+            self.outputs = self.base.tick(self.now, send, self.readings)
+            send = b""
+            if self.outputs.tx:
+                self._raw += self.outputs.tx
+                for packet in self.decoder.feed(self.outputs.tx):
+                    self.packets.append((self.now, packet, packet.to_bytes()))
+
+    def close(self) -> None:
+        self.base.close()
+
+
+@pytest.fixture
+def uno(base_elf: Path):
+    u = Uno(base_elf)
+    u.run(SETTLE_S, heartbeat_s=0.5)
+    yield u
+    u.close()
+
+
+def test_telemetry_at_20_hz_with_good_crcs(base_elf: Path) -> None:
+    u = Uno(base_elf, Readings(123, 45, 200, 67, 0, True, None))
+    try:
+        u.run(SETTLE_S, heartbeat_s=0.5)
+        before = len(u.packets)
+        u.run(2.0, heartbeat_s=0.5)
+        assert abs((len(u.packets) - before) - 40) <= 1
+        assert u.decoder.stats.crc_failures == 0 and u.decoder.stats.dropped_bytes == 0
+        last = u.packets[-1][1]
+        assert (last.left, last.right, last.front, last.back, last.button) == (123, 45, 200, 67, 1)
+    finally:
+        u.close()
+
+
+def test_the_golden_idle_packet(uno: Uno) -> None:
+    golden = next(v for v in GOLDEN["telemetry"] if v["name"].startswith("idle at the base"))
+    expected = bytes.fromhex(golden["hex"])
+    sent = uno.packets[-1][2]
+    assert sent[:10] == expected[:10]  # header, distances, heading, button, event, distance (not the battery)
+
+
+def test_the_watchdog_stops_the_motors_3_s_after_the_last_packet(uno: Uno) -> None:
+    last_packet = uno.now + TICK_S
+    uno.run(0.5, send=Command(Action.FWD, 150).to_bytes())
+    assert uno.outputs.left.pwm > 0 and uno.outputs.right.pwm > 0
+    while uno.outputs.left.pwm or uno.outputs.right.pwm:
+        uno.run(TICK_S)
+        assert uno.now - last_packet < 3.2, "the motors never stopped"
+    assert abs((uno.now - last_packet) - 3.0) <= 0.05
+
+
+def test_unlock_shows_entrez_le_code_and_the_servo_moves(uno: Uno) -> None:
+    assert uno.base.report["servo_us"] and abs(float(uno.base.report["servo_us"]) - 500) <= 1  # locked
+    uno.run(0.3, send=Command(Action.UNLOCK, 123456).to_bytes(), heartbeat_s=0.5)
+    assert uno.outputs.lcd[0].rstrip() == "Entrez le code"
+    uno.run(0.3, send=Command(Action.OPEN_SERVO, 0).to_bytes(), heartbeat_s=0.5)
+    assert abs(float(uno.base.report["servo_us"]) - 1500) <= 1  # unlocked: 90 degrees
+    assert uno.outputs.servo_deg == 90
+
+
+def test_a_delivery_with_the_firmware_as_the_base(base_elf: Path, tmp_path: Path) -> None:
+    sim = scenario.simulation(demo_site(), tmp_path, SimOptions(seed=3, orders=("F-030",), firmware=base_elf))
+    try:
+        result = scenario.run(sim)
+    finally:
+        sim.close()
+    assert result["delivered"] == 1, result["deliveries"]
+    assert result["collisions"] == 0, result["collision_log"]
+    assert result["final_state"] == "MISSION_IDLE"
