@@ -6,8 +6,9 @@ ways: its loop() busy-polling the UART, or sleeping (SLEEP_MODE_IDLE) between Ti
 in 100 ms runs of the harness, and in 5 ms ticks through FirmwareBase (the lock-step runner's
 step, sensors set and outputs read each time). Prints simulated seconds per wall second (the
 real-time factor) and effective MHz (AVR cycles per wall second), both sides of each ratio in
-the same run; a real Uno is 1x, 16 MHz. With --elf, the same for that firmware (e.g.
-firmware/base/build/base.elf) as it runs by itself, no command sent.
+the same run; a real Uno is 1x, 16 MHz. With --elf (e.g. firmware/base/build/base.elf), that
+firmware as it runs by itself, and one lock-step delivery (floor-f, seed 3, room F-030) with it as
+the base next to the same delivery with the Python base: simulated s, wall s, real-time factor.
 """
 
 from __future__ import annotations
@@ -17,9 +18,13 @@ import subprocess
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 from rdbot.base.hal import Readings
 from rdbot.base.simavr import F_CPU, SIM_DIR, FirmwareBase, Harness
+from rdbot.run import scenario
+from rdbot.run.lockstep import SimOptions
+from rdbot.sites import demo_site
 
 SKETCH = SIM_DIR / "test" / "boardtest"
 CHUNK_S = 0.1
@@ -93,6 +98,19 @@ def main() -> None:
               f"sleeping {sleepy_t / sleepy:.2f}x")
         if args.elf is not None:
             _row(f"{args.elf.name}, by itself, 100 ms runs", s, _harness_run(args.elf, s, False))
+            print("one lock-step delivery (floor-f, seed 3, F-030):")
+            for name, firmware in (("Python base", None), (f"{args.elf.name} in simavr", args.elf)):
+                result = _delivery(Path(tmp) / name.split()[0], firmware)
+                print(f"  {name:44} {result['delivered']} delivered, {result['collisions']} collisions: "
+                      f"{result['sim_s']:.0f} s in {result['wall_s']:.1f} s wall, {result['rtf']}x real time")
+
+
+def _delivery(data: Path, firmware: Path | None) -> dict[str, Any]:
+    sim = scenario.simulation(demo_site(), data, SimOptions(seed=3, orders=("F-030",), firmware=firmware))
+    try:
+        return scenario.run(sim)
+    finally:
+        sim.close()
 
 
 if __name__ == "__main__":

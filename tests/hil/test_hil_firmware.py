@@ -1,12 +1,14 @@
 """R.D's firmware (firmware/base, issue 14) in simavr: the wire, the watchdog, the LCD, the hatch, a delivery.
 
 These run once firmware/base is on the branch (`make -C firmware/base` must then build it);
-before that they are skipped, saying so. The base's pins and devices are BOARD.md's.
+before that they are skipped, saying so; RDBOT_BASE_ELF names an ELF built elsewhere instead.
+The base's pins and devices are BOARD.md's.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 from pathlib import Path
 
@@ -29,6 +31,8 @@ SETTLE_S = 3.0  # past the gyro's bias calibration at start, heartbeats keeping 
 
 @pytest.fixture(scope="module")
 def base_elf(rdsim: Path) -> Path:
+    if os.environ.get("RDBOT_BASE_ELF"):
+        return Path(os.environ["RDBOT_BASE_ELF"])
     if not (BASE_DIR / "Makefile").exists():
         pytest.skip("firmware/base is not on this branch yet (issue 14): nothing to run in simavr")
     done = subprocess.run(["make", "-C", str(BASE_DIR)], capture_output=True, text=True)
@@ -83,7 +87,9 @@ def test_telemetry_at_20_hz_with_good_crcs(base_elf: Path) -> None:
         assert abs((len(u.packets) - before) - 40) <= 1
         assert u.decoder.stats.crc_failures == 0 and u.decoder.stats.dropped_bytes == 0
         last = u.packets[-1][1]
-        assert (last.left, last.right, last.front, last.back, last.button) == (123, 45, 200, 67, 1)
+        measured = (last.left, last.right, last.front, last.back)
+        assert all(abs(m - cm) <= 1 for m, cm in zip(measured, (123, 45, 200, 67), strict=True)), measured
+        assert last.button == 1  # echo timing by micros(): its 4 us steps can cost the last centimetre
     finally:
         u.close()
 

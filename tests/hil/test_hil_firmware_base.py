@@ -76,7 +76,7 @@ def test_conversions() -> None:
     assert [servo_degrees(us) for us in (0, 400, 500, 1500, 2500, 3000)] == [None, 0, 0, 90, 180, 180]
     assert lcd_text("48c96921" + "20" * 12) == "H?i!" + " " * 12
     divider = BatteryDivider(ratio=3.0, empty_v=6.0, full_v=8.4)
-    assert [divider.pin_mv(p) for p in (None, 0, 50, 100)] == [0, 2000, 2400, 2800]
+    assert [divider.pin_mv(p) for p in (None, 0, 50, 100)] == [0, 2000, 2400, 2800]  # 6.0-8.4 V over 3
 
 
 def test_missing_firmware_is_one_line() -> None:

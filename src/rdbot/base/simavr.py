@@ -121,7 +121,7 @@ class BatteryDivider:
     """The divider on A1 and the pack's empty and full voltages: they must match firmware/base's header."""
 
     ratio: float = 3.0     # pack volts per pin volt (e.g. 20 kΩ over 10 kΩ)
-    empty_v: float = 6.0   # 2S Li-ion: 3.0 V a cell
+    empty_v: float = 6.6   # 2S Li-ion: 3.3 V a cell
     full_v: float = 8.4    # 4.2 V a cell
 
     def pin_mv(self, percent: int | None) -> int:
