@@ -14,6 +14,7 @@ the base next to the same delivery with the Python base: simulated s, wall s, re
 from __future__ import annotations
 
 import argparse
+import resource
 import subprocess
 import tempfile
 import time
@@ -37,9 +38,19 @@ def _build_sketch(out: Path) -> Path:
     return out / "boardtest_.elf"
 
 
-def _harness_run(elf: Path, seconds: float, sleepy: bool) -> float:
-    """Wall seconds for `seconds` of simulated time in CHUNK_S runs (after a 0.3 s start-up)."""
+def _child_cpu_s() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _harness_run(elf: Path, seconds: float, sleepy: bool) -> tuple[float, float]:
+    """Wall seconds, and simavr's CPU seconds, for `seconds` of simulated time in CHUNK_S runs.
+
+    The CPU time is the harness process's whole life (its 0.3 s start-up included): on a machine
+    shared with other work it is the fairer figure, the wall time the one a user waits.
+    """
     harness = Harness(elf)
+    cpu = _child_cpu_s()
     try:
         harness.run(round(0.3 * F_CPU))
         if sleepy:
@@ -49,9 +60,10 @@ def _harness_run(elf: Path, seconds: float, sleepy: bool) -> float:
         start = time.perf_counter()
         for _ in range(round(seconds / CHUNK_S)):
             harness.run(chunk)
-        return time.perf_counter() - start
+        wall = time.perf_counter() - start
     finally:
         harness.close()
+    return wall, _child_cpu_s() - cpu
 
 
 def _ticked(elf: Path, seconds: float, sleepy: bool) -> float:
@@ -72,9 +84,10 @@ def _ticked(elf: Path, seconds: float, sleepy: bool) -> float:
         base.close()
 
 
-def _row(name: str, sim_s: float, wall_s: float) -> None:
-    print(f"  {name:44} {sim_s:5.1f} s in {wall_s:6.2f} s wall: {sim_s / wall_s:6.2f}x real time, "
-          f"{sim_s * F_CPU / wall_s / 1e6:6.1f} MHz")
+def _row(name: str, sim_s: float, wall_s: float, cpu_s: float | None = None) -> None:
+    cpu = "" if cpu_s is None else f"; per CPU s of simavr {(sim_s + 0.3) / cpu_s:6.2f}x"
+    print(f"  {name:48} {sim_s:4.1f} s in {wall_s:6.2f} s wall: {sim_s / wall_s:6.2f}x real time, "
+          f"{sim_s * F_CPU / wall_s / 1e6:6.1f} MHz{cpu}")
 
 
 def main() -> None:
@@ -87,9 +100,9 @@ def main() -> None:
         elf = _build_sketch(Path(tmp))
         s = args.seconds
         print(f"simavr (ATmega328P at 16 MHz) running firmware/sim/test/boardtest, {s:g} simulated s a row")
-        busy, sleepy = _harness_run(elf, s, False), _harness_run(elf, s, True)
-        _row("busy loop(), 100 ms runs", s, busy)
-        _row("sleeping loop() (SLEEP_MODE_IDLE), 100 ms runs", s, sleepy)
+        (busy, busy_cpu), (sleepy, sleepy_cpu) = _harness_run(elf, s, False), _harness_run(elf, s, True)
+        _row("busy loop(), 100 ms runs", s, busy, busy_cpu)
+        _row("sleeping loop() (SLEEP_MODE_IDLE), 100 ms runs", s, sleepy, sleepy_cpu)
         print(f"  sleeping / busy: {busy / sleepy:.1f}x faster")
         busy_t, sleepy_t = _ticked(elf, s, False), _ticked(elf, s, True)
         _row("busy loop(), FirmwareBase.tick every 5 ms", s, busy_t)
@@ -97,20 +110,26 @@ def main() -> None:
         print(f"  5 ms ticks / 100 ms runs, wall time: busy {busy_t / busy:.2f}x, "
               f"sleeping {sleepy_t / sleepy:.2f}x")
         if args.elf is not None:
-            _row(f"{args.elf.name}, by itself, 100 ms runs", s, _harness_run(args.elf, s, False))
+            _row(f"{args.elf.name}, by itself, 100 ms runs", s, *_harness_run(args.elf, s, False))
             print("one lock-step delivery (floor-f, seed 3, F-030):")
             for name, firmware in (("Python base", None), (f"{args.elf.name} in simavr", args.elf)):
-                result = _delivery(Path(tmp) / name.split()[0], firmware)
-                print(f"  {name:44} {result['delivered']} delivered, {result['collisions']} collisions: "
-                      f"{result['sim_s']:.0f} s in {result['wall_s']:.1f} s wall, {result['rtf']}x real time")
+                result, cpu_s = _delivery(Path(tmp) / name.split()[0], firmware)
+                print(f"  {name:48} {result['delivered']} delivered, {result['collisions']} collisions: "
+                      f"{result['sim_s']:.0f} s in {result['wall_s']:.1f} s wall, {result['rtf']}x real time;"
+                      f" per CPU s {result['sim_s'] / cpu_s:.1f}x")
 
 
-def _delivery(data: Path, firmware: Path | None) -> dict[str, Any]:
+def _delivery(data: Path, firmware: Path | None) -> tuple[dict[str, Any], float]:
+    """The scenario's summary, and the CPU seconds it took (this process and simavr's)."""
+    mine = resource.getrusage(resource.RUSAGE_SELF)
+    cpu = mine.ru_utime + mine.ru_stime + _child_cpu_s()
     sim = scenario.simulation(demo_site(), data, SimOptions(seed=3, orders=("F-030",), firmware=firmware))
     try:
-        return scenario.run(sim)
+        result = scenario.run(sim)
     finally:
         sim.close()
+    mine = resource.getrusage(resource.RUSAGE_SELF)
+    return result, mine.ru_utime + mine.ru_stime + _child_cpu_s() - cpu
 
 
 if __name__ == "__main__":
