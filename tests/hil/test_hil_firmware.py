@@ -7,9 +7,12 @@ The base's pins and devices are BOARD.md's.
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import subprocess
+import sys
+import tty
 from pathlib import Path
 
 import pytest
@@ -129,3 +132,25 @@ def test_a_delivery_with_the_firmware_as_the_base(base_elf: Path, tmp_path: Path
     assert result["delivered"] == 1, result["deliveries"]
     assert result["collisions"] == 0, result["collision_log"]
     assert result["final_state"] == "MISSION_IDLE"
+
+
+def test_rdbot_base_runs_the_firmware_on_a_serial_line(base_elf: Path) -> None:
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2] / "src")}
+    done = subprocess.run(
+        [sys.executable, "-m", "rdbot", "base", "--serial", os.ttyname(slave), "--firmware", str(base_elf),
+         "--duration", "2", "--brain-url", "http://127.0.0.1:9"],
+        capture_output=True, text=True, env=env, timeout=300,
+    )
+    os.set_blocking(master, False)
+    sent = b""
+    with contextlib.suppress(BlockingIOError):
+        while chunk := os.read(master, 65536):
+            sent += chunk
+    os.close(master)
+    os.close(slave)
+    assert done.returncode == 0, done.stderr
+    decoder = Decoder(Telemetry)
+    packets = decoder.feed(sent)
+    assert len(packets) >= 30 and decoder.stats.crc_failures == 0  # 20 Hz for 2 simulated seconds
