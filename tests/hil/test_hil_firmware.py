@@ -126,7 +126,16 @@ def test_unlock_shows_entrez_le_code_and_the_servo_moves(uno: Uno) -> None:
 def test_a_delivery_with_the_firmware_as_the_base(base_elf: Path, tmp_path: Path) -> None:
     sim = scenario.simulation(demo_site(), tmp_path, SimOptions(seed=3, orders=("F-030",), firmware=base_elf))
     try:
-        result = scenario.run(sim)
+        watch = scenario.Scenario(sim)
+        shown: set[str] = set()  # the firmware's LCD, line 1, over the run
+
+        def enjoyed() -> bool:
+            shown.add(sim.world.lcd[0].rstrip())
+            return "Bon appetit !" in shown
+
+        assert sim.run_for(900.0, until=enjoyed)
+        assert {"Entrez le code", "Code OK!"} <= shown
+        result = watch.run()
     finally:
         sim.close()
     assert result["delivered"] == 1, result["deliveries"]
