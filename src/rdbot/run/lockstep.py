@@ -22,7 +22,6 @@ from typing import Any
 import numpy as np
 
 from rdbot.base.controller import BaseConfig, BaseController
-from rdbot.base.hal import Controller
 from rdbot.base.simavr import FirmwareBase
 from rdbot.brain.api import Actor, Message, Request, Role
 from rdbot.brain.core import BrainCore
@@ -72,7 +71,7 @@ class Simulation:
         self.world = World(
             floor, home, markers=site.markers.values(), params=params, seed=opts.seed, people=opts.people
         )
-        self.base: Controller = (
+        self.base: BaseController | FirmwareBase = (
             BaseController(BaseConfig.from_settings(site.base_settings)) if opts.firmware is None
             else FirmwareBase(opts.firmware)
         )
