@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rdbot.base.pins import Pinout
-from rdbot.base.settings import from_settings
+from rdbot.settings import from_settings
 from rdbot.protocol import NO_ECHO_CM, OBSTACLE_STOP_CM
 
 

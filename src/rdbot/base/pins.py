@@ -6,7 +6,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
-from rdbot.base.settings import from_settings
+from rdbot.settings import from_settings
 
 _ESP32 = ("sd_cs", "sd_mosi", "sd_sck", "sd_miso", "uart_tx", "uart_rx", "keypad_rows", "keypad_cols")
 

@@ -119,12 +119,17 @@ def _register_scenario(subparsers: Any) -> None:
                      help="keep the store in this folder (default: a temporary one)")
     run.add_argument("--json", type=Path, default=None, metavar="PATH",
                      help="also write the summary as JSON here")
+    run.add_argument("--base", choices=("python", "firmware"), default="python",
+                     help="the Python base controller or the firmware in simavr (default %(default)s)")
+    run.add_argument("--firmware", type=Path, default=None, metavar="ELF",
+                     help="the firmware for --base firmware (default firmware/base/build/base.elf)")
     run.set_defaults(run=_run)
 
 
 def _run(args: argparse.Namespace) -> int:
     import numpy as np
 
+    from rdbot.base.simavr import FirmwareError
     from rdbot.protocol import parse_faults
     from rdbot.run import scenario
     from rdbot.run.lockstep import SimOptions, parked_trolleys
@@ -147,15 +152,18 @@ def _run(args: argparse.Namespace) -> int:
     home = site.markers[site.kitchen_marker].pose
     options = SimOptions(
         seed=args.seed, people=args.people, obstacles=parked_trolleys(site, args.trolleys, rng, (home,)),
-        faults=faults, orders=rooms, battery_pct=args.battery,
+        faults=faults, orders=rooms, battery_pct=args.battery, firmware=_firmware(args),
     )
-    with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
-        sim = scenario.simulation(site, data or Path(tmp), options)
-        try:
-            bar = _bar if sys.stderr.isatty() else None
-            result = scenario.run(sim, max_sim_s=args.max_sim_s, progress=bar)
-        finally:
-            sim.close()
+    try:
+        with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
+            sim = scenario.simulation(site, data or Path(tmp), options)
+            try:
+                bar = _bar if sys.stderr.isatty() else None
+                result = scenario.run(sim, max_sim_s=args.max_sim_s, progress=bar)
+            finally:
+                sim.close()
+    except FirmwareError as exc:
+        raise CliError(f"--firmware: {exc}") from None
     if sys.stderr.isatty():
         print("\r" + " " * 60 + "\r", end="", file=sys.stderr)
     print(scenario.format_summary(result))
@@ -165,6 +173,17 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise CliError(f"cannot write --json {args.json}: {exc.strerror or exc}") from None
     return 0 if result["failed"] == 0 and result["unfinished"] == 0 and result["collisions"] == 0 else 1
+
+
+def _firmware(args: argparse.Namespace) -> Path | None:
+    """The ELF `--base firmware` runs (the built firmware/base by default); None for the Python base."""
+    if args.base == "python":
+        if args.firmware is not None:
+            raise CliError("--firmware goes with --base firmware: add it, or drop --firmware")
+        return None
+    from rdbot.base.simavr import SIM_DIR
+
+    return args.firmware if args.firmware is not None else SIM_DIR.parent / "base" / "build" / "base.elf"
 
 
 def _bar(done: float, total: float) -> None:
@@ -194,6 +213,9 @@ def _register_realtime(subparsers: Any) -> None:
     brain.add_argument("--no-supervisor", action="store_true", help="run the brain loop in this process")
     brain.add_argument("--virtual-base", action="store_true",
                        help="the base on SERIAL is `rdbot base` (simulated): offer the dashboard's keypad")
+    brain.add_argument("--keypad", choices=("none", "gpio"), default="none",
+                       help="gpio: read the robot's 4×4 keypad on a Raspberry Pi's GPIO, pins from "
+                       "the site's [brain.pins] (default %(default)s)")
     brain.set_defaults(run=_brain)
     base = subparsers.add_parser(
         "base",
@@ -213,6 +235,9 @@ def _register_realtime(subparsers: Any) -> None:
                       help="run this many times faster than real time (default %(default)s)")
     base.add_argument("--duration", type=float, default=None, metavar="S",
                       help="stop after this many simulated seconds (default: run until stopped)")
+    base.add_argument("--firmware", type=Path, default=None, metavar="ELF",
+                      help="run this AVR firmware (e.g. firmware/base/build/base.elf) in simavr as the base, "
+                      "in place of the Python base controller")
     base.set_defaults(run=_base)
 
 
@@ -246,6 +271,8 @@ def _brain(args: argparse.Namespace) -> int:
     _check_serial(args.serial)
     _check_bindable(args.host, args.port)
     _check_accounts(data, site.rooms)
+    if args.keypad == "gpio":
+        _keypad_pins(site)
     if args.no_supervisor:
         return _brain_worker(args, site, data)
     return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
@@ -255,7 +282,20 @@ def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
     argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
             "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor",
             *exposure_from_args(args).argv()]
-    return argv + (["--virtual-base"] if args.virtual_base else [])
+    return argv + (["--virtual-base"] if args.virtual_base else []) + ["--keypad", args.keypad]
+
+
+def _keypad_pins(site: Any) -> Any:
+    """The keypad's pins, once this machine is known to have GPIO; a one-line CliError if not."""
+    from rdbot.brain.pins import BrainPins
+    from rdbot.run.gpio_keypad import KeypadUnavailable, default_factory
+
+    try:
+        pins = BrainPins.from_settings(site.brain_settings)
+        default_factory()
+    except (ValueError, KeypadUnavailable) as exc:
+        raise CliError(f"--keypad gpio: {exc}") from None
+    return pins
 
 
 def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
@@ -266,6 +306,12 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
     from rdbot.run.supervisor import Heartbeat
 
     beat = Heartbeat.from_env()
+    keypad = None
+    if args.keypad == "gpio":
+        from rdbot.run.gpio_keypad import GpioKeypad
+
+        pins = _keypad_pins(site)
+        keypad = lambda on_key: GpioKeypad(pins, on_key)  # noqa: E731 (built inside the brain's loop)
     link = _open_serial(args.serial)
 
     def ready(text: str) -> None:
@@ -275,7 +321,7 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
     try:
         asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port, heartbeat=beat,
                                 simulation=args.virtual_base, exposure=exposure_from_args(args),
-                                on_ready=ready))
+                                keypad=keypad, on_ready=ready))
     except OSError as exc:
         raise CliError(str(exc)) from None
     finally:
@@ -358,6 +404,7 @@ def _check_counts(args: argparse.Namespace, *names: str) -> None:
 
 
 def _base(args: argparse.Namespace) -> int:
+    from rdbot.base.simavr import FirmwareError
     from rdbot.protocol import LinkError
     from rdbot.run.realtime import run_virtual_base
 
@@ -372,9 +419,12 @@ def _base(args: argparse.Namespace) -> int:
     try:
         run_virtual_base(site, link, camera_url=args.brain_url.rstrip("/") + "/aruco",
                          camera_token=args.camera_token, seed=args.seed, people=args.people,
-                         speed=args.speed, duration_s=args.duration, on_ready=lambda s: print(s, flush=True))
+                         speed=args.speed, duration_s=args.duration, firmware=args.firmware,
+                         on_ready=lambda s: print(s, flush=True))
     except LinkError as exc:
         raise CliError(f"the serial line failed: {exc}") from None
+    except FirmwareError as exc:
+        raise CliError(f"--firmware: {exc}") from None
     finally:
         link.close()
     return 0

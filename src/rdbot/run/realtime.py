@@ -26,13 +26,16 @@ import urllib.parse
 import urllib.request
 from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from rdbot.base.controller import BaseConfig, BaseController
-from rdbot.base.hal import run_once
+from rdbot.base.hal import Controller, run_once
+from rdbot.base.simavr import SimavrBase
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Detection
 from rdbot.protocol import LinkError, SerialLink
 from rdbot.run.actors import WardHands
+from rdbot.run.gpio_keypad import key_request
 from rdbot.run.service import BrainService
 from rdbot.run.supervisor import Heartbeat
 from rdbot.sim.floor import Floor
@@ -141,6 +144,7 @@ async def serve_brain(
     heartbeat: Heartbeat | None = None,
     simulation: bool = False,
     exposure: Exposure = LOCAL,
+    keypad: Callable[[Callable[[str], None]], Any] | None = None,
     on_ready: Callable[[str], None] = print,
     log: Callable[[str], None] = lambda text: print(f"rdbot brain: {text}", file=sys.stderr, flush=True),
 ) -> None:
@@ -150,6 +154,8 @@ async def serve_brain(
     serve on host:port, and whatever breaks a tick (the supervisor then restarts the process).
     `simulation` says the base on the line is a simulated one (`rdbot base`): the dashboard
     shows it and offers its virtual keypad. `exposure`: the Host names and the proxy, as `rdbot sim`'s.
+    `keypad` builds the robot's own keypad (a `rdbot.run.gpio_keypad.GpioKeypad`) from the callback
+    its keys go to, from its own thread: each becomes the brain request the virtual keypad sends.
     """
     import uvicorn
 
@@ -169,6 +175,13 @@ async def serve_brain(
             if not failed.done():
                 failed.set_exception(exc)
 
+    def submit_key(key: str) -> None:
+        try:
+            service.tick(requests=(key_request(key),))
+        except Exception as exc:  # as a broken tick on bytes: a panic reset
+            if not failed.done():
+                failed.set_exception(exc)
+
     line = _Line(link, loop, on_bytes, log)
     core = BrainCore(site, restored=store.restore(), last_pose=store.restore_pose())
     service = BrainService(site, core, store, line, time.monotonic, simulation=simulation)
@@ -185,6 +198,9 @@ async def serve_brain(
     gc.collect()
     gc.freeze()  # what start-up built (site, grid, app) lives forever: no full collection walks it again
     tasks = {asyncio.create_task(ticker()), asyncio.create_task(server.serve()), failed}
+    pad = keypad(lambda key: loop.call_soon_threadsafe(submit_key, key)) if keypad is not None else None
+    if pad is not None:
+        pad.start()
     try:
         while not server.started and not any(t.done() for t in tasks):
             await asyncio.sleep(0.05)
@@ -198,6 +214,8 @@ async def serve_brain(
         if not server.started:
             raise OSError(f"cannot serve the dashboard on {host}:{port} (in use, or not an address here)")
     finally:
+        if pad is not None:
+            pad.close()
         for task in tasks:
             task.cancel()
         line.close()
@@ -251,26 +269,37 @@ def run_virtual_base(
     speed: float = 1.0,
     step_s: float = 0.005,
     duration_s: float | None = None,
+    firmware: Path | None = None,
     on_ready: Callable[[str], None] = print,
 ) -> World:
-    """Drive the simulated robot with the real base controller on `link`, paced to the wall clock."""
+    """Drive the simulated robot with the base on `link`, paced to the wall clock.
+
+    The base is the Python base controller, or with `firmware` (an AVR ELF) that firmware running
+    in simavr (`rdbot.base.simavr.SimavrBase`), its own clock paced like the world's.
+    """
     home = site.markers[site.kitchen_marker].pose
     world = World(Floor(site.walls(), site.meters_per_pixel), home, markers=site.markers.values(),
                   seed=seed, people=people)
-    base = BaseController(BaseConfig.from_settings(site.base_settings))
+    base: Controller = (BaseController(BaseConfig.from_settings(site.base_settings)) if firmware is None
+                        else SimavrBase(firmware))
     hardware = sim_hardware(world)
     hands = WardHands(world, home)
     camera = CameraUplink(camera_url, camera_token) if camera_url else None
-    on_ready(f"virtual base ready on {link.name} (seed {seed}, {people} people, speed {speed}x)")
+    which = "" if firmware is None else f", firmware {firmware} in simavr"
+    on_ready(f"virtual base ready on {link.name} (seed {seed}, {people} people, speed {speed}x{which})")
     start = time.monotonic()
-    while duration_s is None or world.now < duration_s:
-        target = (time.monotonic() - start) * speed
-        while world.now < target:
-            run_once(base, hardware, link, world.now)
-            world.step(step_s)
-            hands.step()
-            for detection in world.take_detections():
-                if camera is not None:
-                    camera.send(detection)
-        time.sleep(max(0.0, start + world.now / speed - time.monotonic()))  # until the next step is due
+    try:
+        while duration_s is None or world.now < duration_s:
+            target = (time.monotonic() - start) * speed
+            while world.now < target:
+                run_once(base, hardware, link, world.now)
+                world.step(step_s)
+                hands.step()
+                for detection in world.take_detections():
+                    if camera is not None:
+                        camera.send(detection)
+            time.sleep(max(0.0, start + world.now / speed - time.monotonic()))  # until the next step is due
+    finally:
+        if isinstance(base, SimavrBase):
+            base.close()
     return world

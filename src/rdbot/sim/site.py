@@ -18,7 +18,7 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
-from rdbot.base.settings import from_settings
+from rdbot.settings import from_settings
 from rdbot.geometry import Pose
 from rdbot.sim.floor import Floor
 from rdbot.sim.scenery.obstacles import Box, Obstacle
