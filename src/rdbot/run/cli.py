@@ -13,6 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from rdbot.cli import CliError
+from rdbot.record.hooks import add_options as record_options
+from rdbot.record.hooks import check as check_record
+from rdbot.record.hooks import start as start_recording
 from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
 
 DEFAULT_ORDERS = "F-032,F-024,F-041"
@@ -50,12 +53,14 @@ def _register_sim(subparsers: Any) -> None:
                      help="pedestrians in the corridors (default %(default)s, whatever the site)")
     sim.add_argument("--demo", metavar="ROOMS", default=None,
                      help="let a scripted nurse and patients deliver to these rooms, e.g. F-032,F-024")
+    record_options(sim)
     sim.set_defaults(run=_sim)
 
 
 def _sim(args: argparse.Namespace) -> int:
     import asyncio
 
+    from rdbot.record.recorder import Recorder
     from rdbot.run.simserve import serve_sim
 
     _check_speed(args.speed)
@@ -65,11 +70,20 @@ def _sim(args: argparse.Namespace) -> int:
     data = data_folder(args.data)
     _check_bindable(args.host, args.port, any_port=True)
     _check_accounts(data, site.rooms)
+    check_record(args)
+    recorders: list[Any] = []
+
+    def record(sim: Any) -> None:
+        recorders.append(start_recording(Recorder.for_simulation(sim), args, say))
+
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
-                              people=args.people, demo_orders=demo, on_ready=lambda s: print(s, flush=True)))
+                              people=args.people, demo_orders=demo, on_ready=say, started=record))
     except OSError as exc:
         raise CliError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
+    finally:
+        for recorder in recorders:
+            recorder.close()
     return 0
 
 
@@ -115,6 +129,7 @@ def _register_scenario(subparsers: Any) -> None:
                      help="keep the store in this folder (default: a temporary one)")
     run.add_argument("--json", type=Path, default=None, metavar="PATH",
                      help="also write the summary as JSON here")
+    record_options(run, live=False)
     run.set_defaults(run=_run)
 
 
@@ -122,6 +137,7 @@ def _run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from rdbot.protocol import parse_faults
+    from rdbot.record.recorder import Recorder
     from rdbot.run import scenario
     from rdbot.run.lockstep import SimOptions, parked_trolleys
 
@@ -133,6 +149,7 @@ def _run(args: argparse.Namespace) -> int:
     data = data_folder(args.data) if args.data is not None else None
     if args.json is not None:
         _check_writable(args.json, "--json")
+    check_record(args)
     site = site_arg(args.site)
     rooms = _rooms(site, args.orders, "--orders")
     try:
@@ -147,10 +164,13 @@ def _run(args: argparse.Namespace) -> int:
     )
     with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
         sim = scenario.simulation(site, data or Path(tmp), options)
+        recorder = start_recording(Recorder.for_simulation(sim), args, _quiet) if args.record else None
         try:
             bar = _bar if sys.stderr.isatty() else None
             result = scenario.run(sim, max_sim_s=args.max_sim_s, progress=bar)
         finally:
+            if recorder is not None:
+                recorder.close()
             sim.close()
     if sys.stderr.isatty():
         print("\r" + " " * 60 + "\r", end="", file=sys.stderr)
@@ -161,6 +181,15 @@ def _run(args: argparse.Namespace) -> int:
         except OSError as exc:
             raise CliError(f"cannot write --json {args.json}: {exc.strerror or exc}") from None
     return 0 if result["failed"] == 0 and result["unfinished"] == 0 and result["collisions"] == 0 else 1
+
+
+def say(text: str) -> None:
+    """Print a line at once (the user is watching a long-running command)."""
+    print(text, flush=True)
+
+
+def _quiet(_text: str) -> None:
+    """Say nothing: a scenario prints only its summary."""
 
 
 def _bar(done: float, total: float) -> None:
@@ -189,6 +218,7 @@ def _register_realtime(subparsers: Any) -> None:
     brain.add_argument("--no-supervisor", action="store_true", help="run the brain loop in this process")
     brain.add_argument("--virtual-base", action="store_true",
                        help="the base on SERIAL is `rdbot base` (simulated): offer the dashboard's keypad")
+    record_options(brain, folder=True)
     brain.set_defaults(run=_brain)
     base = subparsers.add_parser(
         "base",
@@ -240,6 +270,7 @@ def _brain(args: argparse.Namespace) -> int:
     _check_serial(args.serial)
     _check_bindable(args.host, args.port)
     _check_accounts(data, site.rooms)
+    check_record(args)
     if args.no_supervisor:
         return _brain_worker(args, site, data)
     return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
@@ -248,6 +279,8 @@ def _brain(args: argparse.Namespace) -> int:
 def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
     argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
             "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor"]
+    argv += ["--record", str(args.record), "--record-limits", args.record_limits] if args.record else []
+    argv += ["--foxglove", str(args.foxglove), "--foxglove-host", args.foxglove_host] if args.foxglove else []
     return argv + (["--virtual-base"] if args.virtual_base else [])
 
 
@@ -265,12 +298,25 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
         beat.ready()
         print(text, flush=True)
 
+    recorder = None
+    if args.record is not None or args.foxglove is not None:
+        from rdbot.record.recorder import Recorder
+
+        recorder = Recorder.for_brain(site)
+
+    def started(service: Any) -> None:
+        if recorder is not None:
+            recorder.attach(service)
+            start_recording(recorder, args, say)
+
     try:
         asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port, heartbeat=beat,
-                                simulation=args.virtual_base, on_ready=ready))
+                                simulation=args.virtual_base, on_ready=ready, started=started))
     except OSError as exc:
         raise CliError(str(exc)) from None
     finally:
+        if recorder is not None:
+            recorder.close()
         link.close()
     return 0
 

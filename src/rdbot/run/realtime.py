@@ -141,13 +141,15 @@ async def serve_brain(
     simulation: bool = False,
     on_ready: Callable[[str], None] = print,
     log: Callable[[str], None] = lambda text: print(f"rdbot brain: {text}", file=sys.stderr, flush=True),
+    started: Callable[[BrainService], None] | None = None,
 ) -> None:
     """Run the brain on `link` with its store in `data_dir` and its dashboard on host:port.
 
     Returns when the web server is stopped (SIGINT/SIGTERM); raises `OSError` if it cannot
     serve on host:port, and whatever breaks a tick (the supervisor then restarts the process).
     `simulation` says the base on the line is a simulated one (`rdbot base`): the dashboard
-    shows it and offers its virtual keypad.
+    shows it and offers its virtual keypad. `started` is called with the brain's service before
+    its first tick (a recorder taps it there).
     """
     import uvicorn
 
@@ -171,6 +173,8 @@ async def serve_brain(
     core = BrainCore(site, restored=store.restore(), last_pose=store.restore_pose())
     service = BrainService(site, core, store, line, time.monotonic, simulation=simulation)
     accounts = open_accounts(data_dir, site.rooms)
+    if started is not None:
+        started(service)
 
     async def ticker() -> None:
         while True:

@@ -1,0 +1,92 @@
+"""What the run commands add to record: `--record` and `--foxglove` options, and starting a recorder.
+
+The shells (`rdbot sim`, `rdbot scenario run`, `rdbot brain`) call `add_options` on their parser
+and `start` once their brain exists; everything else about recording lives in this package.
+"""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from rdbot.cli import CliError
+
+FOXGLOVE_PORT = 8765  # Foxglove's usual WebSocket port
+_LOOPBACK = ("127.0.0.1", "::1", "localhost")
+
+
+def add_options(parser: argparse.ArgumentParser, *, folder: bool = False, live: bool = True) -> None:
+    """`--record` (a file, or with `folder` a folder of rotating files) and `--foxglove [PORT]`."""
+    if folder:
+        parser.add_argument("--record", type=Path, default=None, metavar="DIR",
+                            help="record to rotating MCAP files in DIR (oldest deleted first; see "
+                            "--record-limits)")
+        parser.add_argument("--record-limits", default="100,2000,60,500",
+                            metavar="FILE_MB,TOTAL_MB,MIN,FREE_MB",
+                            help="a new file every FILE_MB or MIN minutes, at most TOTAL_MB in DIR, FREE_MB "
+                            "always left free on the disk (default %(default)s)")
+    else:
+        parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
+                            help="record the run to an MCAP file (Foxglove opens it: docs/recording.md)")
+    if live:
+        parser.add_argument("--foxglove", type=int, nargs="?", const=FOXGLOVE_PORT, default=None,
+                            metavar="PORT",
+                            help=f"serve a live Foxglove view on PORT (default {FOXGLOVE_PORT}; 0: any free)")
+        parser.add_argument("--foxglove-host", default="127.0.0.1", metavar="HOST",
+                            help="address of the live view (default 127.0.0.1: this machine only)")
+
+
+def check(args: argparse.Namespace) -> None:
+    """Refuse, before any work, a --record or --foxglove that cannot be served."""
+    record: Path | None = args.record
+    if record is not None and hasattr(args, "record_limits"):
+        limits(args.record_limits)
+        if record.exists() and not record.is_dir():
+            raise CliError(f"--record {record} is a file: give a folder (it is created if missing)")
+    elif record is not None:
+        if record.is_dir():
+            raise CliError(f"--record {record} is a folder: give a file path, e.g. run.mcap")
+        if not record.parent.is_dir():
+            raise CliError(f"--record {record}: no folder {record.parent}: create it or choose another path")
+    port = getattr(args, "foxglove", None)
+    if port is not None and not 0 <= port < 65536:
+        raise CliError(f"--foxglove must be a port 0-65535, got {port}")
+
+
+def limits(text: str) -> Any:
+    """The `--record-limits` value as `sinks.Limits`; a one-line CliError naming what is wrong."""
+    from rdbot.record.sinks import MB, Limits
+
+    parts = text.split(",")
+    try:
+        file_mb, total_mb, minutes, free_mb = (float(p) for p in parts)
+        return Limits(file_bytes=int(file_mb * MB), total_bytes=int(total_mb * MB), file_s=minutes * 60.0,
+                      min_free_bytes=int(free_mb * MB))
+    except ValueError as exc:
+        why = exc if len(parts) == 4 else "expected four numbers"
+        raise CliError(f"--record-limits {text!r}: {why} (FILE_MB,TOTAL_MB,MINUTES,FREE_MB, "
+                       "e.g. 100,2000,60,500)") from None
+
+
+def start(recorder: Any, args: argparse.Namespace, say: Callable[[str], None]) -> Any:
+    """Point `recorder` at the --record sink and the --foxglove server of `args`; the recorder."""
+    from rdbot.record.sinks import FileSink, RotatingSink
+
+    if args.record is not None:
+        folder = hasattr(args, "record_limits")
+        sink = RotatingSink(args.record, limits(args.record_limits)) if folder else FileSink(args.record)
+        recorder.record_to(sink)
+        say(f"recording to {args.record}" + (" (rotating files)" if folder else ""))
+    port = getattr(args, "foxglove", None)
+    if port is not None:
+        host = args.foxglove_host
+        try:
+            bound = recorder.serve(host, port)
+        except Exception as exc:
+            recorder.close()
+            raise CliError(f"--foxglove: cannot serve on {host}:{port}: {exc}") from None
+        where = "this machine only" if host in _LOOPBACK else "OPEN TO THE NETWORK: staff only"
+        say(f"Foxglove live view: ws://{host}:{bound} ({where}; --foxglove-host to change)")
+    return recorder

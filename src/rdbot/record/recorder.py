@@ -1,0 +1,294 @@
+"""The recorder: taps a running brain at its seams and logs what it sensed, thought, sent - and the truth.
+
+    recorder = Recorder.for_simulation(sim)        # log time = the simulated clock
+    recorder.record_to(FileSink(Path("run.mcap")))  # and/or .serve("127.0.0.1", 8765) for Foxglove live
+    ... run ...
+    recorder.close()
+
+It wraps the brain core's `tick` (the brain's clock, the telemetry bytes it read, detections,
+requests in; the command bytes out: all a replay needs) and listens to the brain's dashboard
+messages (mission states, alerts, navigation events). Nothing of the brain changes. If
+recording fails (a full disk, anything), it stops, tells staff with an alert, and the robot
+goes on.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import math
+import sys
+import time
+from collections.abc import Callable, Mapping, Sequence
+from typing import Any
+
+import foxglove
+
+from rdbot.brain.api import Message, Request
+from rdbot.brain.core import BrainCore, BrainOutput
+from rdbot.geometry import Detection
+from rdbot.locate.localiser import LocaliserConfig
+from rdbot.record import picture
+from rdbot.record.sinks import Sink
+from rdbot.record.topics import METADATA, Channels, identity
+from rdbot.run.service import BrainService
+from rdbot.sites import Site
+
+Clock = Callable[[], int]  # log time, nanoseconds
+_STATIC_S = 10.0  # how often the map is sent again while a live viewer may have joined
+
+
+def _stderr(text: str) -> None:
+    print(f"rdbot record: {text}", file=sys.stderr, flush=True)
+
+
+def b64(data: bytes) -> str:
+    """Bytes as the wire channels carry them."""
+    return base64.b64encode(data).decode("ascii")
+
+
+def detection_data(d: Detection) -> dict[str, Any]:
+    """A detection as the tick channel carries it."""
+    return {"id": d.marker_id, "range_m": d.range_m, "bearing": d.bearing, "yaw": d.yaw}
+
+
+def request_data(r: Request) -> dict[str, Any]:
+    """A request as the tick channel carries it."""
+    return {"action": r.action, "role": str(r.actor.role), "name": r.actor.name, "room": r.actor.room,
+            "fields": dict(r.fields)}
+
+
+def start_data(service: BrainService) -> dict[str, str]:
+    """How the brain started (for a replay to start the same way): its pose, errors and mission."""
+    snap = service.core.snapshot()
+    saved = service.store.restore()
+    position_m = float(snap["uncertainty"]["position_m"])
+    fresh = math.isclose(position_m, LocaliserConfig().id_only_position_m)
+    pose = service.store.restore_pose() if not fresh else None
+    data = {"x": snap["x"], "y": snap["y"], "theta": math.radians(snap["angle"])}
+    return {
+        "localiser": "start" if pose is None else "resumed",
+        "pose": json.dumps(pose.as_data() if pose is not None else data),
+        "mission": "fresh" if saved.current is None and not saved.queue else "resumed",
+        "mission_state": str(saved.state),
+        "known_ids": ",".join(sorted(saved.known_ids)),
+        "keypad_failures": str(saved.keypad_failures),
+        "keypad_locked": str(saved.keypad_locked).lower(),
+        "returning_tray": saved.returning_tray or "",
+    }
+
+
+class Recorder:
+    """Logs one brain (and, in simulation, its world) to Foxglove sinks; see the module docstring."""
+
+    def __init__(self, site: Site, *, simulation: bool, clock_ns: Clock, clock_name: str,
+                 picture_s: float = 0.1, log: Callable[[str], None] = _stderr) -> None:
+        self.site = site
+        self.context = foxglove.Context()
+        self.ch = Channels(self.context, simulation=simulation)
+        self._clock = clock_ns
+        self._clock_name = clock_name
+        self._picture_s = picture_s
+        self._log = log
+        self._sinks: list[Sink] = []
+        self._server: foxglove.WebSocketServer | None = None
+        self._service: BrainService | None = None
+        self._truth: Callable[[int], None] | None = None
+        self.active = True
+        self.failure: str | None = None
+        self._next_picture = -math.inf
+        self._next_static = -math.inf
+        self._statics_due = True
+        self._path: list[Any] | None = None
+        self._queue: Any = None
+        self._state: str | None = None
+        self._next_check = 0.0
+
+    @classmethod
+    def for_simulation(cls, sim: Any, **kwargs: Any) -> Recorder:
+        """A recorder of a lock-step `Simulation` (rdbot.run.lockstep), its clock the simulated one."""
+        from rdbot.record.truth import TruthTap
+
+        recorder = cls(sim.site, simulation=True, clock_ns=lambda: round(sim.now * 1e9),
+                       clock_name="simulated", **kwargs)
+        recorder.attach(sim.service)
+        recorder._truth = TruthTap(sim, recorder.ch).log
+        return recorder
+
+    @classmethod
+    def for_brain(cls, site: Site, **kwargs: Any) -> Recorder:
+        """A recorder of a real-time brain: log time is the wall clock."""
+        return cls(site, simulation=False, clock_ns=time.time_ns, clock_name="wall", **kwargs)
+
+    # -- where it goes ---------------------------------------------------------------------------
+
+    def record_to(self, sink: Sink) -> None:
+        """Write the recording to `sink` (a file, or a rotating folder) from now on."""
+        metadata = {METADATA: identity(self.site, simulation=self.ch.simulation, clock=self._clock_name)}
+        if self._service is not None:
+            metadata["start"] = start_data(self._service)
+        sink.open(self.context, metadata)
+        self._sinks.append(sink)
+        self._statics_due = True
+
+    def serve(self, host: str, port: int) -> int:
+        """Serve the same channels live to Foxglove on host:port (0: any free port); the bound port."""
+        recorder = self
+
+        class Joined(foxglove.ServerListener):  # a viewer that subscribes gets the map again
+            def on_subscribe(self, client: Any, channel: Any) -> None:
+                recorder._statics_due = True
+
+        self._server = foxglove.start_server(name=f"R.D {self.site.name}", host=host, port=port,
+                                             context=self.context, server_listener=Joined())
+        return int(self._server.port)
+
+    # -- the seams -------------------------------------------------------------------------------
+
+    def attach(self, service: BrainService) -> None:
+        """Tap `service`'s core ticks and hear its messages (before its first tick)."""
+        self._service = service
+        core = service.core
+        inner = core.tick
+
+        def tick(now: float, telemetry: bytes = b"", detections: Sequence[Detection] = (),
+                 requests: Sequence[Request] = ()) -> BrainOutput:
+            out = inner(now, telemetry, detections, requests)
+            if self.active:
+                self._guarded(lambda: self._on_tick(core, now, bytes(telemetry), detections, requests, out))
+            return out
+
+        core.tick = tick  # type: ignore[method-assign]
+        service.subscribe(lambda message: self.active and self._guarded(lambda: self._on_message(message)))
+
+    def _guarded(self, action: Callable[[], None]) -> None:
+        try:
+            action()
+        except Exception as exc:  # recording must never stop the robot: stop recording instead
+            self.stop(f"recording stopped: {exc}")
+
+    def stop(self, why: str) -> None:
+        """Stop recording (the brain goes on), telling staff why with an alert."""
+        if not self.active:
+            return
+        self.active = False
+        self.failure = why
+        self._log(why)
+        self.close()
+        if self._service is not None:
+            alert = Message("alert", {"msg": why, "kind": "recorder", "order_id": None}, staff_only=True)
+            for listener in self._service.listeners:
+                listener(alert)
+
+    def close(self) -> None:
+        """Finish every file and stop the live server."""
+        for sink in self._sinks:
+            sink.close()
+        self._sinks.clear()
+        if self._server is not None:
+            self._server.stop()
+            self._server = None
+
+    # -- what is logged --------------------------------------------------------------------------
+
+    def _on_tick(self, core: BrainCore, now: float, telemetry: bytes, detections: Sequence[Detection],
+                 requests: Sequence[Request], out: BrainOutput) -> None:
+        ns = self._clock()
+        ch = self.ch
+        if telemetry:
+            ch.wire_telemetry.log({"data": b64(telemetry)}, log_time=ns)
+        if out.command:
+            ch.wire_command.log({"data": b64(out.command)}, log_time=ns)
+        codes = [str(m.data["code"]) for m in out.messages if m.action == "order_code"]
+        ch.tick.log({"now": now, "telemetry_bytes": len(telemetry), "command_bytes": len(out.command),
+                     "detections": [detection_data(d) for d in detections],
+                     "requests": [request_data(r) for r in requests], "codes": codes}, log_time=ns)
+        if detections:
+            ch.sightings.log(self._sightings(ns, detections), log_time=ns)
+        self._housekeeping(ns)
+        if ns >= self._next_picture:
+            self._next_picture = ns + round(self._picture_s * 1e9)
+            self._picture(ns, core.snapshot())
+            if self._truth is not None:
+                self._truth(ns)
+
+    def _housekeeping(self, ns: int) -> None:
+        wall = time.monotonic()
+        if wall >= self._next_check:
+            self._next_check = wall + 1.0
+            for sink in self._sinks:
+                self._statics_due |= sink.check()
+        if self._server is not None and ns >= self._next_static:
+            self._next_static = ns + round(_STATIC_S * 1e9)
+            self._statics_due = True
+        if self._statics_due:
+            self._statics_due = False
+            self._statics(ns)
+
+    def _statics(self, ns: int) -> None:
+        site, ch = self.site, self.ch
+        grid = site.grid()
+        ch.walls.log(picture.grid(ns, grid.walls, grid.cell_size_m), log_time=ns)
+        ch.inflated.log(picture.grid(ns, grid.blocked, grid.cell_size_m), log_time=ns)
+        ch.markers.log(picture.markers(ns, self._registry()), log_time=ns)
+        self._path = None  # the next picture sends the path again
+        self._queue = None
+
+    def _registry(self) -> list[tuple[int, float, float, float, str]]:
+        return [(m.id, m.x, m.y, m.facing, m.label or "") for m in self.site.markers.values()]
+
+    def _sightings(self, ns: int, detections: Sequence[Detection]) -> Any:
+        seen = {d.marker_id for d in detections}
+        registry = [m for m in self._registry() if m[0] in seen]
+        return picture.markers(ns, registry, seen)
+
+    def _picture(self, ns: int, snap: Mapping[str, Any]) -> None:
+        ch = self.ch
+        x, y, theta = float(snap["x"]), float(snap["y"]), math.radians(float(snap["angle"]))
+        ch.tf.log(picture.transform(ns, x, y, theta), log_time=ns)
+        ch.pose.log(picture.pose_in_frame(ns, x, y, theta), log_time=ns)
+        ch.estimate.log(picture.estimate(ns, snap), log_time=ns)
+        ch.ranges.log(picture.ranges(ns, snap["sensors"]), log_time=ns)
+        order = snap["order"]
+        ch.status.log({
+            "state": snap["state"], "x": x, "y": y, "angle": snap["angle"],
+            "uncertainty_m": snap["uncertainty_m"],
+            "battery": snap["battery"], "hatch": snap["hatch"], "destination": snap["destination"],
+            "order_id": order["id"] if order else None, "eta_s": snap["eta_s"], "pilot": snap["pilot"],
+            "sensors": snap["sensors"], "telemetry_ok": snap["telemetry"]["ok"],
+        }, log_time=ns)
+        if snap["path"] != self._path:
+            self._path = snap["path"]
+            ch.path.log(picture.path(ns, snap["path"]), log_time=ns)
+        queue = {"order": order, "queue": snap["queue"]}
+        if queue != self._queue:
+            self._queue = queue
+            ch.queue.log(queue, log_time=ns)
+
+    def _on_message(self, message: Message) -> None:
+        ns, data = self._clock(), message.data
+        line = _log_line(message, self._state)
+        if message.action == "robot_status":
+            self._state = str(data.get("state"))
+        if line is not None:
+            level, name, text = line
+            self.ch.log.log(picture.log(ns, level, name, text), log_time=ns)
+
+
+def _log_line(message: Message, state: str | None) -> tuple[str, str, str] | None:
+    """(level, name, text) of a dashboard message worth a log line (codes are never written)."""
+    data = message.data
+    if message.action == "alert":
+        return "warning", "alert", str(data.get("msg"))
+    if message.action == "error":
+        return "warning", "refused", str(data.get("msg"))
+    if message.action == "nav_event":
+        return "info", f"nav.{data.get('kind')}", str(data.get("msg"))
+    if message.action == "robot_status" and data.get("state") != state:
+        return "info", "mission", f"state {data.get('state')} (order {data.get('order_id')})"
+    if message.action == "recalibration":
+        return "info", "locate", ", ".join(f"{k} {v}" for k, v in data.items())
+    if message.action == "status_update":
+        order = data.get("order") or {}
+        return "info", "order", f"order {order.get('id')} {order.get('status')}"
+    return None
