@@ -36,6 +36,7 @@ from rdbot.sites import Site
 
 Clock = Callable[[], int]  # log time, nanoseconds
 _STATIC_S = 10.0  # how often the map is sent again while a live viewer may have joined
+_CHECK_NS = 1_000_000_000  # how often (log time) the sinks check their size, age and the disk
 
 
 def _stderr(text: str) -> None:
@@ -102,7 +103,7 @@ class Recorder:
         self._path: list[Any] | None = None
         self._queue: Any = None
         self._state: str | None = None
-        self._next_check = 0.0
+        self._next_check = 0
 
     @classmethod
     def for_simulation(cls, sim: Any, **kwargs: Any) -> Recorder:
@@ -213,9 +214,8 @@ class Recorder:
                 self._truth(ns)
 
     def _housekeeping(self, ns: int) -> None:
-        wall = time.monotonic()
-        if wall >= self._next_check:
-            self._next_check = wall + 1.0
+        if ns >= self._next_check:
+            self._next_check = ns + _CHECK_NS
             for sink in self._sinks:
                 self._statics_due |= sink.check()
         if self._server is not None and ns >= self._next_static:
