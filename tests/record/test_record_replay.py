@@ -93,8 +93,8 @@ def _with_metadata(source: Path, target: Path, name: str, changes: dict[str, str
         writer.start()
         ids = {}
         for topic, info in rec.topics.items():
-            ids[topic] = writer.register_channel(
-                topic, info.encoding, writer.register_schema(info.schema_name, info.schema_encoding, info.schema))
+            schema = writer.register_schema(info.schema_name, info.schema_encoding, info.schema)
+            ids[topic] = writer.register_channel(topic, info.encoding, schema)
         for key, values in rec.metadata.items():
             writer.add_metadata(key, values | changes if key == name else values)
         for entry in rec.entries:

@@ -97,7 +97,8 @@ def fresh_brain(site: Site, start: dict[str, str], codes: Iterator[str]) -> Brai
     pose = json.loads(start["pose"])
     if start["localiser"] == "resumed":
         return BrainCore(site, mission=mission, restored=restored, last_pose=SavedPose.from_data(pose))
-    return BrainCore(site, mission=mission, restored=restored, start=Pose(pose["x"], pose["y"], pose["theta"]))
+    start_pose = Pose(pose["x"], pose["y"], pose["theta"])
+    return BrainCore(site, mission=mission, restored=restored, start=start_pose)
 
 
 def _request(data: dict[str, Any]) -> Request:
@@ -197,7 +198,8 @@ def extract(recording: Recording, t0: float, t1: float, out: Path) -> int:
             ids[topic] = writer.register_channel(topic, info.encoding, schema_id)
         for name, values in recording.metadata.items():
             writer.add_metadata(name, values)
-        writer.add_metadata("extract", {"from_s": f"{t0:g}", "to_s": f"{t1:g}", "source": str(recording.path)})
+        piece = {"from_s": f"{t0:g}", "to_s": f"{t1:g}", "source": str(recording.path)}
+        writer.add_metadata("extract", piece)
         written = 0
         for entry in recording.entries:
             if entry.log_time > hi or (entry.log_time < lo and entry.topic not in inputs):
