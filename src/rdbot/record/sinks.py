@@ -1,7 +1,9 @@
 """Where a recording goes: one MCAP file, or a folder of rotating files that never fills the disk.
 
-A sink opens MCAP writers on the recording's Foxglove context and is checked now and then
-(`check`): the rotating one starts a new file when the current one is too big or too old,
+A sink opens MCAP writers on the recording's Foxglove context and is checked every second of
+the recording's clock (`check`). With `flush`, each check closes the chunk being written, so a
+power loss (or the supervisor's SIGKILL) costs at most that second: the rest reads back. The
+rotating one starts a new file when the current one is too big or too old,
 deletes the oldest files to stay within its budget, and raises `DiskFull` when even then the
 disk would run short - the recorder then stops recording and alerts staff.
 """
@@ -50,9 +52,10 @@ def _start(path: Path, context: foxglove.Context, metadata: dict[str, dict[str, 
 class FileSink:
     """One MCAP file; recording stops (DiskFull) when the disk has less than `min_free_bytes` left."""
 
-    def __init__(self, path: Path, *, min_free_bytes: int = 50 * MB) -> None:
+    def __init__(self, path: Path, *, min_free_bytes: int = 50 * MB, flush: bool = False) -> None:
         self.path = path
         self._min_free = min_free_bytes
+        self._flush = flush
         self._writer: foxglove.MCAPWriter | None = None
 
     def open(self, context: foxglove.Context, metadata: dict[str, dict[str, str]]) -> None:
@@ -65,6 +68,8 @@ class FileSink:
         if free < self._min_free:
             raise DiskFull(f"only {free // MB} MB left on the disk of {self.path} "
                            f"(recording needs {self._min_free // MB} MB free)")
+        if self._flush and self._writer is not None:
+            self._writer.flush()
         return False
 
     def close(self) -> None:
@@ -104,9 +109,10 @@ class RotatingSink:
 
     PATTERN = "rdbot-*.mcap"
 
-    def __init__(self, folder: Path, limits: Limits | None = None,
+    def __init__(self, folder: Path, limits: Limits | None = None, *, flush: bool = True,
                  clock: Callable[[], float] = time.monotonic) -> None:
         self.folder = folder
+        self._flush = flush
         self.limits = limits or Limits()
         self._clock = clock
         self._context: foxglove.Context | None = None
@@ -134,6 +140,8 @@ class RotatingSink:
         size = self.current.stat().st_size if self.current.exists() else 0
         fresh = size < self.limits.file_bytes and self._clock() - self._opened_at < self.limits.file_s
         if fresh and _free(self.folder) >= self.limits.min_free_bytes:
+            if self._flush and self._writer is not None:
+                self._writer.flush()
             return False
         self._next_file()
         return True
