@@ -6,6 +6,8 @@ given and sent, tick by tick), so that the recording is checked against the run,
 
 from __future__ import annotations
 
+import os
+import shutil
 from collections.abc import Iterator
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -81,3 +83,29 @@ def record_scenario(folder: Path, options: SimOptions = OPTIONS) -> Recorded:
 def recorded(tmp_path_factory: pytest.TempPathFactory) -> Iterator[Recorded]:
     """One delivery to F-032 among three people, recorded."""
     yield record_scenario(tmp_path_factory.mktemp("recorded"))
+
+
+ARTIFACTS = Path(__file__).resolve().parents[2] / "artifacts" / "record"
+CHROMIUM = os.environ.get("CHROMIUM", "/usr/bin/chromium")
+
+
+@pytest.fixture
+def chromium_page() -> Iterator[Any]:
+    """A page of Debian's Chromium driven by Playwright (never Playwright's own browser download)."""
+    if not shutil.which(CHROMIUM):
+        pytest.skip(f"no Chromium at {CHROMIUM} (apt-get install chromium, or set CHROMIUM)")
+    from playwright.sync_api import sync_playwright
+
+    with sync_playwright() as playwright:
+        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=["--no-sandbox", "--disable-gpu"])
+        try:
+            yield browser.new_page(viewport={"width": 1280, "height": 900})
+        finally:
+            browser.close()
+
+
+@pytest.fixture
+def artifacts() -> Path:
+    """Where the tests leave what a person looks at (screenshots), outside git."""
+    ARTIFACTS.mkdir(parents=True, exist_ok=True)
+    return ARTIFACTS

@@ -54,7 +54,7 @@ def test_a_brain_with_a_threshold_changed_diverges_at_the_right_time(recorded):
     nav_step = 0.2
     assert due <= d.now <= due + nav_step + 0.05, describe(result)
     assert d.expected != d.got
-    assert d.state["state"] != "DELIVERING", "the changed brain has given the leg up"
+    assert d.state["state"] == "RETURNING_HOME", "the changed brain has given the leg up"
     text = describe(result)
     assert f"{d.at_s:.3f} s" in text and "expected " in text and ", got " in text and "brain: state" in text
 

@@ -17,8 +17,9 @@ FOXGLOVE_PORT = 8765  # Foxglove's usual WebSocket port
 _LOOPBACK = ("127.0.0.1", "::1", "localhost")
 
 
-def add_options(parser: argparse.ArgumentParser, *, folder: bool = False, live: bool = True) -> None:
-    """`--record` (a file, or with `folder` a folder of rotating files) and `--foxglove [PORT]`."""
+def add_options(parser: argparse.ArgumentParser, *, folder: bool = False, live: bool = True,
+                report: bool = False) -> None:
+    """`--record` (a file, or with `folder` a folder of rotating files), `--foxglove [PORT]`, `--report`."""
     if folder:
         parser.add_argument("--record", type=Path, default=None, metavar="DIR",
                             help="record to rotating MCAP files in DIR (oldest deleted first; see "
@@ -30,6 +31,9 @@ def add_options(parser: argparse.ArgumentParser, *, folder: bool = False, live: 
     else:
         parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
                             help="record the run to an MCAP file (Foxglove opens it: docs/recording.md)")
+    if report:
+        parser.add_argument("--report", type=Path, default=None, metavar="DIR",
+                            help="write DIR/index.html, one page with the run in pictures (and its summary)")
     if live:
         parser.add_argument("--foxglove", type=int, nargs="?", const=FOXGLOVE_PORT, default=None,
                             metavar="PORT",
@@ -50,6 +54,9 @@ def check(args: argparse.Namespace) -> None:
             raise CliError(f"--record {record} is a folder: give a file path, e.g. run.mcap")
         if not record.parent.is_dir():
             raise CliError(f"--record {record}: no folder {record.parent}: create it or choose another path")
+    report: Path | None = getattr(args, "report", None)
+    if report is not None and report.exists() and not report.is_dir():
+        raise CliError(f"--report {report} is a file: give a folder (it is created if missing)")
     port = getattr(args, "foxglove", None)
     if port is not None and not 0 <= port < 65536:
         raise CliError(f"--foxglove must be a port 0-65535, got {port}")
@@ -70,15 +77,24 @@ def limits(text: str) -> Any:
                        "e.g. 100,2000,60,500)") from None
 
 
-def start(recorder: Any, args: argparse.Namespace, say: Callable[[str], None]) -> Any:
-    """Point `recorder` at the --record sink and the --foxglove server of `args`; the recorder."""
+def recording_path(args: argparse.Namespace, scratch: Path) -> Path | None:
+    """Where a scenario records: --record, or a scratch file when only --report asks for a recording."""
+    if args.record is None and getattr(args, "report", None) is not None:
+        return scratch / "run.mcap"
+    return args.record
+
+
+def start(recorder: Any, args: argparse.Namespace, say: Callable[[str], None],
+          record: Path | None = None) -> Any:
+    """Point `recorder` at the --record sink (or `record`) and the --foxglove server of `args`."""
     from rdbot.record.sinks import FileSink, RotatingSink
 
-    if args.record is not None:
+    record = record or args.record
+    if record is not None:
         folder = hasattr(args, "record_limits")
-        sink = RotatingSink(args.record, limits(args.record_limits)) if folder else FileSink(args.record)
+        sink = RotatingSink(record, limits(args.record_limits)) if folder else FileSink(record)
         recorder.record_to(sink)
-        say(f"recording to {args.record}" + (" (rotating files)" if folder else ""))
+        say(f"recording to {record}" + (" (rotating files)" if folder else ""))
     port = getattr(args, "foxglove", None)
     if port is not None:
         host = args.foxglove_host
@@ -90,3 +106,15 @@ def start(recorder: Any, args: argparse.Namespace, say: Callable[[str], None]) -
         where = "this machine only" if host in _LOOPBACK else "OPEN TO THE NETWORK: staff only"
         say(f"Foxglove live view: ws://{host}:{bound} ({where}; --foxglove-host to change)")
     return recorder
+
+
+def report(args: argparse.Namespace, site: Any, record: Path, summary: dict[str, Any]) -> None:
+    """Write the --report page from the scenario's recording; say where."""
+    from rdbot.record.cli import open_recording
+    from rdbot.record.report import write_report
+
+    try:
+        index = write_report(args.report, site, open_recording(record), summary)
+    except OSError as exc:
+        raise CliError(f"cannot write --report {args.report}: {exc.strerror or exc}") from None
+    print(f"report: {index}")

@@ -30,7 +30,7 @@ from rdbot.geometry import Detection
 from rdbot.locate.localiser import LocaliserConfig
 from rdbot.record import picture
 from rdbot.record.sinks import Sink
-from rdbot.record.topics import METADATA, Channels, identity
+from rdbot.record.topics import METADATA, SIM_METADATA, Channels, identity
 from rdbot.run.service import BrainService
 from rdbot.sites import Site
 
@@ -104,6 +104,7 @@ class Recorder:
         self._queue: Any = None
         self._state: str | None = None
         self._next_check = 0
+        self.metadata: dict[str, dict[str, str]] = {}  # more metadata for every file
 
     @classmethod
     def for_simulation(cls, sim: Any, **kwargs: Any) -> Recorder:
@@ -113,7 +114,9 @@ class Recorder:
         recorder = cls(sim.site, simulation=True, clock_ns=lambda: round(sim.now * 1e9),
                        clock_name="simulated", **kwargs)
         recorder.attach(sim.service)
-        recorder._truth = TruthTap(sim, recorder.ch).log
+        tap = TruthTap(sim, recorder.ch)
+        recorder._truth = tap.log
+        recorder.metadata[SIM_METADATA] = tap.metadata()
         return recorder
 
     @classmethod
@@ -125,7 +128,8 @@ class Recorder:
 
     def record_to(self, sink: Sink) -> None:
         """Write the recording to `sink` (a file, or a rotating folder) from now on."""
-        metadata = {METADATA: identity(self.site, simulation=self.ch.simulation, clock=self._clock_name)}
+        metadata = {METADATA: identity(self.site, simulation=self.ch.simulation, clock=self._clock_name),
+                    **self.metadata}
         if self._service is not None:
             metadata["start"] = start_data(self._service)
         sink.open(self.context, metadata)

@@ -39,6 +39,7 @@ SIM_POSE = "/sim/pose"
 SIM_STATUS = "/sim/status"
 
 METADATA = "rdbot"
+SIM_METADATA = "sim"  # a simulated run's seed, people and trolleys
 
 _BYTES = {"type": "string", "contentEncoding": "base64"}
 _NUMBER_OR_NULL = {"type": ["number", "null"]}
@@ -87,6 +88,8 @@ SIM_SCHEMA: dict[str, Any] = {
         "min_clearance_m": _NUMBER_OR_NULL, "nearest_person_m": _NUMBER_OR_NULL,
         "collisions": {"type": "array", "items": {"type": "object"}},
         "distance_m": {"type": "number"},
+        "people": {"type": "array", "items": {"type": "array", "items": {"type": "number"},
+                                              "minItems": 2, "maxItems": 2}},
     },
 }
 JSON_SCHEMAS = {WIRE_TELEMETRY: WIRE_SCHEMA, WIRE_COMMAND: WIRE_SCHEMA, TICK: TICK_SCHEMA,

@@ -5,6 +5,7 @@ Read from the world as the recorder's pictures are taken; it never changes the w
 
 from __future__ import annotations
 
+import json
 import math
 from typing import Any
 
@@ -21,6 +22,16 @@ class TruthTap:
         self._ch = channels
         self._told = 0  # collisions already logged
 
+    def metadata(self) -> dict[str, str]:
+        """The run's seed, people and trolleys (x, y, length, width, θ), for the recording's metadata."""
+        options = self._sim.options
+        return {"seed": str(options.seed), "people": str(options.people),
+                "trolleys": json.dumps(self._trolleys())}
+
+    def _trolleys(self) -> list[tuple[float, float, float, float, float]]:
+        return [(b.x, b.y, b.length, b.width, b.theta) for b in self._sim.world.floor.obstacles
+                if isinstance(b, Box)]
+
     def log(self, ns: int) -> None:
         """One picture of the truth at log time `ns`."""
         world, ch = self._sim.world, self._ch
@@ -28,8 +39,7 @@ class TruthTap:
         radius = world.params.body.radius_m
         people = [(p.x, p.y, p.radius_m) for p in world.people]
         gaps = [math.hypot(px - truth.x, py - truth.y) - r - radius for px, py, r in people]
-        trolleys = [(b.x, b.y, b.length, b.width, b.theta)
-                    for b in self._sim.world.floor.obstacles if isinstance(b, Box)]
+        trolleys = self._trolleys()
         scene = picture.truth(ns, truth.x, truth.y, truth.theta, people, trolleys, radius)
         ch.sim_truth.log(scene, log_time=ns)
         ch.sim_pose.log(picture.pose_in_frame(ns, truth.x, truth.y, truth.theta), log_time=ns)
@@ -46,4 +56,5 @@ class TruthTap:
             "nearest_person_m": min(gaps) if gaps else None,
             "collisions": [{"time_s": c.time_s, "x": c.x, "y": c.y, "what": c.what.value} for c in new],
             "distance_m": world.distance_m,
+            "people": [[round(px, 3), round(py, 3)] for px, py, _r in people],
         }, log_time=ns)

@@ -15,6 +15,8 @@ from typing import Any
 from rdbot.cli import CliError
 from rdbot.record.hooks import add_options as record_options
 from rdbot.record.hooks import check as check_record
+from rdbot.record.hooks import recording_path
+from rdbot.record.hooks import report as write_report
 from rdbot.record.hooks import start as start_recording
 from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
 
@@ -129,7 +131,7 @@ def _register_scenario(subparsers: Any) -> None:
                      help="keep the store in this folder (default: a temporary one)")
     run.add_argument("--json", type=Path, default=None, metavar="PATH",
                      help="also write the summary as JSON here")
-    record_options(run, live=False)
+    record_options(run, live=False, report=True)
     run.set_defaults(run=_run)
 
 
@@ -164,7 +166,8 @@ def _run(args: argparse.Namespace) -> int:
     )
     with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
         sim = scenario.simulation(site, data or Path(tmp), options)
-        recorder = start_recording(Recorder.for_simulation(sim), args, _quiet) if args.record else None
+        record = recording_path(args, Path(tmp))
+        recorder = start_recording(Recorder.for_simulation(sim), args, _quiet, record) if record else None
         try:
             bar = _bar if sys.stderr.isatty() else None
             result = scenario.run(sim, max_sim_s=args.max_sim_s, progress=bar)
@@ -172,6 +175,8 @@ def _run(args: argparse.Namespace) -> int:
             if recorder is not None:
                 recorder.close()
             sim.close()
+        if args.report is not None:
+            write_report(args, site, record, result)
     if sys.stderr.isatty():
         print("\r" + " " * 60 + "\r", end="", file=sys.stderr)
     print(scenario.format_summary(result))
