@@ -43,9 +43,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "decode", help="one JSON line per packet in a capture, then a summary line",
         description="Decode a capture (hex text or raw bytes, detected automatically): one JSON line "
         "per packet in stream order, then a summary of what the decoders dropped. Text that looks "
-        "like hex but has a token that is not is refused, naming it: give --format to force either.",
+        "like hex but has a token that is not is refused, naming it: give --format to force either. "
+        "A recording (.mcap, `--record`) is decoded from its two wire channels, each packet with its time.",
     )
-    decode.add_argument("file", nargs="?", default="-", metavar="FILE", help="capture file (default: stdin)")
+    decode.add_argument("file", nargs="?", default="-", metavar="FILE",
+                        help="capture file or MCAP recording (default: stdin)")
     decode.add_argument(
         "--format", choices=("auto", "hex", "raw"), default="auto",
         help="hex text, raw bytes, or auto: hex when the capture is printable text (default %(default)s)",
@@ -85,6 +87,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _run_decode(args: argparse.Namespace) -> int:
     raw = _read_capture(args.file)
+    if raw.startswith(b"\x89MCAP0\r\n"):  # a recording (rdbot ... --record): its wire channels
+        from rdbot.record.wire import decode_recording
+
+        sys.stdout.write(decode_recording(args.file, args.kind, _fields))
+        return 0
     data, form = _as_bytes(raw, args.format)
     lines: list[tuple[int, dict[str, object]]] = []
     summary: dict[str, object] = {"bytes": len(data), "format": form}

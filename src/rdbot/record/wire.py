@@ -1,0 +1,52 @@
+"""`rdbot wire decode` of a recording: the packets of its two wire channels, each with its log time."""
+
+from __future__ import annotations
+
+import base64
+import bisect
+import dataclasses
+import json
+from collections.abc import Callable
+from pathlib import Path
+
+from rdbot.cli import CliError
+from rdbot.protocol import Command, Decoder, Telemetry
+from rdbot.record import topics as t
+from rdbot.record.replay import offset_ns
+
+MAGIC = b"\x89MCAP0\r\n"
+_STREAMS = {"telemetry": (t.WIRE_TELEMETRY, Telemetry), "command": (t.WIRE_COMMAND, Command)}
+
+
+def decode_recording(path: str, kind: str, fields: Callable[[Command | Telemetry], dict[str, object]]) -> str:
+    """One JSON line per packet of the `kind` streams ("both", "telemetry" or "command"), in time
+    order, then a summary line; `fields` turns a packet into its JSON fields."""
+    from rdbot.record.cli import open_recording
+
+    if path == "-":
+        raise CliError("an MCAP recording must be given as a file, not on standard input")
+    recording = open_recording(Path(path), {topic for topic, _ in _STREAMS.values()})
+    zero = offset_ns(recording)
+    lines: list[tuple[int, int, str]] = []
+    summary: dict[str, object] = {"recording": path, "format": "mcap"}
+    for order, (name, (topic, packet_type)) in enumerate(_STREAMS.items()):
+        if kind not in ("both", name):
+            continue
+        starts, times, chunks = [], [], []
+        size = 0
+        for log_time, message in recording.json(topic):
+            data = base64.b64decode(message["data"])
+            starts.append(size)
+            times.append(log_time)
+            chunks.append(data)
+            size += len(data)
+        decoder = Decoder(packet_type)
+        for offset, packet in decoder.feed_located(b"".join(chunks)):
+            at = times[bisect.bisect_right(starts, offset) - 1]
+            line = {"time_s": round((at - zero) / 1e9, 6), "offset": offset, "packet": name, **fields(packet)}
+            lines.append((at, order, json.dumps(line)))
+        summary[name] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
+    if recording.damage is not None:
+        summary["damage"] = recording.damage
+    lines.sort(key=lambda line: line[:2])
+    return "\n".join([*(text for _, _, text in lines), json.dumps({"summary": summary})]) + "\n"
