@@ -54,7 +54,7 @@ def test_the_message_counts_match_the_run(recorded):
     changes = sum(1 for before, after in zip([None, *states], states, strict=False) if before != after)
     assert sum(name == "mission" for name, _ in logged) == changes
     assert rec.count(t.WALLS) == rec.count(t.INFLATED) == rec.count(t.MARKERS) == 1
-    assert rec.count(t.TF) == rec.count(t.SIM_TRUTH) == rec.count(t.STATUS) > recorded.summary["sim_s"] * 9
+    assert rec.count(t.TF) == rec.count(t.SIM_TRUTH) == rec.count(t.STATUS) > recorded.summary["sim_s"] * 4.9
 
 
 def test_log_times_never_go_back_and_follow_the_simulated_clock(recorded):

@@ -130,7 +130,7 @@ def test_the_brain_streams_live_and_records_a_recording_that_replays(tmp_path: P
         _wait_for(brain_log, r"brain ready", brain)
         said = _wait_for(brain_log, rf"Foxglove live view: ws://127\.0\.0\.1:{fox} \(this machine", brain)
         wanted = {t.TICK, t.WIRE_TELEMETRY, t.WIRE_COMMAND, t.TF}
-        _info, channels, got = _watch(f"ws://127.0.0.1:{fox}", wanted, least=40)  # 4 s of pictures
+        _info, channels, got = _watch(f"ws://127.0.0.1:{fox}", wanted, least=20)  # 4 s of pictures
     finally:
         _stop(base, brain)
         modem.close()

@@ -43,9 +43,15 @@ def _stderr(text: str) -> None:
     print(f"rdbot record: {text}", file=sys.stderr, flush=True)
 
 
-def b64(data: bytes) -> str:
-    """Bytes as the wire channels carry them."""
-    return base64.b64encode(data).decode("ascii")
+def tick_json(now: float, telemetry_bytes: int, command_bytes: int, detections: Sequence[Detection],
+              requests: Sequence[Request], codes: Sequence[str]) -> bytes:
+    """A /brain/tick message; the common tick, with only the clock and bytes, without json.dumps."""
+    if detections or requests or codes:
+        return json.dumps({"now": now, "telemetry_bytes": telemetry_bytes, "command_bytes": command_bytes,
+                           "detections": [detection_data(d) for d in detections],
+                           "requests": [request_data(r) for r in requests], "codes": list(codes)}).encode()
+    return (f'{{"now":{now!r},"telemetry_bytes":{telemetry_bytes},"command_bytes":{command_bytes},'
+            '"detections":[],"requests":[],"codes":[]}').encode()
 
 
 def detection_data(d: Detection) -> dict[str, Any]:
@@ -83,7 +89,7 @@ class Recorder:
     """Logs one brain (and, in simulation, its world) to Foxglove sinks; see the module docstring."""
 
     def __init__(self, site: Site, *, simulation: bool, clock_ns: Clock, clock_name: str,
-                 picture_s: float = 0.1, log: Callable[[str], None] = _stderr) -> None:
+                 picture_s: float = 0.2, log: Callable[[str], None] = _stderr) -> None:
         self.site = site
         self.context = foxglove.Context()
         self.ch = Channels(self.context, simulation=simulation)
@@ -201,13 +207,12 @@ class Recorder:
         ns = self._clock()
         ch = self.ch
         if telemetry:
-            ch.wire_telemetry.log({"data": b64(telemetry)}, log_time=ns)
+            ch.wire_telemetry.log(b'{"data":"' + base64.b64encode(telemetry) + b'"}', log_time=ns)
         if out.command:
-            ch.wire_command.log({"data": b64(out.command)}, log_time=ns)
+            ch.wire_command.log(b'{"data":"' + base64.b64encode(out.command) + b'"}', log_time=ns)
         codes = [str(m.data["code"]) for m in out.messages if m.action == "order_code"]
-        ch.tick.log({"now": now, "telemetry_bytes": len(telemetry), "command_bytes": len(out.command),
-                     "detections": [detection_data(d) for d in detections],
-                     "requests": [request_data(r) for r in requests], "codes": codes}, log_time=ns)
+        tick = tick_json(now, len(telemetry), len(out.command), detections, requests, codes)
+        ch.tick.log(tick, log_time=ns)
         if detections:
             ch.sightings.log(self._sightings(ns, detections), log_time=ns)
         self._housekeeping(ns)
