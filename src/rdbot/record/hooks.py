@@ -93,8 +93,13 @@ def start(recorder: Any, args: argparse.Namespace, say: Callable[[str], None],
     if record is not None:
         folder = hasattr(args, "record_limits")
         sink = RotatingSink(record, limits(args.record_limits)) if folder else FileSink(record)
-        recorder.record_to(sink)
-        say(f"recording to {record}" + (" (rotating files)" if folder else ""))
+        try:
+            recorder.record_to(sink)
+            say(f"recording to {record}" + (" (rotating files)" if folder else ""))
+        except OSError as exc:
+            if not folder:  # a run the user asked to record: say so and stop
+                raise CliError(f"cannot record to {record}: {exc.strerror or exc}") from None
+            recorder.stop(f"recording stopped: {exc}")  # the robot: it works on, staff are told
     port = getattr(args, "foxglove", None)
     if port is not None:
         host = args.foxglove_host

@@ -56,5 +56,5 @@ class TruthTap:
             "nearest_person_m": min(gaps) if gaps else None,
             "collisions": [{"time_s": c.time_s, "x": c.x, "y": c.y, "what": c.what.value} for c in new],
             "distance_m": world.distance_m,
-            "people": [[round(px, 3), round(py, 3)] for px, py, _r in people],
+            "people": [(px, py) for px, py, _r in people],
         }, log_time=ns)
