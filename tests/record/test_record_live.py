@@ -124,7 +124,7 @@ def test_the_brain_streams_live_and_records_a_recording_that_replays(tmp_path: P
         stdout=brain_log.open("w"), stderr=subprocess.STDOUT, env={**os.environ, "NOTIFY_SOCKET": ""})
     base = subprocess.Popen(
         [sys.executable, "-m", "rdbot", "base", "--site", "floor-f", "--serial", base_b,
-         "--brain-url", f"http://127.0.0.1:{port}", "--camera-token", token, "--speed", "2"],
+         "--brain-url", f"http://127.0.0.1:{port}", f"--camera-token={token}", "--speed", "2"],
         stdout=base_log.open("w"), stderr=subprocess.STDOUT)
     try:
         _wait_for(brain_log, r"brain ready", brain)

@@ -9,7 +9,8 @@ import pytest
 from rdbot.record import topics as t
 from rdbot.record.reader import read
 from rdbot.record.recorder import Recorder
-from rdbot.record.sinks import FileSink, Limits, RotatingSink
+from rdbot.record.replay import ReplayError, replay
+from rdbot.record.sinks import ROTATION, FileSink, Limits, RotatingSink
 from rdbot.run import scenario
 from rdbot.run.lockstep import SimOptions
 from rdbot.sites import demo_site
@@ -41,6 +42,9 @@ def test_rotating_files_keep_the_budget_deleting_the_oldest_first(tmp_path: Path
     assert sum(p.stat().st_size for p in left[:-1]) + limits.file_bytes <= limits.total_bytes
     for path in left:  # every file stands alone: its metadata and the map, then the run
         rec = read(path)
+        assert rec.metadata[ROTATION]["file"] == str(made.index(path) + 1)
+        with pytest.raises(ReplayError, match="rotating recording"):
+            replay(rec, demo_site())
         assert rec.damage is None
         assert rec.metadata[t.METADATA]["site"] == "floor-f"
         assert rec.count(t.WALLS) == rec.count(t.INFLATED) == 1

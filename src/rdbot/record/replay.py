@@ -28,6 +28,7 @@ from rdbot.mission import MissionMachine, MissionState, SavedMission
 from rdbot.protocol import Command, Decoder
 from rdbot.record import topics as t
 from rdbot.record.reader import Recording
+from rdbot.record.sinks import ROTATION
 from rdbot.sites import Site
 
 
@@ -74,6 +75,10 @@ def check_identity(recording: Recording, site: Site) -> None:
     if meta.get("site_id") != t.site_id(site):
         raise ReplayError(f"{recording.path} was made on another plan or marker registry of {site.name} "
                           f"(site id {meta.get('site_id')}, this one {t.site_id(site)})")
+    file = recording.metadata.get(ROTATION, {}).get("file", "1")
+    if file != "1":
+        raise ReplayError(f"{recording.path} is file {file} of a rotating recording, which starts mid-run: "
+                          "a replay starts from the brain's first file")
     if meta.get("protocol") != t.protocol_id():
         raise ReplayError(f"{recording.path} was made with another version of the wire (protocol "
                           f"{meta.get('protocol')}, this brain speaks {t.protocol_id()})")

@@ -20,6 +20,7 @@ from typing import Protocol
 import foxglove
 
 MB = 1_000_000
+ROTATION = "rotation"  # metadata of a rotating recording's file: its number, 1 for the brain's first
 
 
 class DiskFull(OSError):
@@ -155,7 +156,8 @@ class RotatingSink:
         self._seq += 1
         name = time.strftime("rdbot-%Y%m%dT%H%M%SZ", time.gmtime()) + f"-{self._seq:04d}.mcap"
         self.current = self.folder / name
-        self._writer = _start(self.current, self._context, self._metadata)
+        rotation = {ROTATION: {"file": str(self._seq)}}
+        self._writer = _start(self.current, self._context, self._metadata | rotation)
         self._opened_at = self._clock()
 
     def _prune(self, keep_room_for: int) -> None:
