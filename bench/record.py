@@ -7,7 +7,7 @@ F-041, seed fixed), run in this process `--repeat` times each way, alternating:
 - real-time factor = simulated seconds per CPU second of this process (process_time: every
   thread, the SDK's compression threads included; other load on the machine does not count),
   without a recorder and with one writing an MCAP file (target: at most 10 % slower); the best
-  run of each kind is kept, both figures printed;
+  run of each kind is kept, both figures printed; the scenario's own wall-clock factor too;
 - the recording's size: bytes per simulated minute;
 - replay speed: `rdbot replay`'s work (reading the file, then a fresh brain fed every tick)
   in brain seconds per CPU second, next to the lock-step run's real-time factor (target: at
@@ -60,15 +60,18 @@ def main() -> None:
         folder = Path(tmp)
         plain: list[float] = []
         recorded: list[float] = []
+        wall: dict[str, list[float]] = {"without": [], "with": []}  # the scenario's own wall-clock RTF
         sim_s = 0.0
         path = folder / "run.mcap"
         run(args.seed, folder / "warm-up", None)  # numba's compilation and the caches, once
         for i in range(args.repeat):
             result, cpu = run(args.seed, folder / f"plain-{i}", None)
             plain.append(result["sim_s"] / cpu)
+            wall["without"].append(result["rtf"])
             path.unlink(missing_ok=True)
             result, cpu = run(args.seed, folder / f"recorded-{i}", path)
             recorded.append(result["sim_s"] / cpu)
+            wall["with"].append(result["rtf"])
             sim_s = result["sim_s"]
         size = path.stat().st_size
         began = time.process_time()
@@ -84,6 +87,7 @@ def main() -> None:
         "rtf_with_record": round(best_recorded, 1),
         "record_overhead_pct": round(100 * (best_plain / best_recorded - 1), 1),
         "all_runs_rtf": {"without": [round(r, 1) for r in plain], "with": [round(r, 1) for r in recorded]},
+        "wall_clock_rtf": wall,
         "bytes": size,
         "bytes_per_sim_minute": round(size / (sim_s / 60)),
         "replay_identical": outcome.identical,
