@@ -7,8 +7,8 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rdbot.base.pins import Pinout
-from rdbot.settings import from_settings
 from rdbot.protocol import NO_ECHO_CM, OBSTACLE_STOP_CM
+from rdbot.settings import from_settings
 
 
 def _check(ok: bool, name: str, expected: str, value: object) -> None:

@@ -13,6 +13,11 @@ from pathlib import Path
 from typing import Any
 
 from rdbot.cli import CliError
+from rdbot.record.hooks import add_options as record_options
+from rdbot.record.hooks import check as check_record
+from rdbot.record.hooks import recording_path
+from rdbot.record.hooks import report as write_report
+from rdbot.record.hooks import start as start_recording
 from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
 from rdbot.web.serving import add_exposure_args, exposure_from_args
 
@@ -52,12 +57,14 @@ def _register_sim(subparsers: Any) -> None:
                      help="pedestrians in the corridors (default %(default)s, whatever the site)")
     sim.add_argument("--demo", metavar="ROOMS", default=None,
                      help="let a scripted nurse and patients deliver to these rooms, e.g. F-032,F-024")
+    record_options(sim)
     sim.set_defaults(run=_sim)
 
 
 def _sim(args: argparse.Namespace) -> int:
     import asyncio
 
+    from rdbot.record.recorder import Recorder
     from rdbot.run.simserve import serve_sim
 
     _check_speed(args.speed)
@@ -68,12 +75,21 @@ def _sim(args: argparse.Namespace) -> int:
     data = data_folder(args.data)
     _check_bindable(args.host, args.port, any_port=True)
     _check_accounts(data, site.rooms)
+    check_record(args)
+    recorders: list[Any] = []
+
+    def record(sim: Any) -> None:
+        recorders.append(start_recording(Recorder.for_simulation(sim), args, say))
+
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
-                              people=args.people, demo_orders=demo, exposure=exposure,
-                              on_ready=lambda s: print(s, flush=True)))
+                              people=args.people, demo_orders=demo, exposure=exposure, on_ready=say,
+                              started=record))
     except OSError as exc:
         raise CliError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
+    finally:
+        for recorder in recorders:
+            recorder.close()
     return 0
 
 
@@ -123,6 +139,7 @@ def _register_scenario(subparsers: Any) -> None:
                      help="the Python base controller or the firmware in simavr (default %(default)s)")
     run.add_argument("--firmware", type=Path, default=None, metavar="ELF",
                      help="the firmware for --base firmware (default firmware/base/build/base.elf)")
+    record_options(run, live=False, report=True)
     run.set_defaults(run=_run)
 
 
@@ -131,6 +148,7 @@ def _run(args: argparse.Namespace) -> int:
 
     from rdbot.base.simavr import FirmwareError
     from rdbot.protocol import parse_faults
+    from rdbot.record.recorder import Recorder
     from rdbot.run import scenario
     from rdbot.run.lockstep import SimOptions, parked_trolleys
 
@@ -142,6 +160,7 @@ def _run(args: argparse.Namespace) -> int:
     data = data_folder(args.data) if args.data is not None else None
     if args.json is not None:
         _check_writable(args.json, "--json")
+    check_record(args)
     site = site_arg(args.site)
     rooms = _rooms(site, args.orders, "--orders")
     try:
@@ -157,11 +176,17 @@ def _run(args: argparse.Namespace) -> int:
     try:
         with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
             sim = scenario.simulation(site, data or Path(tmp), options)
+            record = recording_path(args, Path(tmp))
+            recorder = start_recording(Recorder.for_simulation(sim), args, _quiet, record) if record else None
             try:
                 bar = _bar if sys.stderr.isatty() else None
                 result = scenario.run(sim, max_sim_s=args.max_sim_s, progress=bar)
             finally:
+                if recorder is not None:
+                    recorder.close()
                 sim.close()
+            if args.report is not None:
+                write_report(args, site, record, result)
     except FirmwareError as exc:
         raise CliError(f"--firmware: {exc}") from None
     if sys.stderr.isatty():
@@ -184,6 +209,15 @@ def _firmware(args: argparse.Namespace) -> Path | None:
     from rdbot.base.simavr import SIM_DIR
 
     return args.firmware if args.firmware is not None else SIM_DIR.parent / "base" / "build" / "base.elf"
+
+
+def say(text: str) -> None:
+    """Print a line at once (the user is watching a long-running command)."""
+    print(text, flush=True)
+
+
+def _quiet(_text: str) -> None:
+    """Say nothing: a scenario prints only its summary."""
 
 
 def _bar(done: float, total: float) -> None:
@@ -216,6 +250,7 @@ def _register_realtime(subparsers: Any) -> None:
     brain.add_argument("--keypad", choices=("none", "gpio"), default="none",
                        help="gpio: read the robot's 4×4 keypad on a Raspberry Pi's GPIO, pins from "
                        "the site's [brain.pins] (default %(default)s)")
+    record_options(brain, folder=True)
     brain.set_defaults(run=_brain)
     base = subparsers.add_parser(
         "base",
@@ -273,6 +308,7 @@ def _brain(args: argparse.Namespace) -> int:
     _check_accounts(data, site.rooms)
     if args.keypad == "gpio":
         _keypad_pins(site)
+    check_record(args)
     if args.no_supervisor:
         return _brain_worker(args, site, data)
     return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
@@ -282,6 +318,8 @@ def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
     argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
             "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor",
             *exposure_from_args(args).argv()]
+    argv += ["--record", str(args.record), "--record-limits", args.record_limits] if args.record else []
+    argv += ["--foxglove", str(args.foxglove), "--foxglove-host", args.foxglove_host] if args.foxglove else []
     return argv + (["--virtual-base"] if args.virtual_base else []) + ["--keypad", args.keypad]
 
 
@@ -318,13 +356,26 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
         beat.ready()
         print(text, flush=True)
 
+    recorder = None
+    if args.record is not None or args.foxglove is not None:
+        from rdbot.record.recorder import Recorder
+
+        recorder = Recorder.for_brain(site)
+
+    def started(service: Any) -> None:
+        if recorder is not None:
+            recorder.attach(service)
+            start_recording(recorder, args, say)
+
     try:
         asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port, heartbeat=beat,
                                 simulation=args.virtual_base, exposure=exposure_from_args(args),
-                                keypad=keypad, on_ready=ready))
+                                keypad=keypad, on_ready=ready, started=started))
     except OSError as exc:
         raise CliError(str(exc)) from None
     finally:
+        if recorder is not None:
+            recorder.close()
         link.close()
     return 0
 

@@ -20,9 +20,9 @@ import warnings
 from collections.abc import Callable
 from typing import Any
 
-from rdbot.vocab import Actor, Request, Role
 from rdbot.brain.keymatrix import KeyMatrix, key_at
 from rdbot.brain.pins import BrainPins
+from rdbot.vocab import Actor, Request, Role
 
 KEYPAD_ACTOR = Actor(Role.SYSTEM, "keypad")  # the robot's own keypad: whoever stands at the hatch
 SCAN_PERIOD_S = 0.005

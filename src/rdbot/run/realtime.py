@@ -147,6 +147,7 @@ async def serve_brain(
     keypad: Callable[[Callable[[str], None]], Any] | None = None,
     on_ready: Callable[[str], None] = print,
     log: Callable[[str], None] = lambda text: print(f"rdbot brain: {text}", file=sys.stderr, flush=True),
+    started: Callable[[BrainService], None] | None = None,
 ) -> None:
     """Run the brain on `link` with its store in `data_dir` and its dashboard on host:port.
 
@@ -156,6 +157,7 @@ async def serve_brain(
     shows it and offers its virtual keypad. `exposure`: the Host names and the proxy, as `rdbot sim`'s.
     `keypad` builds the robot's own keypad (a `rdbot.run.gpio_keypad.GpioKeypad`) from the callback
     its keys go to, from its own thread: each becomes the brain request the virtual keypad sends.
+    `started` is called with the brain's service before its first tick (a recorder taps it there).
     """
     import uvicorn
 
@@ -186,6 +188,8 @@ async def serve_brain(
     core = BrainCore(site, restored=store.restore(), last_pose=store.restore_pose())
     service = BrainService(site, core, store, line, time.monotonic, simulation=simulation)
     accounts = open_accounts(data_dir, site.rooms)
+    if started is not None:
+        started(service)
 
     async def ticker() -> None:
         while True:

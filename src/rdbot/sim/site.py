@@ -18,8 +18,8 @@ import math
 from collections.abc import Iterable
 from dataclasses import dataclass, replace
 
-from rdbot.settings import from_settings
 from rdbot.geometry import Pose
+from rdbot.settings import from_settings
 from rdbot.sim.floor import Floor
 from rdbot.sim.scenery.obstacles import Box, Obstacle
 from rdbot.sim.world import World, WorldParams
