@@ -48,3 +48,13 @@ class Detection:
     range_m: float | None = None
     bearing: float | None = None
     yaw: float | None = None
+
+    @classmethod
+    def from_degrees(
+        cls, marker_id: int, range_m: float | None, bearing_deg: float | None, yaw_deg: float | None
+    ) -> Detection:
+        """A detection as the camera reports it (GET /aruco, a camera frame): angles in degrees."""
+        return cls(
+            marker_id, range_m, None if bearing_deg is None else math.radians(bearing_deg),
+            None if yaw_deg is None else math.radians(yaw_deg),
+        )

@@ -162,3 +162,23 @@ def test_settings_tables_are_kept_raw_for_their_parts(site_folder):
     assert site.brain_settings == {"replan_s": 1.5} and site.sim_settings == {}
     (message,) = _problems(site_folder.write(site_folder.base.replace("name = ", "sim = 3\nname = ", 1)))
     assert message.startswith("small.toml: sim: expected a table")
+
+
+_SCALE = "meters_per_pixel = 0.02\n"
+
+
+@pytest.mark.parametrize("value, expected", [
+    ("0", "expected a number above 0, got 0"),
+    ('"15 cm"', "expected a number, got '15 cm'"),
+    ("15", "expected the printed black square's side in metres, 0.02 to 1.0, got 15.0"),
+])
+def test_marker_side_must_be_a_printed_size(site_folder, value, expected):
+    text = site_folder.base.replace(_SCALE, f"{_SCALE}marker_side_m = {value}\n")
+    (message,) = _problems(site_folder.write(text))
+    assert message.startswith(f"small.toml: marker_side_m: {expected}")
+
+
+def test_marker_side_defaults_to_floor_f_markers(site_folder):
+    assert load_site(site_folder.write(site_folder.base)).marker_side_m == 0.15
+    text = site_folder.base.replace(_SCALE, f"{_SCALE}marker_side_m = 0.2\n")
+    assert load_site(site_folder.write(text)).marker_side_m == 0.2

@@ -32,6 +32,7 @@ def site_map(site: Site) -> SiteMap:
         markers=tuple(MarkerInfo(m.id, m.x, m.y, m.facing, m.label) for m in site.markers.values()),
         rooms=tuple(RoomInfo(r.name, r.marker_id) for r in site.rooms.values()),
         kitchen_marker=site.kitchen_marker,
+        marker_side_m=site.marker_side_m,
     )
 
 

@@ -23,6 +23,8 @@ SHIPPED = Path(__file__).resolve().parent
 
 DEMO_SITE = "floor-f"
 READING_DISTANCE_M = 0.90
+MARKER_SIDE_M = 0.15
+"""The printed black square's side when the site file does not say (floor-f's markers)."""
 MAX_MARKER_ID = 249
 """ArUco DICT_4X4_250 holds ids 0..249."""
 
@@ -33,6 +35,7 @@ _FACE_PROBE_M = 0.05
 _SETTINGS = ("base", "brain", "mission", "sim")
 _TOP_KEYS = (
     "name", "map", "geometry", "meters_per_pixel", "cell_size_m", "robot_radius_m", "reading_distance_m",
+    "marker_side_m",
     "kitchen_marker", "home_alias", "marker", "room", *_SETTINGS,
 )
 _PIN = re.compile(r"\d{4,8}")
@@ -53,6 +56,10 @@ def load_site(path: str | Path) -> Site:
     cell = problems.number(doc, "cell_size_m", default=CELL_SIZE_M, positive=True)
     radius = problems.number(doc, "robot_radius_m", default=ROBOT_RADIUS_M, positive=True)
     reading = problems.number(doc, "reading_distance_m", default=READING_DISTANCE_M, positive=True)
+    side = problems.number(doc, "marker_side_m", default=MARKER_SIDE_M, positive=True)
+    if side is not None and not 0.02 <= side <= 1.0:
+        problems.add("marker_side_m", f"expected the printed black square's side in metres, 0.02 to 1.0, "
+                     f"got {side!r} (measure a printed marker's black square)")
     kitchen = problems.integer(doc, "kitchen_marker", low=0, high=MAX_MARKER_ID)
     alias = problems.integer(doc, "home_alias", default=0, low=0, high=MAX_MARKER_ID)
     settings = {key: _settings(problems, doc, key) for key in _SETTINGS}
@@ -72,7 +79,7 @@ def load_site(path: str | Path) -> Site:
         for where, marker in markers.values():
             _check_placement(problems, where, marker, walls, grid)
     problems.raise_if_any()
-    assert name and map_path and scale and cell and radius and reading and kitchen is not None
+    assert name and map_path and scale and cell and radius and reading and side and kitchen is not None
     assert alias is not None and walls is not None and grid is not None
     site = Site(
         name=name,
@@ -82,6 +89,7 @@ def load_site(path: str | Path) -> Site:
         cell_size_m=cell,
         robot_radius_m=radius,
         reading_distance_m=reading,
+        marker_side_m=side,
         markers={marker_id: marker for marker_id, (_, marker) in markers.items()},
         rooms=rooms,
         kitchen_marker=kitchen,

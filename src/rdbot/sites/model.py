@@ -95,6 +95,7 @@ class Site:
     mission_settings: dict[str, Any] = field(default_factory=dict)
     sim_settings: dict[str, Any] = field(default_factory=dict)
     geometry_path: Path | None = None
+    marker_side_m: float = 0.15  # the printed black square's side, metres
     _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False)
 
     def walls(self) -> np.ndarray:

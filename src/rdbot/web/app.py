@@ -530,11 +530,7 @@ def _add_robot_routes(app: FastAPI, ctx: _Context) -> None:
             raise _ApiError(400, f"id must be a marker id 0-{MAX_MARKER_ID} (DICT_4X4_250), got {marker_id}")
         if bearing is not None and range_m is None:
             raise _ApiError(400, "bearing needs range: send both, or the id alone")
-        detection = Detection(
-            marker_id, range_m, None if bearing is None else math.radians(bearing),
-            None if yaw is None else math.radians(yaw),
-        )
-        result = _accepted(await service.detection(detection))
+        result = _accepted(await service.detection(Detection.from_degrees(marker_id, range_m, bearing, yaw)))
         return {"ok": True, **result.data}
 
 

@@ -75,7 +75,8 @@ class RoomInfo:
 
 @dataclass(frozen=True, slots=True, eq=False)
 class SiteMap:
-    """What the dashboard draws: the wall raster and its scale, markers, rooms, the kitchen.
+    """What the dashboard draws: the wall raster and its scale, markers, rooms, the kitchen (and the
+    markers' printed size, which the camera needs).
 
     `walls` is a 2-D boolean array, True = wall, row 0 at the top of the plan (map.bin's layout).
     """
@@ -86,6 +87,7 @@ class SiteMap:
     markers: Sequence[MarkerInfo]
     rooms: Sequence[RoomInfo]
     kitchen_marker: int
+    marker_side_m: float = 0.15  # the printed black square's side, for the camera's range
 
     @property
     def width_m(self) -> float:

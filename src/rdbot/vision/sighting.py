@@ -1,0 +1,45 @@
+"""What sightings hand the brain: the `Detection` GET /aruco builds, for the markers of the registry.
+
+One place for both the web (POST /camera/frame) and the simulator's frame camera: markers not in
+the site's registry are reported (as `unknown`) and ignored.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Iterable
+from typing import Any
+
+from rdbot.geometry import Detection
+from rdbot.vision.detect import MarkerSighting
+
+
+def to_detection(sighting: MarkerSighting) -> Detection:
+    """The detection GET /aruco would build from the same id, range, bearing and yaw."""
+    s = sighting
+    return Detection.from_degrees(s.marker_id, s.range_m, s.bearing_deg, s.yaw_deg)
+
+
+def to_detections(
+    sightings: Iterable[MarkerSighting], known: Collection[int]
+) -> tuple[list[tuple[MarkerSighting, Detection]], list[MarkerSighting]]:
+    """(each sighting of a registry marker with its detection, the sightings of unknown ids)."""
+    applied, unknown = [], []
+    for sighting in sightings:
+        if sighting.marker_id in known:
+            applied.append((sighting, to_detection(sighting)))
+        else:
+            unknown.append(sighting)
+    return applied, unknown
+
+
+def sighting_json(sighting: MarkerSighting, applied: bool) -> dict[str, Any]:
+    """A sighting as POST /camera/frame answers it (rounded: millimetres, tenths of degrees)."""
+    return {
+        "id": sighting.marker_id,
+        "range_m": round(sighting.range_m, 3),
+        "bearing_deg": round(sighting.bearing_deg, 2),
+        "yaw_deg": round(sighting.yaw_deg, 1),
+        "reprojection_px": round(sighting.reprojection_px, 3),
+        "corners": [[round(u, 1), round(v, 1)] for u, v in sighting.corners],
+        "applied": applied,
+    }
