@@ -33,12 +33,13 @@ def to_detections(
 
 
 def sighting_json(sighting: MarkerSighting, applied: bool) -> dict[str, Any]:
-    """A sighting as POST /camera/frame answers it (rounded: millimetres, tenths of degrees)."""
+    """A sighting as POST /camera/frame answers it: the very numbers the brain was given (GET /aruco
+    with them does the same), the corners to a tenth of a pixel for drawing."""
     return {
         "id": sighting.marker_id,
-        "range_m": round(sighting.range_m, 3),
-        "bearing_deg": round(sighting.bearing_deg, 2),
-        "yaw_deg": round(sighting.yaw_deg, 1),
+        "range_m": sighting.range_m,
+        "bearing_deg": sighting.bearing_deg,
+        "yaw_deg": sighting.yaw_deg,
         "reprojection_px": round(sighting.reprojection_px, 3),
         "corners": [[round(u, 1), round(v, 1)] for u, v in sighting.corners],
         "applied": applied,

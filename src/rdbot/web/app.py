@@ -34,7 +34,9 @@ from starlette.websockets import WebSocketDisconnect
 from rdbot.brain.api import Actor, Role
 from rdbot.geometry import Detection
 from rdbot.sites.spelling import room_spelling
+from rdbot.vision import CameraModel
 from rdbot.web.accounts import Accounts
+from rdbot.web.camera import camera_routes
 from rdbot.web.commands import CommandError, parse_command
 from rdbot.web.hub import Client, Hub, encode
 from rdbot.web.mapimage import map_scale, render_map_png
@@ -114,13 +116,15 @@ def create_app(
     clock: Callable[[], float] = time.monotonic,
     trusted_origins: Sequence[str] = (),
     status_period_s: float = 1.0,
+    camera: CameraModel | None = None,
 ) -> FastAPI:
     """The web app serving `service` to staff and patients authenticated by `accounts`.
 
     `clock` (monotonic seconds) times sessions and the log-in limiter; `trusted_origins` lists
     extra origins (e.g. "https://robot.ward-3.example") allowed to send state-changing requests
     besides the page's own; `status_period_s` is how often each dashboard gets a `snapshot`
-    (the whole /status body for its actor; also sent on connecting and on `hello`).
+    (the whole /status body for its actor; also sent on connecting and on `hello`); `camera` is
+    the phone's calibration for POST /camera/frame (None: the default 60° pinhole).
     """
     ctx = _Context(
         service, accounts, sessions or Sessions(), limiter or LoginLimiter(), clock,
@@ -154,6 +158,7 @@ def create_app(
     _document_errors_as_sent(app)
     _add_auth_routes(app, ctx)
     _add_robot_routes(app, ctx)
+    app.include_router(camera_routes(lambda req, token: _camera_or_staff(ctx, req, token), service, camera))
     _add_socket_route(app, ctx)
     _add_page_routes(app)
     app.add_middleware(_SecurityHeaders)
@@ -542,6 +547,12 @@ def _status(ctx: _Context, actor: Actor, snapshot: Mapping[str, Any] | None = No
 
 
 def _camera_or_staff(ctx: _Context, request: HttpRequest, token: str | None) -> Actor:
+    """The caller of /aruco and /camera: `token` from ?token= or Bearer, else the cookie's (same origin)."""
+    if token is None:
+        token = request.cookies.get(COOKIE)
+        cross = request.method not in _SAFE_METHODS and not _same_origin(request.headers, ctx.trusted_origins)
+        if token and cross:
+            raise _ApiError(403, "cross-site request refused: send it from the robot's own page")
     session = ctx.session(token)
     if session is not None and is_staff(session.actor):
         return session.actor
@@ -551,7 +562,8 @@ def _camera_or_staff(ctx: _Context, request: HttpRequest, token: str | None) -> 
         return Actor(Role.SYSTEM, "camera")
     if token:
         ctx.limiter.failed(keys, ctx.clock())
-    raise _ApiError(401, "GET /aruco: log in as staff, or send the camera token (`rdbot users camera-token`)")
+    raise _ApiError(401, f"{request.method} {request.url.path}: log in as staff, or send the camera token "
+                    "(`rdbot users camera-token`)")
 
 
 def _accepted(result: SubmitResult) -> SubmitResult:
