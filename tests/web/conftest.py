@@ -290,10 +290,10 @@ class LiveSim:
     uvicorn binds its own free port: a socket handed to it ready-made loses TCP_NODELAY.
     """
 
-    def __init__(self, data_dir: Path, speed: float):
+    def __init__(self, data_dir: Path, speed: float, options: SimOptions | None = None):
         self.site = demo_site()
         self.sim = Simulation(
-            self.site, data_dir / "rdbot.sqlite", SimOptions(seed=7, people=2, scripted=False)
+            self.site, data_dir / "rdbot.sqlite", options or SimOptions(seed=7, people=2, scripted=False)
         )
         app = create_app(
             self.sim.service, open_accounts(data_dir, self.site.rooms, FAST_KDF), status_period_s=0.5
