@@ -1,4 +1,5 @@
-"""`rdbot map import | render`: a scanned plan to map.bin, and a site drawn as a PNG for its builder."""
+"""`rdbot map import | render | markers`: a scanned plan to map.bin, a site drawn as a PNG for its
+builder, and its markers to print (the last in rdbot.vision.cli)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from rdbot.cli import CliError
+from rdbot.vision.cli import add_markers_command
 
 if TYPE_CHECKING:
     from rdbot.sites import Site
@@ -19,7 +21,7 @@ _PIXELS_PER_METER = 30.0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add `rdbot map import` and `rdbot map render`."""
+    """Add `rdbot map import`, `rdbot map render` and `rdbot map markers` (rdbot.vision.cli)."""
     parser = subparsers.add_parser(
         "map", help="import a scanned floor plan as map.bin; draw a site as a PNG",
         description="Floor plans: turn a scanned plan into map.bin, or draw a site to check it.",
@@ -59,6 +61,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"picture pixels per metre (default {_PIXELS_PER_METER:g})",
     )
     render.set_defaults(run=_run_render)
+    add_markers_command(commands)
 
 
 def _run_import(args: argparse.Namespace) -> int:
