@@ -18,6 +18,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "rdbot.sim.command",
     "rdbot.run.cli",
     "rdbot.store.cli",
+    "rdbot.vision.cli",
 )
 
 

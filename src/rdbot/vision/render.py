@@ -96,25 +96,38 @@ def render_corners(
     look: Look = Look(), rng: np.random.Generator | None = None,
 ) -> np.ndarray:
     """As `render`, each marker given by its id and its square's corners in the camera frame (4×3, m)."""
+    planes = []
+    for marker_id, square in sorted(markers, key=lambda m: -float(np.linalg.norm(m[1].mean(axis=0)))):
+        centre = square.mean(axis=0)  # far ones first: near ones cover them
+        planes.append((marker_texture(marker_id), centre + (square - centre) * (1 + 2 * QUIET_ZONE)))
+    return render_planes(camera, planes, background, look, rng)
+
+
+def render_planes(
+    camera: CameraModel, planes: Sequence[tuple[np.ndarray, np.ndarray]],
+    background: np.ndarray | None = None, look: Look = Look(), rng: np.random.Generator | None = None,
+) -> np.ndarray:
+    """A grey frame of flat pictures (grey texture, its corners TL, TR, BR, BL in the camera frame),
+    painted in order over `background` (default: `backdrop`), then spoiled by `look`."""
     k = _SUPERSAMPLE
     big = CameraModel(camera.width * k, camera.height * k, camera.fx * k, camera.fy * k,
                       (camera.cx + 0.5) * k - 0.5, (camera.cy + 0.5) * k - 0.5, camera.distortion)
     back = backdrop(camera) if background is None else background
     scene = cv2.resize(back, (big.width, big.height), interpolation=cv2.INTER_LINEAR).astype(np.float32)
-    for marker_id, corners in sorted(markers, key=lambda m: -float(np.linalg.norm(m[1].mean(axis=0)))):
-        _paint(scene, big, marker_id, corners)  # far ones first: near ones cover them
+    for texture, corners in planes:
+        paint_plane(scene, big, texture, corners)
     frame = cv2.resize(scene, (camera.width, camera.height), interpolation=cv2.INTER_AREA)
     return _spoil(frame, look, rng or np.random.default_rng(0))
 
 
-def _paint(scene: np.ndarray, camera: CameraModel, marker_id: int, square: np.ndarray) -> None:
-    centre = square.mean(axis=0)
-    corners = centre + (square - centre) * (1 + 2 * QUIET_ZONE)  # the paper, quiet zone included
+def paint_plane(scene: np.ndarray, camera: CameraModel, texture: np.ndarray, corners: np.ndarray) -> None:
+    """Paint a flat picture (grey `texture`) onto `scene` (float32, the camera's size) where its
+    corners (TL, TR, BR, BL; 4×3, camera frame, metres) project; nothing if any is behind the lens."""
     if np.any(corners[:, 2] <= 0.05):
-        return  # behind (or at) the lens
-    texture = marker_texture(marker_id).astype(np.float32)
-    size = texture.shape[0]
-    source = np.array([[0, 0], [size, 0], [size, size], [0, size]], dtype=np.float32) - 0.5
+        return
+    texture = texture.astype(np.float32)
+    height, width = texture.shape
+    source = np.array([[0, 0], [width, 0], [width, height], [0, height]], dtype=np.float32) - 0.5
     target = project(camera, corners).astype(np.float32)
     if not np.isfinite(target).all() or np.abs(target).max() > 1e5:
         return

@@ -1,5 +1,7 @@
-"""The phone camera page in real Chromium, its camera a clip this test renders: frames are posted,
-the marker's id shows, and the robot's pose on the dashboard jumps to the marker's."""
+"""Cameras against a live brain (real uvicorn, the simulated floor-f with its own camera blind):
+the phone page in real Chromium, its camera a clip this test renders (frames are posted, the
+marker's id shows, the robot's pose on the dashboard jumps to the marker's); and `rdbot camera
+--brain-url` posting a folder of frames."""
 
 from __future__ import annotations
 
@@ -14,6 +16,7 @@ from conftest import CHROME_ARGS, CHROMIUM, FAST_KDF, LiveSim
 from playwright.sync_api import Page, expect
 from test_web_browser import PHONE, staff_logs_in
 
+from rdbot.cli import main
 from rdbot.run.lockstep import SimOptions
 from rdbot.sim.sensors import CameraParams
 from rdbot.sim.world import WorldParams
@@ -87,3 +90,20 @@ def test_a_phone_pointed_at_a_marker_moves_the_robot_on_the_dashboard(browser_ty
         dashboard.screenshot(path=artifacts / "camera-03-dashboard-after-the-jump.png")
     finally:
         browser.close()
+
+
+def test_rdbot_camera_posts_frames_to_the_brain(blind_sim, tmp_path, capsys):
+    live, token = blind_sim
+    camera = CameraModel.pinhole(1280, 960)  # frames larger than the phone's are sent 640 wide
+    for k, placement in enumerate([Placement(77, 1.0)] + [Placement(MARKER, 1.5, 4.0)] * 8):
+        cv2.imwrite(str(tmp_path / f"{k}.png"), render(camera, [placement], 0.15, look=Look(noise=2)))
+    argv = ["camera", "--device", str(tmp_path), "--rate", "20", "--brain-url", live.url]
+    assert main([*argv, "--camera-token", token]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("frame 0: #77 1.0") and "not in the site's registry" in lines[0]
+    assert lines[1].startswith(f"frame 1: #{MARKER} 1.5") and lines[1].endswith("applied)")
+    marker = demo_site().markers[MARKER]
+    snapshot = live.sim.service.snapshot()
+    assert math.dist((snapshot["x"], snapshot["y"]), (marker.x, marker.y)) < 2.0  # 8 sightings: converged
+    assert main([*argv, "--camera-token", "guess"]) == 2
+    assert "401 POST /camera/frame: log in as staff, or send the camera token" in capsys.readouterr().err
