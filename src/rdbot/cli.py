@@ -19,6 +19,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "rdbot.run.cli",
     "rdbot.store.cli",
     "rdbot.vision.cli",
+    "rdbot.web.certs",
 )
 
 

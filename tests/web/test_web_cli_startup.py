@@ -8,7 +8,7 @@ from rdbot.cli import build_parser
 from rdbot.sites.render import PIXELS_PER_METER
 from rdbot.sites.scan import THRESHOLD
 
-HEAVY = ("fastapi", "uvicorn", "numba", "numpy")
+HEAVY = ("fastapi", "uvicorn", "numba", "numpy", "cv2", "cryptography")
 
 _PROBE = """
 import json, sys

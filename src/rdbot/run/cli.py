@@ -13,7 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from rdbot.cli import CliError
+from rdbot.vision.cli import add_camera_file_option, load_camera_file
 from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
+from rdbot.web.certs import add_tls_option, check_tls
 
 DEFAULT_ORDERS = "F-032,F-024,F-041"
 
@@ -50,6 +52,8 @@ def _register_sim(subparsers: Any) -> None:
                      help="pedestrians in the corridors (default %(default)s, whatever the site)")
     sim.add_argument("--demo", metavar="ROOMS", default=None,
                      help="let a scripted nurse and patients deliver to these rooms, e.g. F-032,F-024")
+    add_tls_option(sim)
+    add_camera_file_option(sim)
     sim.set_defaults(run=_sim)
 
 
@@ -65,9 +69,11 @@ def _sim(args: argparse.Namespace) -> int:
     data = data_folder(args.data)
     _check_bindable(args.host, args.port, any_port=True)
     _check_accounts(data, site.rooms)
+    tls, camera = check_tls(args.tls), load_camera_file(args.camera_file)
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
-                              people=args.people, demo_orders=demo, on_ready=lambda s: print(s, flush=True)))
+                              people=args.people, demo_orders=demo, on_ready=lambda s: print(s, flush=True),
+                              tls=tls, camera=camera))
     except OSError as exc:
         raise CliError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
     return 0
@@ -189,6 +195,8 @@ def _register_realtime(subparsers: Any) -> None:
     brain.add_argument("--no-supervisor", action="store_true", help="run the brain loop in this process")
     brain.add_argument("--virtual-base", action="store_true",
                        help="the base on SERIAL is `rdbot base` (simulated): offer the dashboard's keypad")
+    add_tls_option(brain)
+    add_camera_file_option(brain)
     brain.set_defaults(run=_brain)
     base = subparsers.add_parser(
         "base",
@@ -240,6 +248,7 @@ def _brain(args: argparse.Namespace) -> int:
     _check_serial(args.serial)
     _check_bindable(args.host, args.port)
     _check_accounts(data, site.rooms)
+    check_tls(args.tls), load_camera_file(args.camera_file)
     if args.no_supervisor:
         return _brain_worker(args, site, data)
     return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
@@ -248,6 +257,8 @@ def _brain(args: argparse.Namespace) -> int:
 def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
     argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
             "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor"]
+    argv += ["--tls", *map(str, args.tls)] if args.tls else []
+    argv += ["--camera-file", str(args.camera_file)] if args.camera_file else []
     return argv + (["--virtual-base"] if args.virtual_base else [])
 
 
@@ -267,7 +278,8 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
 
     try:
         asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port, heartbeat=beat,
-                                simulation=args.virtual_base, on_ready=ready))
+                                simulation=args.virtual_base, on_ready=ready, tls=check_tls(args.tls),
+                                camera=load_camera_file(args.camera_file)))
     except OSError as exc:
         raise CliError(str(exc)) from None
     finally:

@@ -40,6 +40,8 @@ from rdbot.sim.hardware import sim_hardware
 from rdbot.sim.world import World
 from rdbot.sites import Site
 from rdbot.store import Store
+from rdbot.vision.camera import CameraModel
+from rdbot.web.certs import tls_config
 
 
 class _Line:
@@ -140,6 +142,8 @@ async def serve_brain(
     heartbeat: Heartbeat | None = None,
     simulation: bool = False,
     on_ready: Callable[[str], None] = print,
+    tls: tuple[Path, Path] | None = None,
+    camera: CameraModel | None = None,
     log: Callable[[str], None] = lambda text: print(f"rdbot brain: {text}", file=sys.stderr, flush=True),
 ) -> None:
     """Run the brain on `link` with its store in `data_dir` and its dashboard on host:port.
@@ -147,7 +151,8 @@ async def serve_brain(
     Returns when the web server is stopped (SIGINT/SIGTERM); raises `OSError` if it cannot
     serve on host:port, and whatever breaks a tick (the supervisor then restarts the process).
     `simulation` says the base on the line is a simulated one (`rdbot base`): the dashboard
-    shows it and offers its virtual keypad.
+    shows it and offers its virtual keypad. `tls` (certificate, key) serves HTTPS; `camera` is the
+    phone camera's calibration for POST /camera/frame (None: the default pinhole).
     """
     import uvicorn
 
@@ -178,8 +183,8 @@ async def serve_brain(
             beat.beat()
             await asyncio.sleep(tick_s)
 
-    server = uvicorn.Server(uvicorn.Config(create_app(service, accounts), host=host, port=port,
-                                           log_level="warning", lifespan="on"))
+    server = uvicorn.Server(uvicorn.Config(create_app(service, accounts, camera=camera), host=host, port=port,
+                                           log_level="warning", lifespan="on", **tls_config(tls)))
     gc.collect()
     gc.freeze()  # what start-up built (site, grid, app) lives forever: no full collection walks it again
     tasks = {asyncio.create_task(ticker()), asyncio.create_task(server.serve()), failed}
@@ -188,7 +193,8 @@ async def serve_brain(
             await asyncio.sleep(0.05)
         if server.started:
             bound = server.servers[0].sockets[0].getsockname()[1] if server.servers else port
-            on_ready(f"brain ready (pid {os.getpid()}): dashboard on http://{host}:{bound}/, "
+            scheme = "https" if tls else "http"
+            on_ready(f"brain ready (pid {os.getpid()}): dashboard on {scheme}://{host}:{bound}/, "
                      f"base on {line.name}")
         done, _ = await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
         for task in done:

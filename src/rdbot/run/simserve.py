@@ -9,7 +9,9 @@ from pathlib import Path
 from rdbot.run.actors import Delays
 from rdbot.run.lockstep import SimOptions, Simulation
 from rdbot.sites import Site
+from rdbot.vision.camera import CameraModel
 from rdbot.web.accounts import DEMO_STAFF, Accounts, default_pin, open_accounts
+from rdbot.web.certs import tls_config
 
 SIM_STORE = "sim.sqlite"
 """The simulation's store file in the data folder, apart from the robot's `rdbot.sqlite`."""
@@ -47,13 +49,16 @@ async def serve_sim(
     demo_orders: tuple[str, ...] = (),
     on_ready: Callable[[str], None] = print,
     started: Callable[[Simulation], None] | None = None,
+    tls: tuple[Path, Path] | None = None,
+    camera: CameraModel | None = None,
 ) -> None:
     """Serve the dashboard of a simulated robot until cancelled.
 
     `data_dir` holds the accounts (the same `accounts.json` as `rdbot users` and `rdbot brain`)
     and the simulation's store, `SIM_STORE`. With `demo_orders`, a scripted nurse and patients
     play the ward (a newcomer just watches); otherwise people order, load and type codes from the
-    dashboard, and only the trays are handled by the simulation's hands.
+    dashboard, and only the trays are handled by the simulation's hands. `tls` (certificate, key)
+    serves HTTPS; `camera` is the phone camera's calibration (None: the default pinhole).
     """
     import uvicorn
 
@@ -64,8 +69,8 @@ async def serve_sim(
                          delays=Delays())
     sim = Simulation(site, data_dir / SIM_STORE, options)
     accounts = open_accounts(data_dir, site.rooms)
-    app = create_app(sim.service, accounts)
-    server = uvicorn.Server(uvicorn.Config(app, host=host, port=port, log_level="warning"))
+    app = create_app(sim.service, accounts, camera=camera)
+    server = uvicorn.Server(uvicorn.Config(app, host=host, port=port, log_level="warning", **tls_config(tls)))
     if started is not None:
         started(sim)
     serving = asyncio.create_task(server.serve())
@@ -74,7 +79,7 @@ async def serve_sim(
     stepping = asyncio.create_task(pace(sim, speed))
     if server.started:
         bound = server.servers[0].sockets[0].getsockname()[1] if server.servers else port
-        on_ready(banner(site.name, host, bound, accounts, speed, demo_orders))
+        on_ready(banner(site.name, host, bound, accounts, speed, demo_orders, https=tls is not None))
     try:
         await serving
     finally:
@@ -83,13 +88,15 @@ async def serve_sim(
 
 
 def banner(
-    site_name: str, host: str, port: int, accounts: Accounts, speed: float, demo_orders: tuple[str, ...] = ()
+    site_name: str, host: str, port: int, accounts: Accounts, speed: float, demo_orders: tuple[str, ...] = (),
+    https: bool = False,
 ) -> str:
     """What `rdbot sim` prints once serving: the URL to open, how to log in, where the accounts are."""
     shown = "127.0.0.1" if host in _ANY_ADDRESS else f"[{host}]" if ":" in host else host
-    url = f"http://{shown}:{port}/"
+    url = f"http{'s' if https else ''}://{shown}:{port}/"
     lines = [f"R.D simulation of {site_name} running at {speed:g}x real time",
-             f"  dashboard: {url}   (API: {url}docs)"]
+             f"  dashboard: {url}   (API: {url}docs)",
+             f"  camera:    {url}camera   (a phone on the network needs --tls: see docs/web.md)"]
     if host in _ANY_ADDRESS:
         lines.append(f"             also on this machine's network addresses, port {port}")
     staff = [f"{name} / {DEMO_STAFF[name]}" for name in accounts.default_staff() if name in DEMO_STAFF]

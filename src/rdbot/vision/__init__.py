@@ -10,8 +10,19 @@ A core without I/O: images (numpy arrays) and values in, `MarkerSighting`s out.
 - `render`: frames of markers at known poses, for tests and the simulator.
 """
 
-from rdbot.vision.camera import CameraError, CameraModel, load_camera
-from rdbot.vision.detect import MarkerSighting, detect
-from rdbot.vision.sighting import to_detections
 
-__all__ = ["CameraError", "CameraModel", "MarkerSighting", "detect", "load_camera", "to_detections"]
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {"CameraError": "camera", "CameraModel": "camera", "load_camera": "camera",
+            "MarkerSighting": "detect", "detect": "detect", "to_detections": "sighting"}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    """The exports load OpenCV only when first used (`rdbot --help` imports the CLI modules, not cv2)."""
+    if name not in _EXPORTS:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    return getattr(importlib.import_module(f"rdbot.vision.{_EXPORTS[name]}"), name)

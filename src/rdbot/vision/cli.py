@@ -75,8 +75,7 @@ def register(subparsers: Any) -> None:
     camera.add_argument("--frames", type=int, default=None, metavar="N", help="stop after N frames")
     camera.add_argument("--site", default="floor-f",
                         help="the site whose markers to look for (its marker_side_m; default %(default)s)")
-    camera.add_argument("--camera-file", type=Path, default=None, metavar="TOML",
-                        help="the camera's calibration (`rdbot camera calibrate`); default a 60° pinhole")
+    add_camera_file_option(camera)
     camera.add_argument("--brain-url", default=None, metavar="URL",
                         help="post each frame to this brain's POST /camera/frame, e.g. https://robot:8080")
     camera.add_argument("--camera-token", default=None, help="the camera token (`rdbot users camera-token`)")
@@ -94,6 +93,12 @@ def register(subparsers: Any) -> None:
     calibrate.add_argument("-o", "--output", type=Path, required=True, metavar="TOML",
                            help="the calibration file to write")
     calibrate.set_defaults(run=_run_calibrate)
+
+
+def add_camera_file_option(parser: argparse.ArgumentParser) -> None:
+    """`--camera-file TOML`: the camera's calibration (default: a 60° pinhole)."""
+    parser.add_argument("--camera-file", type=Path, default=None, metavar="TOML",
+                        help="the camera's calibration (`rdbot camera calibrate`); default a 60° pinhole")
 
 
 def load_camera_file(path: Path | None) -> Any:
