@@ -9,13 +9,12 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from clutter import KINDS, clutter
-from world_view import marker_in_camera
 
 from rdbot.geometry import Pose
 from rdbot.locate.markers import sighted_heading, sighted_position
 from rdbot.sites import demo_site
 from rdbot.vision import CameraError, CameraModel, detect
-from rdbot.vision.render import Look, Placement, render, render_corners
+from rdbot.vision.render import Look, Placement, render, render_corners, wall_marker
 from rdbot.vision.sighting import sighting_json, to_detection, to_detections
 
 SIDE = 0.15
@@ -94,7 +93,8 @@ def test_no_registry_id_in_200_marker_free_frames():
 
 
 def test_a_sighting_recalibrates_the_brain_to_the_true_pose():
-    """Map geometry → rendered frame → detect → Detection → the brain's own solver: the robot's pose."""
+    """Map geometry → rendered frame → detect → Detection → the brain's own solver: the robot's pose
+    (`wall_marker` places the marker from the map alone, never through `Placement`)."""
     site = demo_site()
     marker = site.markers[29]
     rng = np.random.default_rng(3)
@@ -104,7 +104,7 @@ def test_a_sighting_recalibrates_the_brain_to_the_true_pose():
         sight = marker.facing + math.pi + rng.uniform(-0.5, 0.5)  # robot → marker, seen from a side
         heading = sight - bearing
         robot = Pose(marker.x - range_m * math.cos(sight), marker.y - range_m * math.sin(sight), heading)
-        square = marker_in_camera(robot, marker.x, marker.y, marker.facing, SIDE)
+        square = wall_marker(robot.x, robot.y, robot.theta, marker.x, marker.y, marker.facing, SIDE)
         frame = render_corners(CAMERA, [(29, square)])
         (sighting,) = detect(frame, CAMERA, SIDE)
         detection = to_detection(sighting)

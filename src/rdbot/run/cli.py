@@ -54,7 +54,14 @@ def _register_sim(subparsers: Any) -> None:
                      help="let a scripted nurse and patients deliver to these rooms, e.g. F-032,F-024")
     add_tls_option(sim)
     add_camera_file_option(sim)
+    _add_camera_mode(sim)
     sim.set_defaults(run=_sim)
+
+
+def _add_camera_mode(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--camera", choices=("geometric", "frames"), default="geometric",
+                        help="the simulated phone camera: the geometric shortcut (default), or rendered "
+                        "frames read by the real detector (OpenCV; slower)")
 
 
 def _sim(args: argparse.Namespace) -> int:
@@ -73,7 +80,7 @@ def _sim(args: argparse.Namespace) -> int:
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
                               people=args.people, demo_orders=demo, on_ready=lambda s: print(s, flush=True),
-                              tls=tls, camera=camera))
+                              tls=tls, camera=camera, camera_frames=args.camera == "frames"))
     except OSError as exc:
         raise CliError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
     return 0
@@ -121,6 +128,7 @@ def _register_scenario(subparsers: Any) -> None:
                      help="keep the store in this folder (default: a temporary one)")
     run.add_argument("--json", type=Path, default=None, metavar="PATH",
                      help="also write the summary as JSON here")
+    _add_camera_mode(run)
     run.set_defaults(run=_run)
 
 
@@ -149,7 +157,7 @@ def _run(args: argparse.Namespace) -> int:
     home = site.markers[site.kitchen_marker].pose
     options = SimOptions(
         seed=args.seed, people=args.people, obstacles=parked_trolleys(site, args.trolleys, rng, (home,)),
-        faults=faults, orders=rooms, battery_pct=args.battery,
+        faults=faults, orders=rooms, battery_pct=args.battery, camera_frames=args.camera == "frames",
     )
     with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
         sim = scenario.simulation(site, data or Path(tmp), options)

@@ -52,6 +52,7 @@ class SimOptions:
     delays: Delays = field(default_factory=Delays)
     scripted: bool = True  # scripted nurse and patients; False: only hands for trays (people use the web)
     world: WorldParams | None = None
+    camera_frames: bool = False  # the camera renders frames read by rdbot.vision.detect (slow, real)
 
 
 class Simulation:
@@ -66,6 +67,9 @@ class Simulation:
         params = opts.world or WorldParams()
         if opts.battery_pct is not None:
             params = replace(params, battery=replace(params.battery, start_pct=opts.battery_pct))
+        if opts.camera_frames:
+            camera = replace(params.camera, frames=True, marker_side_m=site.marker_side_m)
+            params = replace(params, camera=camera)
         self.world = World(
             floor, home, markers=site.markers.values(), params=params, seed=opts.seed, people=opts.people
         )

@@ -138,6 +138,8 @@ def summary(sim: Simulation, tally: _Tally, sim_s: float, wall_s: float) -> dict
             "command_dropped_bytes": base_stats.dropped_bytes,
             "command_unknown_actions": base_stats.unknown_actions,
         },
+        "camera": {"mode": "frames" if sim.options.camera_frames else "geometric",
+                   **world.camera.stats.as_dict()},
         "alerts": len(tally.alerts),
         "distance_m": round(world.distance_m, 1),
         "final_state": snap["state"],
@@ -170,11 +172,24 @@ def format_summary(result: dict[str, Any]) -> str:
         + (f", error just after a marker fix {result['loc_error_after_fix_m']:.2f} m"
            if result["loc_error_after_fix_m"] is not None else ""),
         "protocol errors: " + ", ".join(f"{k} {v}" for k, v in result["protocol_errors"].items()),
+        _camera_line(result["camera"]),
         f"alerts {result['alerts']}, distance {result['distance_m']} m, battery {result['battery_pct']} %, "
         f"final state {result['final_state']}",
         f"simulated {result['sim_s']:.0f} s in {result['wall_s']:.1f} s wall: {result['rtf']}x real time",
     ]
     return "\n".join(lines)
+
+
+def _camera_line(camera: dict[str, Any]) -> str:
+    line = f"camera ({camera['mode']}): {camera['frames']} frames, {camera['in_sight']} markers in sight"
+    if camera["detection_rate"] is None:
+        return line
+    line += f", {100 * camera['detection_rate']:.1f} % detected, {camera['false_ids']} false ids"
+    if camera["range_error_mean_m"] is not None:
+        line += (f"; sighting error: range mean {camera['range_error_mean_m']:.3f} m "
+                 f"(max {camera['range_error_max_m']:.3f} m), "
+                 f"bearing mean {camera['bearing_error_mean_deg']:.2f}°")
+    return line
 
 
 def simulation(site: Any, data_dir: Path, options: SimOptions) -> Simulation:

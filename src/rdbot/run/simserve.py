@@ -51,6 +51,7 @@ async def serve_sim(
     started: Callable[[Simulation], None] | None = None,
     tls: tuple[Path, Path] | None = None,
     camera: CameraModel | None = None,
+    camera_frames: bool = False,
 ) -> None:
     """Serve the dashboard of a simulated robot until cancelled.
 
@@ -58,7 +59,8 @@ async def serve_sim(
     and the simulation's store, `SIM_STORE`. With `demo_orders`, a scripted nurse and patients
     play the ward (a newcomer just watches); otherwise people order, load and type codes from the
     dashboard, and only the trays are handled by the simulation's hands. `tls` (certificate, key)
-    serves HTTPS; `camera` is the phone camera's calibration (None: the default pinhole).
+    serves HTTPS; `camera` is the phone camera's calibration (None: the default pinhole);
+    `camera_frames` has the simulated camera render frames read by the real detector.
     """
     import uvicorn
 
@@ -66,7 +68,7 @@ async def serve_sim(
 
     data_dir.mkdir(parents=True, exist_ok=True)
     options = SimOptions(seed=seed, people=people, orders=demo_orders, scripted=bool(demo_orders),
-                         delays=Delays())
+                         delays=Delays(), camera_frames=camera_frames)
     sim = Simulation(site, data_dir / SIM_STORE, options)
     accounts = open_accounts(data_dir, site.rooms)
     app = create_app(sim.service, accounts, camera=camera)

@@ -6,6 +6,8 @@
   a zero-rate bias that starts off and wanders, and white noise.
 - `Camera`: forward-looking; reports a `Detection` (id, range and bearing from the robot's centre,
   yaw) for each marker in its field of view and range, facing the camera, with a clear line of sight.
+  Its `stats` (`SightingStats`) compare what it reported with the truth. `rdbot.sim.frames.FrameCamera`
+  sees the same markers through rendered frames and OpenCV instead.
 """
 
 from __future__ import annotations
@@ -178,21 +180,67 @@ class CameraParams:
     bearing_noise_deg: float = 1.0
     yaw_noise_deg: float = 3.0
     sight_margin_m: float = 0.12  # the sight line must be clear up to this close to the marker
+    frames: bool = False  # render real frames and run rdbot.vision.detect on them (slow), not the shortcut
+    marker_side_m: float = 0.15  # the printed squares' side, for rendered frames
 
     def __post_init__(self) -> None:
         if not (0 < self.fov_deg < 180 and 0 <= self.min_range_m < self.max_range_m):
             raise ValueError(f"CameraParams: need 0 < fov_deg < 180, min_range_m < max_range_m, got {self}")
         if not (self.rate_hz > 0 and 0 <= self.miss <= 1 and 0 < self.max_view_deg <= 90):
             raise ValueError(f"CameraParams: rate_hz > 0, miss in 0..1, max_view_deg in (0, 90], got {self}")
+        if not (math.isfinite(self.marker_side_m) and self.marker_side_m > 0):
+            raise ValueError(f"CameraParams.marker_side_m must be positive metres, got {self.marker_side_m}")
+
+
+@dataclass(slots=True)
+class SightingStats:
+    """A camera's reports against the truth: markers in sight (in view, facing it, not hidden), how
+    many it reported with their right id, ids it reported that were not in sight, and the errors."""
+
+    frames: int = 0
+    in_sight: int = 0
+    detected: int = 0
+    false_ids: int = 0
+    range_error_sum_m: float = 0.0
+    bearing_error_sum_deg: float = 0.0
+    range_error_max_m: float = 0.0
+
+    def record(self, truth: dict[int, tuple[float, float]], seen: Iterable[Detection]) -> None:
+        """One frame: `truth` maps each marker in sight to its true (range m, bearing rad)."""
+        self.frames += 1
+        self.in_sight += len(truth)
+        for detection in seen:
+            if detection.marker_id not in truth or detection.range_m is None or detection.bearing is None:
+                self.false_ids += detection.marker_id not in truth
+                continue
+            true_range, true_bearing = truth[detection.marker_id]
+            self.detected += 1
+            error = abs(detection.range_m - true_range)
+            self.range_error_sum_m += error
+            self.range_error_max_m = max(self.range_error_max_m, error)
+            self.bearing_error_sum_deg += abs(math.degrees(wrap_angle(detection.bearing - true_bearing)))
+
+    def as_dict(self) -> dict[str, float | int | None]:
+        """The scenario report's figures: detection rate, false ids, mean and max sighting errors."""
+        found = self.detected or None
+        return {
+            "frames": self.frames, "in_sight": self.in_sight, "detected": self.detected,
+            "detection_rate": round(self.detected / self.in_sight, 3) if self.in_sight else None,
+            "false_ids": self.false_ids,
+            "range_error_mean_m": round(self.range_error_sum_m / found, 4) if found else None,
+            "range_error_max_m": round(self.range_error_max_m, 4) if found else None,
+            "bearing_error_mean_deg": round(self.bearing_error_sum_deg / found, 3) if found else None,
+        }
 
 
 class Camera:
     """Detections of the markers in sight from a pose (`see`), noise included."""
 
-    __slots__ = ("params", "_noise", "_ids", "_xy", "_facing", "_max_view")
+    __slots__ = ("params", "stats", "_noise", "_ids", "_xy", "_facing", "_max_view")
 
     def __init__(self, params: CameraParams, markers: Iterable[MarkerLike], noise: NoiseStream) -> None:
         self.params = params
+        self.stats = SightingStats()
         self._noise = noise
         markers = list(markers)
         self._ids = [int(m.id) for m in markers]
@@ -202,12 +250,25 @@ class Camera:
 
     def see(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> list[Detection]:
         """What one frame shows from the robot at (x, y, θ), nearest marker first."""
+        seen = []
+        sight = self.in_sight(floor, x, y, theta, people)
+        for k, range_m, bearing in sight:
+            if self._noise.uniform() < self.params.miss:
+                continue
+            seen.append(self._measure(self._ids[k], range_m, bearing, self._facing[k], theta))
+        self.stats.record({self._ids[k]: (r, b) for k, r, b in sight}, seen)
+        return seen
+
+    def in_sight(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray
+                 ) -> list[tuple[int, float, float]]:
+        """(index, true range, true bearing) of each marker a perfect camera sees, nearest first: in
+        its field of view and range, facing it no more obliquely than max_view_deg, not hidden."""
         if not self._ids:
             return []
         p = self.params
         in_view, ranges, bearings = _in_view(self._xy, x, y, theta, p.min_range_m, p.max_range_m,
                                              math.radians(p.fov_deg) / 2)
-        seen = []
+        found = []
         for k in in_view.tolist():
             facing = self._facing[k]
             sight = theta + bearings[k]
@@ -216,10 +277,8 @@ class Camera:
             clear_to = ranges[k] - p.sight_margin_m
             if floor.cast(x, y, sight, clear_to, people) < clear_to:
                 continue
-            if self._noise.uniform() < p.miss:
-                continue
-            seen.append(self._measure(self._ids[k], ranges[k], bearings[k], facing, theta))
-        return seen
+            found.append((k, float(ranges[k]), float(bearings[k])))
+        return found
 
     def _measure(self, marker_id: int, range_m: float, bearing: float, facing: float | None, theta: float
                  ) -> Detection:

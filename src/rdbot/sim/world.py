@@ -12,7 +12,9 @@
 - `readings()`: the base's sensor sample now (`rdbot.base.hal.Readings`). Rangers and the
   battery gauge refresh at 20 Hz and hold their value between refreshes; the gyro is sampled
   every step.
-- `take_detections()`: camera detections of the frames taken since the last call (a few Hz).
+- `take_detections()`: camera detections of the frames taken since the last call (a few Hz);
+  `camera.stats` compares them with the truth. With `CameraParams.frames` the camera renders each
+  frame and reads it with OpenCV (`rdbot.sim.frames`) instead of the geometric shortcut.
 - `truth`: the true pose; `distance_m`: the true path length; `people`: snapshots of everyone.
 - `collisions`: one `Collision` per contact episode of the robot's disc with a wall, an obstacle
   or a person (a contact ends when the gap opens beyond `contact_release_m`); the robot does not
@@ -72,6 +74,15 @@ class WorldParams:
             raise ValueError(f"WorldParams.dock_reach_m must be positive metres, got {self.dock_reach_m!r}")
 
 
+def _camera(params: CameraParams) -> type[Camera]:
+    """The geometric camera, or with `params.frames` the one that renders frames (OpenCV, loaded then)."""
+    if not params.frames:
+        return Camera
+    from rdbot.sim.frames import FrameCamera
+
+    return FrameCamera
+
+
 class Contact(enum.Enum):
     """What the robot touched."""
 
@@ -117,7 +128,7 @@ class World:
         self._battery = Battery(params.battery, state)
         self._sonars = Sonars(params.sonar, params.body.radius_m, noise["sonar"])
         self._gyro = Gyro(params.gyro, noise["gyro"], state)
-        self._camera = Camera(params.camera, markers, noise["camera"])
+        self._camera = _camera(params.camera)(params.camera, markers, noise["camera"])
         self._crowd = Crowd(floor, params.crowd, noise["crowd"], params.body.radius_m)
         radius = params.body.radius_m
         state[physics.RADIUS], state[physics.RELEASE] = radius, params.contact_release_m
@@ -282,6 +293,11 @@ class World:
     def battery_level(self) -> float:
         """The battery's exact charge, percent."""
         return self._battery.percent
+
+    @property
+    def camera(self) -> Camera:
+        """The phone camera (its `stats` compare what it reported with the truth)."""
+        return self._camera
 
     def take_detections(self) -> list[Detection]:
         """The camera's detections since the previous call, oldest frame first."""

@@ -3,7 +3,7 @@
 A core without I/O: images (numpy arrays) and values in, `MarkerSighting`s out.
 
 - `camera`: `CameraModel`, the pinhole (and distortion) a frame was taken with; TOML calibration files;
-- `detect`: `detect(image, camera, marker_side_m)`, every DICT_4X4_250 marker with its pose;
+- `aruco`: `detect(image, camera, marker_side_m)`, every DICT_4X4_250 marker with its pose;
 - `sighting`: what a sighting hands the brain (the `Detection` GET /aruco builds) and what the
   web answers about it;
 - `frames`: image bytes (JPEG/PNG) checked and decoded, with the limits POST /camera/frame keeps;
@@ -17,7 +17,7 @@ import importlib
 from typing import Any
 
 _EXPORTS = {"CameraError": "camera", "CameraModel": "camera", "load_camera": "camera",
-            "MarkerSighting": "detect", "detect": "detect", "to_detections": "sighting"}
+            "MarkerSighting": "aruco", "detect": "aruco", "to_detections": "sighting"}
 __all__ = sorted(_EXPORTS)
 
 

@@ -17,8 +17,8 @@ from typing import Any
 import numpy as np
 
 from rdbot.sites import Site
+from rdbot.vision.aruco import detect
 from rdbot.vision.camera import CameraModel
-from rdbot.vision.detect import detect
 from rdbot.vision.frames import encode_frame
 from rdbot.vision.sighting import sighting_json
 

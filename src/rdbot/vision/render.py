@@ -15,8 +15,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from rdbot.vision.aruco import DICTIONARY
 from rdbot.vision.camera import CameraModel
-from rdbot.vision.detect import DICTIONARY
 
 QUIET_ZONE = 0.25
 """The white paper around a printed marker's black square, as a fraction of the square's side."""
@@ -58,6 +58,23 @@ class Look:
     gradient: float = 0.0
     blur_px: float = 0.0
     noise: float = 0.0
+
+
+def wall_marker(camera_x: float, camera_y: float, heading: float, x: float, y: float, facing: float,
+                side_m: float, height_m: float = 0.0) -> np.ndarray:
+    """The square's corners (TL, TR, BR, BL as printed; 4×3, camera frame) of a marker on a map wall
+    at (x, y) facing `facing` (radians, the map's θ), its centre `height_m` above the lens, seen by a
+    level camera at (camera_x, camera_y) looking along `heading`."""
+    right = np.array([math.sin(facing), -math.cos(facing)])  # the viewer's right, facing the marker
+    half = side_m / 2
+    corners = []
+    for sx, up in ((-1, 1), (1, 1), (1, -1), (-1, -1)):
+        px, py = np.array([x, y]) + sx * half * right
+        dx, dy = px - camera_x, py - camera_y
+        forward = dx * math.cos(heading) + dy * math.sin(heading)
+        rightward = -dx * math.sin(heading) + dy * math.cos(heading)
+        corners.append((rightward, -(height_m + up * half), forward))
+    return np.array(corners)
 
 
 def marker_texture(marker_id: int) -> np.ndarray:
@@ -131,12 +148,18 @@ def paint_plane(scene: np.ndarray, camera: CameraModel, texture: np.ndarray, cor
     target = project(camera, corners).astype(np.float32)
     if not np.isfinite(target).all() or np.abs(target).max() > 1e5:
         return
-    homography = cv2.getPerspectiveTransform(source, target)
-    shape = (scene.shape[1], scene.shape[0])
+    left, top = np.maximum(np.floor(target.min(axis=0)).astype(int) - 1, 0)
+    right = min(int(np.ceil(target[:, 0].max())) + 2, scene.shape[1])
+    bottom = min(int(np.ceil(target[:, 1].max())) + 2, scene.shape[0])
+    if right <= left or bottom <= top:
+        return  # outside the frame
+    homography = cv2.getPerspectiveTransform(source, target - np.array([left, top], dtype=np.float32))
+    shape = (right - left, bottom - top)  # only the picture's box is warped
     warped = cv2.warpPerspective(texture, homography, shape, flags=cv2.INTER_LINEAR)
     mask = cv2.warpPerspective(np.ones_like(texture), homography, shape, flags=cv2.INTER_LINEAR)
-    scene *= 1 - mask
-    scene += warped * mask
+    region = scene[top:bottom, left:right]
+    region *= 1 - mask
+    region += warped * mask
 
 
 def _spoil(frame: np.ndarray, look: Look, rng: np.random.Generator) -> np.ndarray:

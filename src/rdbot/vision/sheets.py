@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 from PIL import Image, ImageDraw, ImageFont
 
-from rdbot.vision.detect import DICTIONARY
+from rdbot.vision.aruco import DICTIONARY
 
 A4_MM = (210.0, 297.0)
 MARGIN_MM = 5.0

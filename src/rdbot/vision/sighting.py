@@ -10,7 +10,7 @@ from collections.abc import Collection, Iterable
 from typing import Any
 
 from rdbot.geometry import Detection
-from rdbot.vision.detect import MarkerSighting
+from rdbot.vision.aruco import MarkerSighting
 
 
 def to_detection(sighting: MarkerSighting) -> Detection:
