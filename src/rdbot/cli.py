@@ -19,6 +19,8 @@ COMMAND_MODULES: tuple[str, ...] = (
     "rdbot.run.cli",
     "rdbot.store.cli",
     "rdbot.record.cli",
+    "rdbot.vision.cli",
+    "rdbot.web.certs",
 )
 
 

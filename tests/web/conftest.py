@@ -345,10 +345,10 @@ class LiveSim:
     """`rdbot sim` in a thread: the issue-6 lock-step Simulation (world, base, brain, store) paced
     `speed` times faster than the wall clock, and the app on a real uvicorn at 127.0.0.1."""
 
-    def __init__(self, data_dir: Path, speed: float):
+    def __init__(self, data_dir: Path, speed: float, options: SimOptions | None = None):
         self.site = demo_site()
         self.sim = Simulation(
-            self.site, data_dir / "rdbot.sqlite", SimOptions(seed=7, people=2, scripted=False)
+            self.site, data_dir / "rdbot.sqlite", options or SimOptions(seed=7, people=2, scripted=False)
         )
         app = create_app(
             self.sim.service, open_accounts(data_dir, self.site.rooms, FAST_KDF), status_period_s=0.5

@@ -5,8 +5,8 @@ import json
 import stat
 
 import pytest
-from conftest import FAST_KDF, ROOMS
 
+from conftest import FAST_KDF, ROOMS
 from rdbot.cli import main
 from rdbot.vocab import Actor, Role
 from rdbot.web.accounts import AccountError, ScryptParams, default_pin, open_accounts
@@ -130,6 +130,13 @@ def test_the_camera_token_is_shown_once_and_checked(tmp_path):
     assert token not in (tmp_path / "accounts.json").read_text()
     again = open_accounts(tmp_path, ROOMS, FAST_KDF)
     assert again.verify_camera(token) and not again.verify_camera(token + "x")
+
+
+def test_a_camera_token_can_follow_its_option_on_a_command_line(tmp_path):
+    # `rdbot base --camera-token TOKEN`: a token starting with "-" would be read as an option
+    accounts = open_accounts(tmp_path, ROOMS, FAST_KDF)
+    tokens = [accounts.new_camera_token() for _ in range(300)]
+    assert not [t for t in tokens if t.startswith("-") or not t.isalnum()]
 
 
 def test_rdbot_users_changes_passwords_and_pins(tmp_path, monkeypatch, capsys):

@@ -6,9 +6,9 @@ from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
-from conftest import FAST_KDF, ROOMS, RealServer, WardService, login, request
-from fastapi import FastAPI, Request
+from fastapi import FastAPI
 
+from conftest import FAST_KDF, ROOMS, RealServer, WardService, login, request
 from rdbot.vocab import MAX_ECHO, quoted
 from rdbot.web.accounts import open_accounts
 from rdbot.web.app import create_app
@@ -33,7 +33,7 @@ def test_a_5_mb_order_id_gets_a_short_413(served):
     server, token = served
     status, body = _order(server, token, b'{"room": "F-024", "id": "' + b"a" * 5_000_000 + b'"}')
     assert status == 413 and len(body) < 200, body[:300]
-    assert json.loads(body)["ok"] is False and str(JSON_BODY_LIMIT) in json.loads(body)["msg"]
+    assert json.loads(body)["ok"] is False and f"{JSON_BODY_LIMIT // 1024} KB" in json.loads(body)["msg"]
 
 
 def test_a_body_just_over_16_kb_is_refused_and_one_just_under_is_read(served):
@@ -62,21 +62,19 @@ def test_a_log_in_form_over_16_kb_is_refused(served):
     assert status == 413, body
 
 
-def test_a_route_may_allow_a_larger_body(tmp_path: Path):
-    app = create_app(WardService(), open_accounts(tmp_path, ROOMS, FAST_KDF))
+def test_the_camera_route_takes_frames_past_the_json_limit_and_no_more_than_5_mb(tmp_path: Path):
+    accounts = open_accounts(tmp_path, ROOMS, FAST_KDF)
+    token = accounts.new_camera_token()
+    app = create_app(WardService(), accounts)
     assert isinstance(app, FastAPI)
-
-    @app.post("/camera/frame", max_body_size=5 * 2**20)  # what the camera's frames will need
-    async def frame(incoming: Request) -> dict:
-        return {"ok": True, "bytes": len(await incoming.body())}
-
     with RealServer(app) as server:
-        jpeg = b"\xff\xd8" + b"\x00" * (2 * 2**20)
-        status, body = request(server.port, "POST", "/camera/frame", body=jpeg,
+        frame = f"/camera/frame?token={token}"
+        junk = b"\xff\xd8" + b"\x00" * (2 * 2**20)  # 2 MB: far past the 16 KB of JSON, under a frame's 5 MB
+        status, body = request(server.port, "POST", frame, body=junk, headers={"Content-Type": "image/jpeg"})
+        assert status == 400 and "413" not in body  # read whole, then refused as a damaged image
+        status, body = request(server.port, "POST", frame, body=b"\x00" * (6 * 2**20),
                                headers={"Content-Type": "image/jpeg"})
-        assert status == 200 and json.loads(body)["bytes"] == len(jpeg)
-        assert request(server.port, "POST", "/camera/frame", body=b"\x00" * (6 * 2**20),
-                       headers={"Content-Type": "image/jpeg"})[0] == 413
+        assert status == 413 and "5 MB" in body
 
 
 @pytest.mark.parametrize("frame", [

@@ -18,7 +18,9 @@ from rdbot.record.hooks import check as check_record
 from rdbot.record.hooks import recording_path
 from rdbot.record.hooks import report as write_report
 from rdbot.record.hooks import start as start_recording
+from rdbot.vision.cli import add_camera_file_option, load_camera_file
 from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
+from rdbot.web.certs import add_tls_option, check_tls
 from rdbot.web.serving import add_exposure_args, exposure_from_args
 
 DEFAULT_ORDERS = "F-032,F-024,F-041"
@@ -58,7 +60,16 @@ def _register_sim(subparsers: Any) -> None:
     sim.add_argument("--demo", metavar="ROOMS", default=None,
                      help="let a scripted nurse and patients deliver to these rooms, e.g. F-032,F-024")
     record_options(sim)
+    add_tls_option(sim)
+    add_camera_file_option(sim)
+    _add_camera_mode(sim)
     sim.set_defaults(run=_sim)
+
+
+def _add_camera_mode(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--camera", choices=("geometric", "frames"), default="geometric",
+                        help="the simulated phone camera: the geometric shortcut (default), or rendered "
+                        "frames read by the real detector (OpenCV; slower)")
 
 
 def _sim(args: argparse.Namespace) -> int:
@@ -76,6 +87,7 @@ def _sim(args: argparse.Namespace) -> int:
     _check_bindable(args.host, args.port, any_port=True)
     _check_accounts(data, site.rooms)
     check_record(args)
+    tls, camera = check_tls(args.tls), load_camera_file(args.camera_file)
     recorders: list[Any] = []
 
     def record(sim: Any) -> None:
@@ -84,7 +96,7 @@ def _sim(args: argparse.Namespace) -> int:
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
                               people=args.people, demo_orders=demo, exposure=exposure, on_ready=say,
-                              started=record))
+                              started=record, tls=tls, camera=camera, camera_frames=args.camera == "frames"))
     except OSError as exc:
         raise CliError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
     finally:
@@ -140,6 +152,7 @@ def _register_scenario(subparsers: Any) -> None:
     run.add_argument("--firmware", type=Path, default=None, metavar="ELF",
                      help="the firmware for --base firmware (default firmware/base/build/base.elf)")
     record_options(run, live=False, report=True)
+    _add_camera_mode(run)
     run.set_defaults(run=_run)
 
 
@@ -172,6 +185,7 @@ def _run(args: argparse.Namespace) -> int:
     options = SimOptions(
         seed=args.seed, people=args.people, obstacles=parked_trolleys(site, args.trolleys, rng, (home,)),
         faults=faults, orders=rooms, battery_pct=args.battery, firmware=_firmware(args),
+        camera_frames=args.camera == "frames",
     )
     try:
         with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:
@@ -251,6 +265,8 @@ def _register_realtime(subparsers: Any) -> None:
                        help="gpio: read the robot's 4×4 keypad on a Raspberry Pi's GPIO, pins from "
                        "the site's [brain.pins] (default %(default)s)")
     record_options(brain, folder=True)
+    add_tls_option(brain)
+    add_camera_file_option(brain)
     brain.set_defaults(run=_brain)
     base = subparsers.add_parser(
         "base",
@@ -309,6 +325,7 @@ def _brain(args: argparse.Namespace) -> int:
     if args.keypad == "gpio":
         _keypad_pins(site)
     check_record(args)
+    check_tls(args.tls), load_camera_file(args.camera_file)
     if args.no_supervisor:
         return _brain_worker(args, site, data)
     return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
@@ -320,6 +337,8 @@ def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
             *exposure_from_args(args).argv()]
     argv += ["--record", str(args.record), "--record-limits", args.record_limits] if args.record else []
     argv += ["--foxglove", str(args.foxglove), "--foxglove-host", args.foxglove_host] if args.foxglove else []
+    argv += ["--tls", *map(str, args.tls)] if args.tls else []
+    argv += ["--camera-file", str(args.camera_file)] if args.camera_file else []
     return argv + (["--virtual-base"] if args.virtual_base else []) + ["--keypad", args.keypad]
 
 
@@ -370,7 +389,8 @@ def _brain_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
     try:
         asyncio.run(serve_brain(site, link, data, host=args.host, port=args.port, heartbeat=beat,
                                 simulation=args.virtual_base, exposure=exposure_from_args(args),
-                                keypad=keypad, on_ready=ready, started=started))
+                                keypad=keypad, on_ready=ready, started=started, tls=check_tls(args.tls),
+                                camera=load_camera_file(args.camera_file)))
     except OSError as exc:
         raise CliError(str(exc)) from None
     finally:

@@ -43,6 +43,8 @@ from rdbot.sim.hardware import sim_hardware
 from rdbot.sim.world import World
 from rdbot.sites import Site
 from rdbot.store import Store
+from rdbot.vision.camera import CameraModel
+from rdbot.web.certs import tls_config
 from rdbot.web.serving import LOCAL, Exposure, server_config
 
 
@@ -146,6 +148,8 @@ async def serve_brain(
     exposure: Exposure = LOCAL,
     keypad: Callable[[Callable[[str], None]], Any] | None = None,
     on_ready: Callable[[str], None] = print,
+    tls: tuple[Path, Path] | None = None,
+    camera: CameraModel | None = None,
     log: Callable[[str], None] = lambda text: print(f"rdbot brain: {text}", file=sys.stderr, flush=True),
     started: Callable[[BrainService], None] | None = None,
 ) -> None:
@@ -157,7 +161,9 @@ async def serve_brain(
     shows it and offers its virtual keypad. `exposure`: the Host names and the proxy, as `rdbot sim`'s.
     `keypad` builds the robot's own keypad (a `rdbot.run.gpio_keypad.GpioKeypad`) from the callback
     its keys go to, from its own thread: each becomes the brain request the virtual keypad sends.
-    `started` is called with the brain's service before its first tick (a recorder taps it there).
+    `tls` (certificate, key) serves HTTPS; `camera` is the phone camera's calibration for
+    POST /camera/frame (None: the default pinhole). `started` is called with the brain's service
+    before its first tick (a recorder taps it there).
     """
     import uvicorn
 
@@ -197,8 +203,9 @@ async def serve_brain(
             beat.beat()
             await asyncio.sleep(tick_s)
 
-    app = create_app(service, accounts, allowed_hosts=exposure.hosts(host))
-    server = uvicorn.Server(server_config(app, host, port, exposure, lifespan="on"))
+    exposure = exposure.with_certificate(tls)
+    app = create_app(service, accounts, allowed_hosts=exposure.hosts(host), camera=camera)
+    server = uvicorn.Server(server_config(app, host, port, exposure, lifespan="on", **tls_config(tls)))
     gc.collect()
     gc.freeze()  # what start-up built (site, grid, app) lives forever: no full collection walks it again
     tasks = {asyncio.create_task(ticker()), asyncio.create_task(server.serve()), failed}
@@ -210,7 +217,8 @@ async def serve_brain(
             await asyncio.sleep(0.05)
         if server.started:
             bound = server.servers[0].sockets[0].getsockname()[1] if server.servers else port
-            on_ready(f"brain ready (pid {os.getpid()}): dashboard on http://{host}:{bound}/, "
+            scheme = "https" if tls else "http"
+            on_ready(f"brain ready (pid {os.getpid()}): dashboard on {scheme}://{host}:{bound}/, "
                      f"base on {line.name}")
         done, _ = await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
         for task in done:

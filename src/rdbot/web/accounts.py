@@ -176,8 +176,12 @@ class Accounts:
         self._changed = True
 
     def new_camera_token(self) -> str:
-        """Draw a new camera token (replacing any old one) and return it; only its hash is kept."""
-        token = secrets.token_urlsafe(24)
+        """Draw a new camera token (replacing any old one) and return it; only its hash is kept.
+
+        Hex digits only: a token is typed after `--camera-token` and put in URLs, so it never starts
+        with "-" (which a command line would read as an option) and needs no quoting.
+        """
+        token = secrets.token_hex(24)
         self._camera = {"sha256": hashlib.sha256(token.encode()).hexdigest()}
         self._changed = True
         return token

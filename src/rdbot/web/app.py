@@ -18,7 +18,10 @@ from fastapi import FastAPI
 from fastapi_offline import FastAPIOffline
 from starlette.middleware.body_limit import RequestBodyLimitMiddleware
 
+from rdbot.vision import CameraModel
 from rdbot.web.accounts import Accounts
+from rdbot.web.auth import camera_or_staff
+from rdbot.web.camera import camera_routes
 from rdbot.web.context import WebContext
 from rdbot.web.headers import SecurityHeaders
 from rdbot.web.hosts import TrustedHosts
@@ -46,6 +49,7 @@ def create_app(
     trusted_origins: Sequence[str] = (),
     allowed_hosts: Sequence[str] | None = None,
     status_period_s: float = 1.0,
+    camera: CameraModel | None = None,
 ) -> FastAPI:
     """The web app serving `service` to staff and patients authenticated by `accounts`.
 
@@ -54,7 +58,8 @@ def create_app(
     besides the page's own; `allowed_hosts` the Host names answered (default: `hosts.allowed_hosts`
     of 127.0.0.1: localhost, loopback, the machine's names; `serving.Exposure.hosts` gives the
     list for a served address; "*" answers any); `status_period_s` is how often each dashboard
-    gets a `snapshot` (the whole /status body for its actor; also sent on connecting and on `hello`).
+    gets a `snapshot` (the whole /status body for its actor; also sent on connecting and on `hello`);
+    `camera` is the phone's calibration for POST /camera/frame (None: the default 60° pinhole).
     """
     ctx = WebContext(
         service, accounts, sessions or Sessions(), limiter or LoginLimiter(), clock,
@@ -89,6 +94,7 @@ def create_app(
     add_login_routes(app, ctx)
     add_robot_routes(app, ctx)
     add_floorplan_routes(app, ctx)
+    app.include_router(camera_routes(lambda req, token: camera_or_staff(ctx, req, token), service, camera))
     add_socket_route(app, ctx)
     add_page_routes(app)
     hosts = list(allowed_hosts) if allowed_hosts is not None else default_hosts("127.0.0.1")

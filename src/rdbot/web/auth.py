@@ -8,8 +8,9 @@ from fastapi import Depends, WebSocket
 from fastapi import Request as HttpRequest
 from fastapi.security import APIKeyCookie, HTTPAuthorizationCredentials, HTTPBearer
 
-from rdbot.vocab import Actor
+from rdbot.vocab import Actor, Role
 from rdbot.web.context import WebContext
+from rdbot.web.limits import camera_key, rate_check
 from rdbot.web.problems import ApiError
 from rdbot.web.views import is_staff
 
@@ -63,3 +64,30 @@ def auth_dependencies(ctx: WebContext) -> tuple[Callable[..., Any], Callable[...
         return actor
 
     return current_actor, staff_actor
+
+
+def camera_or_staff(ctx: WebContext, request: HttpRequest, token: str | None) -> Actor:
+    """The caller of /aruco and /camera: staff, or the camera by its token (?token=, Bearer, else the cookie).
+
+    A wrong token counts against this client only; a patient's session is refused without counting
+    as a guess; a cookie sent cross-site with a state-changing request is refused.
+    """
+    refusal = (f"{request.method} {request.url.path}: log in as staff, or send the camera token "
+               "(`rdbot users camera-token`)")
+    if token is None:
+        token = request.cookies.get(COOKIE)
+        cross = request.method not in _SAFE_METHODS and not same_origin(request.headers, ctx.trusted_origins)
+        if token and cross:
+            raise ApiError(403, "cross-site request refused: send it from the robot's own page")
+    session = ctx.session(token)
+    if session is not None:
+        if is_staff(session.actor):
+            return session.actor
+        raise ApiError(401, refusal)  # a patient's session: not a guess at the camera token
+    keys = [camera_key(request)]
+    rate_check(ctx, keys)
+    if token and ctx.accounts.verify_camera(token):
+        return Actor(Role.SYSTEM, "camera")
+    if token:
+        ctx.limiter.failed(keys, ctx.clock())
+    raise ApiError(401, refusal)

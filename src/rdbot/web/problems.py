@@ -143,4 +143,8 @@ class TooLargeAsProblem:
 
 
 def _too_large(limit: object) -> str:
-    return f"request body too large: at most {limit} bytes here" if limit else "request body too large"
+    if not isinstance(limit, int) or not limit:
+        return "request body too large"
+    size = (f"{limit // 2**20} MB" if limit % 2**20 == 0 else f"{limit // 1024} KB" if limit % 1024 == 0
+            else f"{limit} bytes")
+    return f"request body too large: at most {size} here"

@@ -8,15 +8,16 @@ then build the app and its server from the one `Exposure`:
 
 Proxy headers (X-Forwarded-For, X-Forwarded-Proto) are ignored unless `proxy` names the proxy
 that sends them: otherwise any local client could claim another address and escape the log-in
-limiter. TLS (`--tls CERT KEY`) hooks in here: `Exposure(..., tls_names=certificate_names(CERT))`
-(`rdbot.web.hosts`) so the dashboard answers the certificate's names, and the files go into
-`server_config(..., ssl_certfile=CERT, ssl_keyfile=KEY)`.
+limiter. With TLS (`--tls CERT KEY`), `exposure.with_certificate((CERT, KEY))` also answers the
+certificate's names, and `rdbot.web.certs.tls_config` hands the files to `server_config`.
 """
 
 import argparse
+import dataclasses
 import ipaddress
 import re
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 from rdbot.cli import CliError
@@ -43,6 +44,14 @@ class Exposure:
         from rdbot.web.hosts import allowed_hosts
 
         return allowed_hosts(served_host, self.allowed_hosts, self.tls_names)
+
+    def with_certificate(self, tls: tuple[Path, Path] | None) -> "Exposure":
+        """This exposure, also answering the names of the certificate served (`--tls CERT KEY`), if any."""
+        if tls is None:
+            return self
+        from rdbot.web.hosts import certificate_names
+
+        return dataclasses.replace(self, tls_names=certificate_names(tls[0]))
 
     def argv(self) -> list[str]:
         """The command-line flags that give this exposure (for a supervised worker's command)."""

@@ -1,6 +1,5 @@
 """The robot's routes: /health, /status, /orders, /audit, and /aruco (a marker seen by the phone camera)."""
 
-import math
 from typing import Annotated, Any, Literal
 
 from fastapi import Depends, FastAPI, Path, Query
@@ -9,16 +8,15 @@ from fastapi.security import HTTPAuthorizationCredentials
 from pydantic import BaseModel, ConfigDict, Field, create_model
 
 from rdbot.geometry import Detection
-from rdbot.vocab import ORDER_ID_PATTERN, Actor, Role, quoted
-from rdbot.web.auth import auth_dependencies, bearer_scheme, token_of
+from rdbot.sites import MAX_MARKER_ID
+from rdbot.vocab import ORDER_ID_PATTERN, Actor, quoted
+from rdbot.web.auth import auth_dependencies, bearer_scheme, camera_or_staff, token_of
 from rdbot.web.commands import parse_command
 from rdbot.web.context import WebContext
-from rdbot.web.limits import camera_key, rate_check
 from rdbot.web.problems import PROBLEMS, ApiError
 from rdbot.web.service import SubmitResult
 from rdbot.web.views import is_staff, orders_for
 
-MAX_MARKER_ID = 249  # DICT_4X4_250
 _OPTIONAL_ID = f"^({ORDER_ID_PATTERN})?$"  # an empty id is drawn, like an absent one
 
 
@@ -111,32 +109,11 @@ def add_robot_routes(app: FastAPI, ctx: WebContext) -> None:
 
         `range` and `bearing` come together (a position fix needs both) or not at all: one alone is a 400.
         """
-        _camera_or_staff(ctx, request, token or token_of(request, bearer))
+        camera_or_staff(ctx, request, token or token_of(request, bearer))
         if (bearing is None) != (range_m is None):
             raise ApiError(400, "range and bearing come together: send both, or the id alone")
-        detection = Detection(
-            marker_id, range_m, None if bearing is None else math.radians(bearing),
-            None if yaw is None else math.radians(yaw),
-        )
-        result = _accepted(await service.detection(detection))
+        result = _accepted(await service.detection(Detection.from_degrees(marker_id, range_m, bearing, yaw)))
         return {"ok": True, **result.data}
-
-
-def _camera_or_staff(ctx: WebContext, request: HttpRequest, token: str | None) -> Actor:
-    """Staff, or the camera by its token; a wrong token counts against this client only."""
-    refusal = "GET /aruco: log in as staff, or send the camera token (`rdbot users camera-token`)"
-    session = ctx.session(token)
-    if session is not None:
-        if is_staff(session.actor):
-            return session.actor
-        raise ApiError(401, refusal)  # a patient's session: not a guess at the camera token
-    keys = [camera_key(request)]
-    rate_check(ctx, keys)
-    if token and ctx.accounts.verify_camera(token):
-        return Actor(Role.SYSTEM, "camera")
-    if token:
-        ctx.limiter.failed(keys, ctx.clock())
-    raise ApiError(401, refusal)
 
 
 def _accepted(result: SubmitResult) -> SubmitResult:
