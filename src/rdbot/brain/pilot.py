@@ -325,8 +325,9 @@ class Pilot:
 
         A command lost on the line (a checked one that failed its CRC, dropped bytes) would leave the
         robot facing away from the marker it has come to read, and still driving on the FWD before
-        it: after `_RESEND_S`, no progress toward the heading, or the robot still moving, means the
-        pivot never arrived, and the rest of the turn goes out again.
+        it (or on another pivot, ending short): a window of `_RESEND_S` without progress toward the
+        heading, or with the robot still moving, means the pivot never arrived, and the rest of the
+        turn goes out again.
         """
         assert self._goal is not None
         error = math.degrees(wrap_angle(self._goal.theta - pose.theta))
@@ -335,9 +336,10 @@ class Pilot:
             self._enter(PilotPhase.SCANNING, now)
             return PilotStep(HEARTBEAT)
         error_then, sent_from, sent_at = self._turn_sent
-        stuck = abs(error) > error_then - _STARTED_DEG or pose.distance_to(sent_from) > _MOVED_M
-        if now - sent_at >= _RESEND_S and stuck:
-            self._turn_sent = (abs(error), pose, now)
+        if now - sent_at < _RESEND_S:
+            return PilotStep(HEARTBEAT)
+        self._turn_sent = (abs(error), pose, now)  # the next window of progress starts here
+        if abs(error) > error_then - _STARTED_DEG or pose.distance_to(sent_from) > _MOVED_M:
             self._since = now  # the pivot's time runs from the one the base will carry out
             return PilotStep(_pivot(error))
         return PilotStep(HEARTBEAT)
