@@ -60,6 +60,8 @@ class Robot:
             S.GOING_TO_ROOM: lambda: m.arrived(marker, self.now),
             S.WAITING_DELIVERY: lambda: (self.keys(self.code() + "*"), m.hatch_opened(self.now)),
         }
+        if state is S.HELD:  # the hatch forced open at the door: the tray left without the code
+            steps[S.WAITING_DELIVERY] = lambda: m.hatch_opened(self.now)
         while m.state is not state:
             self.later(1.0)
             steps[m.state]()

@@ -51,7 +51,7 @@ def test_the_full_delivery_cycle(robot):
     assert not any(repeats)
     assert m.state is S.RETURNING_HOME and m.destination == 29
     assert commands(delivered) == [(Action.CLOSE_SERVO, 0)]
-    assert audit_events(delivered) == ["hatch_opened", "delivered"]
+    assert audit_events(delivered) == ["hatch_opened", "tray_removed", "delivered"]
     assert delivered.records[0].data["status"] == "delivered"
     assert delivered.records[0].data["code"] is None  # no code survives a closed order
 

@@ -5,14 +5,17 @@ from __future__ import annotations
 import pytest
 from mission_support import ROOMS, Robot, S, audit_events, commands, lcd
 
-from rdbot.mission import MissionMachine, MissionState, Order, OrderStatus, SavedMission
+from rdbot.mission import MissionMachine, MissionState, Order, OrderStatus, Outcome, SavedMission
 from rdbot.protocol import Action
 
 
-def _restarted(r: Robot) -> tuple[Robot, object]:
+def _restarted(r: Robot, first_tray: bool | None = True) -> tuple[Robot, Outcome]:
+    """A fresh machine restored from `r`'s saved mission, then the base's first tray reading (if any)."""
     fresh = Robot()
     outcome = fresh.m.restore(r.m.saved(), 5.0)
     fresh.now = 5.0
+    if first_tray is not None:
+        outcome += fresh.m.tray(first_tray, 5.0)
     return fresh, outcome
 
 
@@ -33,7 +36,8 @@ def test_a_moving_leg_restarts_toward_the_same_marker_with_a_fresh_timeout(state
     destination = r.m.destination
     fresh, outcome = _restarted(r)
     assert fresh.m.destination == destination
-    assert "position is uncertain until the next marker" in outcome.messages[0].data["msg"]
+    alerts = [m.data["msg"] for m in outcome.messages if m.action == "alert"]
+    assert any("position is uncertain until the next marker" in text for text in alerts)
     assert not fresh.m.tick(5.0 + 599)
     assert fresh.m.tick(5.0 + 600)
 
@@ -76,10 +80,39 @@ def test_a_returning_tray_is_still_expected_home():
     assert commands(fresh.m.arrived(29, fresh.now))[:2] == [(Action.UNLOCK, 0), (Action.OPEN_SERVO, 0)]
 
 
-def test_a_loaded_mission_without_its_tray_after_restart_alerts_at_the_first_reading():
-    r = Robot().to_state(S.GOING_TO_ROOM)
-    fresh, _ = _restarted(r)
-    assert "vanished" in fresh.m.tray(False, fresh.now).messages[0].data["msg"]
+@pytest.mark.parametrize("state", [S.GOING_TO_ROOM, S.WAITING_DELIVERY])
+def test_a_loaded_mission_without_its_tray_after_restart_is_held_not_delivered(state):
+    r = Robot().to_state(state)
+    if state is S.WAITING_DELIVERY:
+        r.keys(r.code() + "*")  # the right code was in before the restart
+    fresh, resumed = _restarted(r, first_tray=None)
+    assert not resumed.base_commands and fresh.m.destination is None  # nothing done before the base speaks
+    outcome = fresh.m.tray(False, fresh.now)
+    assert fresh.m.state is S.HELD and fresh.m.destination is None
+    alert = next(m for m in outcome.messages if m.action == "alert")
+    assert alert.data["msg"].startswith("tray missing after restart: order A1 for room F-024 is held")
+    assert not fresh.m.hatch_opened(fresh.now)  # event 2 now is no delivery
+    assert fresh.do("keypad", key="1").error  # nor is the keypad open
+    assert fresh.m.current_order.status is OrderStatus.LOADED
+    back = fresh.do("kitchen_loaded")  # staff put the tray back and confirm
+    assert back.error and "the tray button reads 0 (no tray)" in back.error
+    fresh.m.tray(True, fresh.later(1).now)
+    assert not fresh.do("kitchen_loaded").error and fresh.m.state is S.GOING_TO_ROOM
+
+
+def test_a_loaded_mission_with_its_tray_after_restart_resumes_at_the_first_reading():
+    r = Robot().to_state(S.WAITING_DELIVERY)
+    fresh, _ = _restarted(r, first_tray=None)
+    outcome = fresh.m.tray(True, fresh.now)
+    assert commands(outcome)[:2] == [(Action.UNLOCK, int(r.code())), (Action.LCD_MSG, 3)]
+    fresh.keys(fresh.code() + "*")
+    assert fresh.m.hatch_opened(fresh.now) and fresh.m.state is S.RETURNING_HOME
+
+
+def test_a_held_order_cancelled_goes_home_with_no_tray_to_return():
+    r = Robot().to_state(S.HELD)
+    r.do("order_cancelled", id="A1")
+    assert r.m.state is S.RETURNING_HOME and r.m.saved().returning_tray is None
 
 
 def test_restore_only_on_a_fresh_machine():

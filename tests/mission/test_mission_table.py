@@ -58,6 +58,6 @@ def test_the_mission_changes_state_only_through_the_table() -> None:
     ]
     assert assignments == [
         "machine.py: self._state = _S.MISSION_IDLE",
-        "machine.py: self._state = saved.state  # not a transition: the saved state is loaded as it was",
         "machine.py: self._state = row.to",
+        "restart.py: self._state = saved.state  # not a transition: the saved state is loaded as it was",
     ]

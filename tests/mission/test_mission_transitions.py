@@ -122,7 +122,7 @@ REQUESTS = {
     "keypad": {"key": "1"},
     "unlock_keypad": {},
 }
-ALLOWED = {("kitchen_loaded", S.WAITING_LOADING), ("keypad", S.WAITING_DELIVERY)}
+ALLOWED = {("kitchen_loaded", S.WAITING_LOADING), ("kitchen_loaded", S.HELD), ("keypad", S.WAITING_DELIVERY)}
 
 
 @pytest.mark.parametrize(
@@ -143,7 +143,7 @@ def test_requests_outside_the_table_are_refused_without_any_change(action, state
 def test_loaded_while_going_to_the_room_names_both_states(robot):
     robot.to_state(S.GOING_TO_ROOM)
     outcome = robot.do("kitchen_loaded")
-    assert outcome.error == "kitchen_loaded refused: the robot is GOING_TO_ROOM, not WAITING_LOADING"
+    assert outcome.error == "kitchen_loaded refused: the robot is GOING_TO_ROOM, not WAITING_LOADING or HELD"
 
 
 FACTS = {

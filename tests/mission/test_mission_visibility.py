@@ -17,6 +17,7 @@ def _two_deliveries() -> tuple[Robot, Outcome]:
     total += r.m.arrived(29, r.later(1).now)
     total += r.do("kitchen_loaded")
     total += r.m.tray(False, r.now)  # vanishes in transit: staff alert
+    total += r.m.tray(True, r.later(1).now)  # and is put back
     total += r.m.arrived(24, r.later(1).now)
     total += r.keys("000000*")
     total += r.keys("123456*")

@@ -45,7 +45,7 @@ def _assert_store_complete(sim: Simulation, delivered: int) -> None:
     for stored in orders:
         assert events[(stored.order.id, "created")] == 1
         if stored.order.status == "delivered":
-            for event in ("loaded", "hatch_opened", "delivered"):
+            for event in ("loaded", "hatch_opened", "tray_removed", "delivered"):
                 assert events[(stored.order.id, event)] == 1, event
 
 
@@ -183,6 +183,27 @@ def test_the_brain_killed_mid_mission_resumes_from_the_store(tmp_path):
     _assert_store_complete(sim, delivered=2)
     resumed = [row.detail for row in sim.store.audit(limit=1000) if row.event == "resumed"]
     assert "restarted in GOING_TO_ROOM" in resumed
+
+
+def test_a_brain_restarted_at_the_door_with_its_tray_gone_holds_the_order_and_delivers_nothing(tmp_path):
+    sim = _simulate(tmp_path, seed=3, scripted=False)  # only the ward's hands: nobody types a code
+    sim.order("F-030", "T1")
+    assert sim.run_for(120.0, until=lambda: sim.state == "WAITING_LOADING" and sim.world.button)
+    sim.run_for(1.0)  # the brain reads the button
+    sim.request(Request("kitchen_loaded", NURSE))
+    assert sim.run_for(300.0, until=lambda: sim.state == "WAITING_DELIVERY")
+    sim.world.button = False  # the tray taken through a forced hatch while the brain was down
+    sim.restart_brain()
+    sim.run_for(5.0)
+    assert sim.state == "HELD"
+    assert any(m.action == "alert" and m.data["msg"].startswith("tray missing after restart: order T1")
+               for _, m in sim.messages)
+    code = sim.store.order("T1").order.code
+    for key in [*code, "*"]:
+        sim.request(Request("keypad", NURSE, {"key": key}))
+    sim.run_for(5.0)
+    assert sim.store.order("T1").order.status == "loaded"
+    assert not [row for row in sim.store.audit(limit=1000) if row.event == "delivered"]
 
 
 def test_the_brain_killed_mid_corridor_resumes_from_its_saved_pose(tmp_path):

@@ -33,9 +33,9 @@ def test_orders_prints_one_json_line_per_order_without_codes(tmp_path, capsys):
 def test_audit_prints_an_orders_trail(tmp_path, capsys):
     path = tmp_path / "rdbot.db"
     _delivered_store(path)
-    assert main(["store", "audit", str(path), "--order", "B1", "--limit", "2"]) == 0
+    assert main(["store", "audit", str(path), "--order", "B1", "--limit", "3"]) == 0
     rows = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
-    assert [r["event"] for r in rows] == ["hatch_opened", "delivered"]
+    assert [r["event"] for r in rows] == ["hatch_opened", "tray_removed", "delivered"]
     assert main(["store", "audit", str(path), "--limit", "1000"]) == 0
     out = capsys.readouterr().out
     assert "code_attempt" in out and "123456" not in out and "234567" not in out

@@ -15,7 +15,7 @@ from rdbot.store import Store
 
 DRIVER = Path(__file__).with_name("store_driver.py")
 ORDERS = 10  # about 7 commits each
-ONCE = ("created", "started", "loaded", "code_attempt", "hatch_opened", "delivered")
+ONCE = ("created", "started", "loaded", "code_attempt", "hatch_opened", "tray_removed", "delivered")
 
 
 def _committed(lines: list[str]) -> list[str]:

@@ -23,14 +23,15 @@ from rdbot.mission.model import (
 )
 from rdbot.mission.outcome import NOTHING, Outcome
 from rdbot.mission.requests import Requests
-from rdbot.mission.table import LCD_BATTERY_LOW, LCD_ENTER_CODE, LCD_OF, Effect, Trigger, transition
+from rdbot.mission.restart import Restart
+from rdbot.mission.table import LCD_ENTER_CODE, LCD_OF, Effect, Trigger, transition
 from rdbot.protocol import BATTERY_UNKNOWN, Action
 from rdbot.vocab import SYSTEM, Actor
 
 _S = MissionState
 
 
-class MissionMachine(Requests):
+class MissionMachine(Requests, Restart):
     """Orders, the queue, codes and the keypad: one instance per robot.
 
     `site_rooms` maps a room name ("F-024") to its marker id, or to several (a room with two
@@ -62,6 +63,7 @@ class MissionMachine(Requests):
         self._tray: bool | None = None
         self._battery: int | None = None
         self._leg_since: float | None = None
+        self._resuming: SavedMission | None = None  # restored, waiting for the base's first tray reading
         self._reassert_at = 0.0  # when the door's hatch command is next sent again
         self._ids = AuditIds(chance.token_hex(4))
         self._fx = Effects(0.0, self._ids)
@@ -89,7 +91,7 @@ class MissionMachine(Requests):
         """The marker id to drive to now, or None: hold still."""
         if self._state is _S.GOING_TO_KITCHEN:
             return self._config.kitchen_marker
-        if self._state is _S.GOING_TO_ROOM and self._current is not None:
+        if self._state is _S.GOING_TO_ROOM and self._current is not None and self._resuming is None:
             return self._rooms[self._current.room][0]
         if self._state is _S.RETURNING_HOME:
             return self._config.home_marker
@@ -155,37 +157,58 @@ class MissionMachine(Requests):
         return self._finish()
 
     def hatch_opened(self, now: float) -> Outcome:
-        """Event 2: the tray was taken after unlock. Repeats and events outside a delivery do nothing."""
-        current = self._current
-        if self._state is not _S.WAITING_DELIVERY or current is None:
+        """Event 2: the hatch opened and the tray was taken (repeats, and events elsewhere, do nothing)."""
+        if self._state is not _S.WAITING_DELIVERY or self._current is None:
             return NOTHING
         self._fx = self._effects(now)
-        if current.opened_by is None:
-            self._fx.audit(AuditEvent.HATCH_OPENED, current, detail="before any right code")
-            self._fx.alert(f"the hatch was opened at room {current.room} without the right code", current)
-        else:
-            self._fx.audit(AuditEvent.HATCH_OPENED, current)
-        delivered = self._fx.put(
-            replace(current, status=OrderStatus.DELIVERED, code=None, ended_by=SYSTEM.name)
-        )
+        self._tray_left("event 2", aboard=self._tray is True)
+        return self._finish()
+
+    def _tray_left(self, evidence: str, aboard: bool) -> None:
+        """At the door the tray left: a delivery only after the right code, with the tray seen aboard.
+
+        A delivery is recorded on the whole sequence, each step an audit row: the right code
+        (`code_attempt`), the hatch opened, the tray removed. Anything short of it holds the order.
+        """
+        current = self._current
+        assert current is not None
+        if current.opened_by is None or not aboard:
+            why = "before any right code" if current.opened_by is None else "with no tray seen aboard"
+            self._fx.audit(AuditEvent.HATCH_OPENED, current, detail=f"{evidence}, {why}")
+            self._fx.alert(
+                f"the tray of order {current.id} left the robot at room {current.room} {why}: the order"
+                " is held; check the tray, then confirm it loaded again or cancel the order",
+                current,
+            )
+            self._keypad = None
+            self._fire(Trigger.TRAY_LOST)
+            return
+        self._fx.audit(AuditEvent.HATCH_OPENED, current, detail=evidence)
+        self._fx.audit(AuditEvent.TRAY_REMOVED, current, detail=evidence)
+        done = replace(current, status=OrderStatus.DELIVERED, code=None, ended_by=SYSTEM.name)
+        self._fx.put(done)
         self._fx.audit(AuditEvent.DELIVERED, current)
-        self._fx.message("delivery_confirmed", {"order": delivered.summary()}, room=current.room)
+        self._fx.message("delivery_confirmed", {"order": done.summary()}, room=current.room)
         self._current = None
         self._keypad = None
         self._fire(Trigger.TRAY_TAKEN)
-        return self._finish()
 
     def tray(self, present: bool, now: float) -> Outcome:
         """The payload button's reading; a tray that vanishes while it should be aboard alerts staff.
 
-        At the door after the right code, the tray leaving is the delivery itself: it counts as
-        event 2 (the base's event may have been lost on the wire; the two are handled alike).
+        The first reading after a restart settles what the store says (`restore`). At the door
+        after the right code, the tray leaving is the delivery itself, the hatch open (event 2 may
+        have been lost on the wire; the base opens its hatch only on OPEN_SERVO after UNLOCK).
         """
         before, self._tray = self._tray, present
+        if self._resuming is not None:
+            return self._reconcile(present, now)
         current = self._current
         opened = self._state is _S.WAITING_DELIVERY and current is not None and current.opened_by is not None
         if not present and before is True and opened:
-            return self.hatch_opened(now)
+            self._fx = self._effects(now)
+            self._tray_left("the tray left the button after OPEN_SERVO", aboard=True)
+            return self._finish()
         if present or before is False or not self._tray_expected():
             return NOTHING
         self._fx = self._effects(now)
@@ -254,23 +277,6 @@ class MissionMachine(Requests):
         if current.opened_by is not None:
             self._fx.command(Action.OPEN_SERVO)
 
-    def restore(self, saved: SavedMission, now: float) -> Outcome:
-        """Resume after a restart (docs/missions.md, "Restart"); only on a machine that has done nothing."""
-        if self._known or self._state is not _S.MISSION_IDLE:
-            raise ValueError("restore() takes a fresh MissionMachine: this one has already handled orders")
-        saved.check(self._rooms)
-        self._fx = self._effects(now)
-        self._state = saved.state  # not a transition: the saved state is loaded as it was
-        self._current = saved.current
-        self._queue = deque(saved.queue)
-        self._known = set(saved.known_ids)
-        self._returning_tray = saved.returning_tray
-        self._last_row = saved.mission_row()
-        self._fx.state_changed = True
-        self._fx.audit(AuditEvent.RESUMED, saved.current, detail=f"restarted in {saved.state}")
-        self._resume_effects(saved, now)
-        return self._finish()
-
     # ------------------------------------------------------------------ transitions
 
     def _fire(self, trigger: Trigger) -> None:
@@ -325,7 +331,7 @@ class MissionMachine(Requests):
         self._fx.put(replace(current, status=status, code=None, ended_by=actor.name, reason=reason))
         event = AuditEvent.CANCELLED if status is OrderStatus.CANCELLED else AuditEvent.FAILED
         self._fx.audit(event, current, actor, detail=reason)
-        tray_aboard = current.status is OrderStatus.LOADED
+        tray_aboard = current.status is OrderStatus.LOADED and self._state is not _S.HELD
         self._current = None
         self._keypad = None
         if tray_aboard:
@@ -354,29 +360,6 @@ class MissionMachine(Requests):
         self._keypad.unlock()
         self._fx.audit(AuditEvent.KEYPAD_UNLOCKED, self._current, actor, detail=detail)
         self._fx.command(Action.LCD_MSG, LCD_ENTER_CODE)
-
-    def _resume_effects(self, saved: SavedMission, now: float) -> None:
-        current = saved.current
-        if saved.state in MOVING_STATES:
-            self._leg_since = now
-            self._fx.alert(
-                f"the brain restarted during {saved.state}: resuming toward marker {self.destination};"
-                " the position is uncertain until the next marker",
-                current,
-            )
-        elif saved.state is _S.WAITING_DELIVERY and current is not None:
-            self._keypad = self._new_keypad(current, saved.keypad_failures)
-            if saved.keypad_locked:
-                self._keypad.lock(now)
-            self._door_command()
-            if current.opened_by is None:
-                self._fx.command(Action.LCD_MSG, LCD_ENTER_CODE)
-        elif saved.state is _S.NEEDS_CHARGE:
-            self._fx.command(Action.LCD_MSG, LCD_BATTERY_LOW)
-        else:
-            self._apply(Effect.LCD_READY)
-            if saved.state is _S.MISSION_IDLE:
-                self._apply(Effect.START_NEXT)
 
     # ------------------------------------------------------------------ effects
 

@@ -1,4 +1,4 @@
-"""Mission values: the seven states, order statuses, the order row, audit events, what a restart restores."""
+"""Mission values: the states (SPEC §4's and HELD), order statuses, the order row, audit events, restarts."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ class MissionState(enum.StrEnum):
     WAITING_DELIVERY = "WAITING_DELIVERY"
     RETURNING_HOME = "RETURNING_HOME"
     NEEDS_CHARGE = "NEEDS_CHARGE"
+    HELD = "HELD"  # R.D's addition: a loaded order's tray is unaccounted for; staff reload or cancel
 
 
 MOVING_STATES = frozenset(
@@ -54,6 +55,7 @@ class AuditEvent(enum.StrEnum):
     LOADED = "loaded"
     CODE_ATTEMPT = "code_attempt"
     HATCH_OPENED = "hatch_opened"
+    TRAY_REMOVED = "tray_removed"
     DELIVERED = "delivered"
     CANCELLED = "cancelled"
     FAILED = "failed"
@@ -199,6 +201,7 @@ _ORDER_STATES = {
     MissionState.WAITING_LOADING: OrderStatus.ACTIVE,
     MissionState.GOING_TO_ROOM: OrderStatus.LOADED,
     MissionState.WAITING_DELIVERY: OrderStatus.LOADED,
+    MissionState.HELD: OrderStatus.LOADED,
 }
 
 

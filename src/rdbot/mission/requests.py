@@ -98,8 +98,8 @@ class Requests:
 
     def _kitchen_loaded(self, req: Request) -> None:
         current = self._current
-        if self._state is not _S.WAITING_LOADING or current is None:
-            raise Refused(f"kitchen_loaded refused: the robot is {self._state}, not WAITING_LOADING")
+        if self._state not in (_S.WAITING_LOADING, _S.HELD) or current is None:
+            raise Refused(f"kitchen_loaded refused: the robot is {self._state}, not WAITING_LOADING or HELD")
         if "id" in req.fields and vocab.order_id(req.fields["id"], "kitchen_loaded") != current.id:
             raise Refused(
                 f"kitchen_loaded refused: the robot is waiting for order {current.id!r},"
@@ -113,7 +113,8 @@ class Requests:
                 " put the tray on the robot, then confirm"
             )
         self._current = self._fx.put(replace(current, status=OrderStatus.LOADED, loaded_by=req.actor.name))
-        self._fx.audit(AuditEvent.LOADED, current, req.actor)
+        detail = "again, after its tray went missing" if self._state is _S.HELD else ""
+        self._fx.audit(AuditEvent.LOADED, current, req.actor, detail=detail)
         self._fire(Trigger.KITCHEN_LOADED)
 
     def _order_cancelled(self, req: Request) -> None:

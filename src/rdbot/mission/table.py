@@ -32,6 +32,8 @@ class Trigger(enum.StrEnum):
     BATTERY_CRITICAL = "battery_critical"  # below battery_critical_pct: the order fails
     LEG_TIMEOUT = "leg_timeout"  # leg_timeout_s since setting off on this leg
     CANCEL = "cancel"  # staff cancel the current order
+    TRAY_MISSING = "tray_missing"  # a loaded order's tray is absent at the first reading after a restart
+    TRAY_LOST = "tray_lost"  # at the door, the tray left without the right code and the hatch opening
 
 
 class Effect(enum.StrEnum):
@@ -104,6 +106,11 @@ TRANSITIONS: Mapping[tuple[MissionState, Trigger], Transition] = {
     (_S.WAITING_DELIVERY, _T.CANCEL): Transition(
         _S.RETURNING_HOME, (_E.CLOSE_SERVO, _E.LCD_READY, _E.START_LEG)
     ),
+    (_S.GOING_TO_ROOM, _T.TRAY_MISSING): Transition(_S.HELD, (_E.CLOSE_SERVO,)),
+    (_S.WAITING_DELIVERY, _T.TRAY_MISSING): Transition(_S.HELD, (_E.CLOSE_SERVO, _E.LCD_READY)),
+    (_S.WAITING_DELIVERY, _T.TRAY_LOST): Transition(_S.HELD, (_E.CLOSE_SERVO, _E.LCD_READY)),
+    (_S.HELD, _T.KITCHEN_LOADED): Transition(_S.GOING_TO_ROOM, (_E.CLOSE_SERVO, _E.START_LEG)),
+    (_S.HELD, _T.CANCEL): Transition(_S.RETURNING_HOME, _HOMEWARD),
 }
 
 

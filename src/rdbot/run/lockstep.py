@@ -27,6 +27,7 @@ from rdbot.geometry import Pose
 from rdbot.protocol import LinkFaults, memory_pair
 from rdbot.run.actors import Delays, People, WardHands
 from rdbot.run.service import BrainService
+from rdbot.run.simworld import SavedWorld
 from rdbot.sim.floor import Box, Floor
 from rdbot.sim.hardware import step_base
 from rdbot.sim.world import World, WorldParams
@@ -35,6 +36,7 @@ from rdbot.store import Store
 from rdbot.vocab import Actor, Message, Request, Role
 
 NURSE = Actor(Role.STAFF, "infirmier")
+_WORLD_SAVE_S = 1.0  # simulated seconds between two saves of the world (`world_path`)
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,28 +59,46 @@ class SimOptions:
 class Simulation:
     """One simulated robot in one simulated hospital, run in virtual time."""
 
-    def __init__(self, site: Site, store_path: str | Path, options: SimOptions | None = None) -> None:
+    def __init__(
+        self,
+        site: Site,
+        store_path: str | Path,
+        options: SimOptions | None = None,
+        world_path: Path | None = None,
+    ) -> None:
+        """`world_path`, when given, is where the world is saved once a simulated second; a world
+        saved there before is restored (robot pose, tray, battery, people's seed) and the brain
+        resumes from the store's pose rather than the kitchen's (`rdbot sim` after a restart)."""
         self.site = site
         self.options = opts = options or SimOptions()
         self.now = 0.0
         home = site.markers[site.kitchen_marker].pose
         floor = Floor(site.walls(), site.meters_per_pixel, opts.obstacles)
         params = opts.world or WorldParams()
-        if opts.battery_pct is not None:
-            params = replace(params, battery=replace(params.battery, start_pct=opts.battery_pct))
+        saved = SavedWorld.load(world_path) if world_path is not None else None
+        battery_pct = saved.battery_pct if saved is not None else opts.battery_pct
+        if battery_pct is not None:
+            params = replace(params, battery=replace(params.battery, start_pct=battery_pct))
+        self.seed = saved.seed if saved is not None else opts.seed
+        start = Pose(saved.x, saved.y, saved.theta) if saved is not None else home
         self.world = World(
-            floor, home, markers=site.markers.values(), params=params, seed=opts.seed, people=opts.people
+            floor, start, markers=site.markers.values(), params=params, seed=self.seed, people=opts.people,
+            dock=home,
         )
+        if saved is not None and saved.tray:
+            self.world.load_tray()
+        self._world_path = world_path
+        self._next_world_save = 0.0
         self.base = BaseController(BaseConfig.from_settings(site.base_settings))
         self.brain_link, self.base_link = memory_pair(lambda: self.now, faults=opts.faults, seed=opts.seed)
         self._store_path = store_path
         self.store = Store(store_path, durable=False)
-        self.service = self._brain(start=home)
+        self.service = self._brain(start=None if saved is not None else home)
         self._pending: list[Request] = []
         self._next_brain = 0.0
         self.brain_restarts = 0
         self.messages: deque[tuple[float, Message]] = deque(maxlen=100_000)  # the newest, for tests
-        rng = np.random.default_rng(np.random.SeedSequence(opts.seed).spawn(2)[1])
+        rng = np.random.default_rng(np.random.SeedSequence(self.seed).spawn(2)[1])
         self.people: People | None = None
         if opts.scripted:
             self.people = People(self.world, self._pending.append, rng, opts.orders, delays=opts.delays)
@@ -143,10 +163,18 @@ class Simulation:
             self._next_brain = self.now + self.options.brain_period_s
 
     def _step_world(self) -> None:
-        """The base, the world and the ward's hands, one step on."""
+        """The base, the world and the ward's hands, one step on; the world saved once a second."""
         step_base(self.base, self.world, self.base_link, self.options.step_s)
         self.now = self.world.now
         self._hands(self.now)
+        if self._world_path is not None and self.now >= self._next_world_save:
+            self._next_world_save = self.now + _WORLD_SAVE_S
+            self.saved_world().save(self._world_path)
+
+    def saved_world(self) -> SavedWorld:
+        """What a restart restores of this world now."""
+        truth, world = self.world.truth, self.world
+        return SavedWorld(truth.x, truth.y, truth.theta, world.button, world.battery_level, self.seed)
 
     def run_for(self, seconds: float, *, until: Callable[[], bool] | None = None) -> bool:
         """Step for `seconds` of simulated time, or until `until()` holds; True if it did."""

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from rdbot.run.actors import Delays
 from rdbot.run.lockstep import SimOptions, Simulation
+from rdbot.run.simworld import SIM_WORLD
 from rdbot.sites import Site
 from rdbot.web.accounts import DEMO_STAFF, Accounts, default_pin, open_accounts
 
@@ -50,10 +51,11 @@ async def serve_sim(
 ) -> None:
     """Serve the dashboard of a simulated robot until cancelled.
 
-    `data_dir` holds the accounts (the same `accounts.json` as `rdbot users` and `rdbot brain`)
-    and the simulation's store, `SIM_STORE`. With `demo_orders`, a scripted nurse and patients
-    play the ward (a newcomer just watches); otherwise people order, load and type codes from the
-    dashboard, and only the trays are handled by the simulation's hands.
+    `data_dir` holds the accounts (the same `accounts.json` as `rdbot users` and `rdbot brain`),
+    the simulation's store, `SIM_STORE`, and its world, `SIM_WORLD`: a restarted `rdbot sim`
+    comes back where it stopped (`Simulation`'s `world_path`). With `demo_orders`, a scripted
+    nurse and patients play the ward (a newcomer just watches); otherwise people order, load and
+    type codes from the dashboard, and only the trays are handled by the simulation's hands.
     """
     import uvicorn
 
@@ -62,7 +64,7 @@ async def serve_sim(
     data_dir.mkdir(parents=True, exist_ok=True)
     options = SimOptions(seed=seed, people=people, orders=demo_orders, scripted=bool(demo_orders),
                          delays=Delays())
-    sim = Simulation(site, data_dir / SIM_STORE, options)
+    sim = Simulation(site, data_dir / SIM_STORE, options, world_path=data_dir / SIM_WORLD)
     accounts = open_accounts(data_dir, site.rooms)
     app = create_app(sim.service, accounts)
     server = uvicorn.Server(uvicorn.Config(app, host=host, port=port, log_level="warning"))
