@@ -36,6 +36,7 @@ def test_a_delivered_order_keeps_its_whole_lifecycle_and_no_code(shell, store):
         ("arrived", "robot"),
         ("code_attempt", "admin"),
         ("hatch_opened", "robot"),
+        ("tray_removed", "robot"),
         ("delivered", "robot"),
     ]
     assert store.audit()[-1].detail == "home (marker 29)"

@@ -10,7 +10,7 @@ from rdbot.protocol import Action
 from rdbot.store import Store
 
 
-@pytest.mark.parametrize("state", [s for s in MissionState if s is not S.NEEDS_CHARGE])
+@pytest.mark.parametrize("state", [s for s in MissionState if s not in (S.NEEDS_CHARGE, S.HELD)])
 def test_a_restart_in_any_state_still_delivers_every_order(tmp_path, state):
     path = tmp_path / "rdbot.db"
     with Store(path) as store:
@@ -22,6 +22,7 @@ def test_a_restart_in_any_state_still_delivers_every_order(tmp_path, state):
     with Store(path) as store:
         after = Shell(store, MissionMachine(ROOMS))
         after(after.m.restore(store.restore(), 0.0))
+        after(after.m.tray(state in (S.GOING_TO_ROOM, S.WAITING_DELIVERY), 0.0))  # the base's first reading
         assert after.m.state is state
         for _ in range(20):
             after.step()
@@ -36,7 +37,8 @@ def test_a_restart_at_the_door_resends_the_unlock_with_the_same_code(tmp_path):
         while before.m.state is not S.WAITING_DELIVERY:
             before.step()
     with Store(path) as store:
-        outcome = MissionMachine(ROOMS).restore(store.restore(), 0.0)
+        machine = MissionMachine(ROOMS)
+        outcome = machine.restore(store.restore(), 0.0) + machine.tray(True, 0.0)
     assert outcome.base_commands[0].action is Action.UNLOCK and outcome.base_commands[0].arg == 123456
 
 

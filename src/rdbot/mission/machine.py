@@ -127,6 +127,8 @@ class MissionMachine(Requests, Restart):
 
     def arrived(self, marker_id: int, now: float) -> Outcome:
         """A marker was detected; it confirms arrival when it is the current leg's target."""
+        if self._resuming is not None:  # restored: nothing counts before the base's first tray reading
+            return NOTHING
         state, current = self._state, self._current
         if state is _S.GOING_TO_KITCHEN and marker_id == self._config.kitchen_marker:
             self._fx = self._effects(now)
@@ -158,7 +160,7 @@ class MissionMachine(Requests, Restart):
 
     def hatch_opened(self, now: float) -> Outcome:
         """Event 2: the hatch opened and the tray was taken (repeats, and events elsewhere, do nothing)."""
-        if self._state is not _S.WAITING_DELIVERY or self._current is None:
+        if self._state is not _S.WAITING_DELIVERY or self._current is None or self._resuming is not None:
             return NOTHING
         self._fx = self._effects(now)
         self._tray_left("event 2", aboard=self._tray is True)
