@@ -39,4 +39,5 @@ def test_validators_pass_good_values_and_normalise_them() -> None:
 def test_an_error_quotes_at_most_64_characters_of_its_input() -> None:
     with pytest.raises(vocab.VocabError) as caught:
         vocab.order_id("x" * 5000, "new_order")
-    assert len(str(caught.value)) < 150
+    message = str(caught.value)
+    assert "x" * (vocab.MAX_ECHO + 1) not in message and "(5002 characters)" in message

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import asyncio
 import contextlib
-import json
 import os
 import socket
 import subprocess
@@ -12,14 +11,11 @@ import sys
 import threading
 import time
 import tty
-import urllib.parse
-import urllib.request
 from collections.abc import Iterator
 from pathlib import Path
 
 import pytest
 from keypad_wiring import Wiring
-from websockets.sync.client import connect
 
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.keymatrix import KeyMatrix
@@ -183,17 +179,18 @@ def test_rdbot_brain_without_a_pi_says_so_and_exits_2(tmp_path: Path) -> None:
 
 
 def test_the_brain_hears_the_gpio_keypad(tmp_path: Path) -> None:
-    """serve_brain with the keypad on mock pins: a key pressed with no delivery waiting, refused to staff."""
+    """serve_brain with the keypad on mock pins: a key pressed with no delivery waiting is refused, in the log."""
     master, slave = os.openpty()
     tty.setraw(slave)
     port = _free_port()
     wiring = Wiring(PINS)
     loop = asyncio.new_event_loop()
     ready = threading.Event()
+    said: list[str] = []  # the brain's log
     brain = loop.create_task(serve_brain(
         demo_site(), SerialLink.open(os.ttyname(slave)), tmp_path, port=port,
         keypad=lambda on_key: GpioKeypad(PINS, on_key, factory=wiring.factory),
-        on_ready=lambda _: ready.set()))
+        on_ready=lambda _: ready.set(), log=said.append))
     def run() -> None:
         with contextlib.suppress(asyncio.CancelledError):
             loop.run_until_complete(brain)
@@ -203,21 +200,13 @@ def test_the_brain_hears_the_gpio_keypad(tmp_path: Path) -> None:
     thread.start()
     try:
         assert ready.wait(60)
-        form = urllib.parse.urlencode({"user": "infirmier", "pass": "soins123"}).encode()
-        with urllib.request.urlopen(f"http://127.0.0.1:{port}/auth?role=staff", data=form, timeout=10) as r:
-            token = json.loads(r.read())["token"]
-        with connect(f"ws://127.0.0.1:{port}/ws?token={token}") as ws:
-            wiring.hold("5")
-            time.sleep(0.2)  # the keypad's thread scans every 5 ms: 20 ms to settle
-            wiring.hold()
-            deadline = time.monotonic() + 30
-            while time.monotonic() < deadline:
-                message = json.loads(ws.recv(timeout=30))
-                if "keypad refused" in json.dumps(message):
-                    break
-            else:
-                raise AssertionError("the brain never answered the key")
-        assert "no delivery is waiting" in json.dumps(message)
+        wiring.hold("5")
+        time.sleep(0.2)  # the keypad's thread scans every 5 ms: 20 ms to settle
+        wiring.hold()
+        deadline = time.monotonic() + 30
+        while not any("keypad: key 5 refused" in line for line in said) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert any("no delivery is waiting" in line for line in said), said
     finally:
         loop.call_soon_threadsafe(brain.cancel)
         thread.join(10)

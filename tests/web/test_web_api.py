@@ -3,10 +3,10 @@
 import io
 
 import pytest
-from conftest import ROOMS, TEST_HOSTS, login
 from fastapi.testclient import TestClient
 from PIL import Image
 
+from conftest import ROOMS, TEST_HOSTS, login
 from rdbot.web.app import create_app
 
 

@@ -14,8 +14,8 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import FAST_KDF, ROOMS, RealServer, WardService, request
 
+from conftest import FAST_KDF, ROOMS, RealServer, WardService, request
 from rdbot.web.accounts import ScryptParams, open_accounts
 from rdbot.web.app import create_app
 from rdbot.web.limits import HASH_SLOTS

@@ -9,9 +9,9 @@ from pathlib import Path
 
 import pytest
 import websockets.sync.client
-from conftest import FAST_KDF, ROOMS, RealServer, WardService, request
 from websockets.exceptions import InvalidStatus
 
+from conftest import FAST_KDF, ROOMS, RealServer, WardService, request
 from rdbot.cli import CliError
 from rdbot.web.accounts import open_accounts
 from rdbot.web.app import create_app

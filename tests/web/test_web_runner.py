@@ -1,9 +1,9 @@
 """The app over the issue-6 runner's BrainService: the real brain, store and simulated floor-f."""
 
 import pytest
-from conftest import FAST_KDF, TEST_HOSTS, login
 from fastapi.testclient import TestClient
 
+from conftest import FAST_KDF, TEST_HOSTS, login
 from rdbot.run.lockstep import SimOptions, Simulation
 from rdbot.sites import demo_site
 from rdbot.web.accounts import open_accounts

@@ -3,7 +3,6 @@ exactly what the server takes: what it promises is accepted, what it rules out i
 
 import pytest
 import schemathesis
-from conftest import FAST_KDF, ROOMS, TEST_HOSTS, WardService
 from hypothesis import HealthCheck, assume, settings
 from schemathesis.checks import (
     allow_header_conformance,
@@ -15,6 +14,7 @@ from schemathesis.checks import (
     unsupported_method,
 )
 
+from conftest import FAST_KDF, ROOMS, TEST_HOSTS, WardService
 from rdbot.web.accounts import open_accounts
 from rdbot.web.app import create_app
 from rdbot.web.sessions import LoginLimiter

@@ -14,7 +14,6 @@ import urllib.request
 from pathlib import Path
 
 from conftest import FAST_KDF, ROOMS
-
 from rdbot.run.simserve import SIM_STORE, banner
 from rdbot.web.accounts import open_accounts
 

@@ -3,10 +3,10 @@
 import json
 
 import pytest
-from conftest import TEST_HOSTS, WardService, login
 from fastapi.testclient import TestClient
 from starlette.websockets import WebSocketDisconnect
 
+from conftest import TEST_HOSTS, WardService, login
 from rdbot.web.app import create_app
 
 

@@ -8,9 +8,9 @@ from pathlib import Path
 
 import pytest
 import websockets.sync.client
-from conftest import FAST_KDF, ROOMS, RealServer, WardService, request
 from websockets.exceptions import ConnectionClosed
 
+from conftest import FAST_KDF, ROOMS, RealServer, WardService, request
 from rdbot.vocab import MAX_ECHO
 from rdbot.web.accounts import open_accounts
 from rdbot.web.app import create_app

@@ -185,10 +185,13 @@ async def serve_brain(
 
     def submit_key(key: str) -> None:
         try:
-            service.tick(requests=(key_request(key),))
+            out = service.tick(requests=(key_request(key),))
         except Exception as exc:  # as a broken tick on bytes: a panic reset
             if not failed.done():
                 failed.set_exception(exc)
+            return
+        for error in out.errors:  # nobody's dashboard sent it: the robot's log says why it did nothing
+            log(f"keypad: key {key} refused: {error}")
 
     line = _Line(link, loop, on_bytes, log)
     core = BrainCore(site, restored=store.restore(), last_pose=store.restore_pose())

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from rdbot.run.actors import Delays
 from rdbot.run.lockstep import SimOptions, Simulation
+from rdbot.run.simworld import SIM_WORLD
 from rdbot.sites import Site
 from rdbot.vision.camera import CameraModel
 from rdbot.web.accounts import DEMO_STAFF, Accounts, default_pin, open_accounts
@@ -57,13 +58,15 @@ async def serve_sim(
 ) -> None:
     """Serve the dashboard of a simulated robot until cancelled.
 
-    `data_dir` holds the accounts (the same `accounts.json` as `rdbot users` and `rdbot brain`)
-    and the simulation's store, `SIM_STORE`. With `demo_orders`, a scripted nurse and patients
-    play the ward (a newcomer just watches); otherwise people order, load and type codes from the
-    dashboard, and only the trays are handled by the simulation's hands. `exposure` says which
-    Host names the dashboard answers besides the served address and which proxy it believes.
-    `tls` (certificate, key) serves HTTPS; `camera` is the phone camera's calibration (None: the
-    default pinhole); `camera_frames` has the simulated camera render frames read by the real detector.
+    `data_dir` holds the accounts (the same `accounts.json` as `rdbot users` and `rdbot brain`),
+    the simulation's store, `SIM_STORE`, and its world, `SIM_WORLD`: a restarted `rdbot sim`
+    comes back where it stopped (`Simulation`'s `world_path`). With `demo_orders`, a scripted
+    nurse and patients play the ward (a newcomer just watches); otherwise people order, load and
+    type codes from the dashboard, and only the trays are handled by the simulation's hands.
+    `exposure` says which Host names the dashboard answers besides the served address and which
+    proxy it believes. `tls` (certificate, key) serves HTTPS; `camera` is the phone camera's
+    calibration (None: the default pinhole); `camera_frames` has the simulated camera render frames
+    read by the real detector.
     """
     import uvicorn
 
@@ -72,7 +75,7 @@ async def serve_sim(
     data_dir.mkdir(parents=True, exist_ok=True)
     options = SimOptions(seed=seed, people=people, orders=demo_orders, scripted=bool(demo_orders),
                          delays=Delays(), camera_frames=camera_frames)
-    sim = Simulation(site, data_dir / SIM_STORE, options)
+    sim = Simulation(site, data_dir / SIM_STORE, options, world_path=data_dir / SIM_WORLD)
     accounts = open_accounts(data_dir, site.rooms)
     exposure = exposure.with_certificate(tls)
     app = create_app(sim.service, accounts, allowed_hosts=exposure.hosts(host), camera=camera)
