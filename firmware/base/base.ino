@@ -2,8 +2,10 @@
 //
 // A thin layer: each loop reads the UART and the sensors, hands them to the core (core/, plain
 // C++ shared with the host build that the tests run against the Python base), and drives the
-// pins with what it returns. Static memory only.
+// pins with what it returns, then sleeps (SLEEP_MODE_IDLE) until Timer0's next tick or a received
+// byte. Static memory only.
 #include <Wire.h>
+#include <avr/sleep.h>
 #include <avr/wdt.h>
 
 #include "board.h"
@@ -29,6 +31,23 @@ void setup() {
   rangers::begin();
   next_battery_us = micros();
   wdt_enable(WDTO_500MS);  // a loop stuck half a second (an I2C bus hung) resets the Uno: the wheels stop
+}
+
+// Idle until micros() has moved on from `since` (Timer0's overflow, every 1.024 ms, wakes the AVR)
+// or a byte is waiting. Other interrupts (a UART byte sent, a ranger's echo edge, TWI) wake it too
+// and it sleeps again. Interrupts are off between the check and the sleep, and `sei` takes effect
+// after the instruction that follows it, so a wake-up cannot slip in between and be missed.
+static void idle_after(uint32_t since) {
+  set_sleep_mode(SLEEP_MODE_IDLE);
+  for (;;) {
+    noInterrupts();
+    if (Serial.available() > 0 || micros() - since >= 1000) break;
+    sleep_enable();
+    interrupts();
+    sleep_cpu();
+    sleep_disable();
+  }
+  interrupts();
 }
 
 void loop() {
@@ -57,4 +76,5 @@ void loop() {
   board::drive(out.left, out.right);
   board::servo(out.servo_deg);
   lcd::update(out.lcd);
+  idle_after(now);
 }
