@@ -1,5 +1,6 @@
 // Rangers: a 5 us trigger pulse on the signal pin, then the pin's pin-change interrupt times the
-// echo (58 us per cm). No echo by the end of the ranger's 12.5 ms slot reads as 200 cm.
+// echo (58 us per cm, to the nearest cm). No echo by the end of the ranger's 12.5 ms slot reads as
+// 200 cm.
 #include "rangers.h"
 
 #include <Arduino.h>
@@ -53,7 +54,7 @@ void poll(uint32_t now_us) {
   uint32_t cm = cfg::SENSOR_MAX_CM;
   if (state == DONE) {
     noInterrupts();
-    cm = width_us / US_PER_CM;
+    cm = (width_us + US_PER_CM / 2) / US_PER_CM;  // to the nearest cm: micros()' 4 us steps can shorten it
     interrupts();
     if (cm > cfg::SENSOR_MAX_CM) cm = cfg::SENSOR_MAX_CM;
   }

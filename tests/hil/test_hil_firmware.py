@@ -91,8 +91,8 @@ def test_telemetry_at_20_hz_with_good_crcs(base_elf: Path) -> None:
         assert u.decoder.stats.crc_failures == 0 and u.decoder.stats.dropped_bytes == 0
         last = u.packets[-1][1]
         measured = (last.left, last.right, last.front, last.back)
-        assert all(abs(m - cm) <= 1 for m, cm in zip(measured, (123, 45, 200, 67), strict=True)), measured
-        assert last.button == 1  # echo timing by micros(): its 4 us steps can cost the last centimetre
+        assert measured == (123, 45, 200, 67)  # rounded: micros()' 4 us steps shorten the echo a little
+        assert last.button == 1
     finally:
         u.close()
 
