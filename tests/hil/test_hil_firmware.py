@@ -1,4 +1,5 @@
-"""R.D's firmware (firmware/base, issue 14) in simavr: the wire, the watchdog, the LCD, the hatch, a delivery.
+"""R.D's firmware (firmware/base, issue 14) in simavr: the wire (the golden vectors over the pty), the
+watchdog, the LCD, the hatch, a delivery, `rdbot base --firmware` on a serial line.
 
 These run once firmware/base is on the branch (`make -C firmware/base` must then build it);
 before that they are skipped, saying so; RDBOT_BASE_ELF names an ELF built elsewhere instead.
@@ -12,13 +13,14 @@ import json
 import os
 import subprocess
 import sys
+import time
 import tty
 from pathlib import Path
 
 import pytest
 
 from rdbot.base.hal import Readings
-from rdbot.base.simavr import SIM_DIR, SimavrBase
+from rdbot.base.simavr import F_CPU, SIM_DIR, BatteryDivider, Harness, SimavrBase
 from rdbot.protocol import Action, Command, Decoder, Telemetry
 from rdbot.run import scenario
 from rdbot.run.lockstep import SimOptions
@@ -104,6 +106,71 @@ def test_the_golden_idle_packet(uno: Uno) -> None:
     assert sent[:10] == expected[:10]  # header, distances, heading, button, event, distance (not the battery)
 
 
+class PtyUno:
+    """The firmware with UART0 on a pseudo-terminal, as `rdbot brain --serial /dev/pts/N` sees it."""
+
+    def __init__(self, elf: Path, readings: Readings) -> None:
+        self.harness = Harness(elf, pty=True)
+        assert self.harness.pty is not None
+        self.fd = os.open(self.harness.pty, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
+        tty.setraw(self.fd)
+        r = readings
+        assert r.battery_pct is not None
+        battery_mv = BatteryDivider().pin_mv(r.battery_pct + 0.5)  # mid-percent: simavr's ADC reads 1 LSB low
+        self.harness.exchange([f"range {r.left_cm} {r.right_cm} {r.front_cm} {r.back_cm}",
+                               f"gyro {r.gyro_z_raw}", f"button {int(r.button)}", f"battery {battery_mv}"])
+        self.decoder = Decoder(Telemetry)
+
+    def run(self, seconds: float, send: bytes = b"") -> list[bytes]:
+        """Write `send` to the pty, run `seconds` of AVR time in 100 ms steps; the packets read back."""
+        if send:
+            os.write(self.fd, send)
+        packets = []
+        for _ in range(round(seconds / 0.1)):
+            self.harness.run(round(0.1 * F_CPU))
+            with contextlib.suppress(BlockingIOError):
+                while chunk := os.read(self.fd, 4096):
+                    packets += [p.to_bytes() for p in self.decoder.feed(chunk)]
+        return packets
+
+    def close(self) -> None:
+        os.close(self.fd)
+        self.harness.close()
+
+
+def _still(vector: dict) -> bool:
+    return vector["action_name"] in ("HEARTBEAT", "STOP", "OPEN_SERVO", "CLOSE_SERVO", "LCD_MSG")
+
+
+def test_golden_commands_over_the_pty_give_the_golden_telemetry(base_elf: Path) -> None:
+    idle = {form: next(bytes.fromhex(v["hex"]) for v in GOLDEN[form] if v["name"].startswith("idle at"))
+            for form in ("telemetry", "checked_telemetry")}  # the answer to a command of each form
+    uno = PtyUno(base_elf, Readings(200, 200, 200, 200, 0, True, idle["telemetry"][10]))
+    try:
+        for _ in range(round(SETTLE_S / 0.5)):  # the gyro's calibration, the watchdog fed
+            uno.run(0.5, Command(Action.HEARTBEAT).to_bytes())
+        vectors = [(form, v) for form in ("command", "checked_command") for v in GOLDEN[form]]
+        # still commands first (the odometer stays 0), then motions, each stopped; UNLOCK last (delivery mode)
+        motions = ("FWD", "BACK", "LEFT", "RIGHT")
+        order = ([fv for fv in vectors if _still(fv[1])]
+                 + [fv for fv in vectors if fv[1]["action_name"] in motions]
+                 + [fv for fv in vectors if fv[1]["action_name"] == "UNLOCK"])
+        assert len(order) == len(vectors)
+        for form, vector in order:
+            expected = idle["telemetry" if form == "command" else "checked_telemetry"]
+            packets = uno.run(0.2, bytes.fromhex(vector["hex"]))
+            assert len(packets) >= 3, vector["name"]  # 20 Hz
+            if _still(vector):
+                assert packets[-1] == expected, vector["name"]  # in the command's form, byte for byte
+            else:
+                assert packets[-1][:9] == expected[:9] and packets[-1][10] == expected[10], vector["name"]
+                stop = "aa 05 00 00 00 00" if form == "command" else "ac 05 00 00 00 00 d1"
+                uno.run(0.5, bytes.fromhex(stop))
+        assert uno.decoder.stats.crc_failures == 0 and uno.decoder.stats.dropped_bytes == 0
+    finally:
+        uno.close()
+
+
 def test_the_watchdog_stops_the_motors_3_s_after_the_last_packet(uno: Uno) -> None:
     last_packet = uno.now + TICK_S
     uno.run(0.5, send=Command(Action.FWD, 150).to_bytes())
@@ -147,11 +214,13 @@ def test_rdbot_base_runs_the_firmware_on_a_serial_line(base_elf: Path) -> None:
     master, slave = os.openpty()
     tty.setraw(slave)
     env = {**os.environ, "PYTHONPATH": str(Path(__file__).resolve().parents[2] / "src")}
+    started = time.monotonic()
     done = subprocess.run(
         [sys.executable, "-m", "rdbot", "base", "--serial", os.ttyname(slave), "--firmware", str(base_elf),
          "--duration", "2", "--brain-url", "http://127.0.0.1:9"],
         capture_output=True, text=True, env=env, timeout=300,
     )
+    took = time.monotonic() - started
     os.set_blocking(master, False)
     sent = b""
     with contextlib.suppress(BlockingIOError):
@@ -163,3 +232,4 @@ def test_rdbot_base_runs_the_firmware_on_a_serial_line(base_elf: Path) -> None:
     decoder = Decoder(Telemetry)
     packets = decoder.feed(sent)
     assert len(packets) >= 30 and decoder.stats.crc_failures == 0  # 20 Hz for 2 simulated seconds
+    assert took >= 2.0  # paced to the wall clock: unpaced, simavr runs the sleeping firmware far faster
