@@ -179,7 +179,7 @@ def test_rdbot_brain_without_a_pi_says_so_and_exits_2(tmp_path: Path) -> None:
 
 
 def test_the_brain_hears_the_gpio_keypad(tmp_path: Path) -> None:
-    """serve_brain with the keypad on mock pins: a key pressed with no delivery waiting is refused, in the log."""
+    """serve_brain with the keypad on mock pins: a key with no delivery waiting is refused, in the log."""
     master, slave = os.openpty()
     tty.setraw(slave)
     port = _free_port()
