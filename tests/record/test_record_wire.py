@@ -25,7 +25,7 @@ def test_every_packet_of_both_wires_is_decoded_with_its_time(recorded, capsys):
     sent = Decoder(Command).feed(b"".join(c for _, c in recorded.tally.commands))
     assert [(c["action"], c["arg"]) for c in commands] == [(p.action.name, p.arg) for p in sent]
     times = [p["time_s"] for p in packets]
-    assert times == sorted(times) and times[-1] <= recorded.sim.now
+    assert times == sorted(times) and times[-1] <= round(recorded.sim.now, 6)  # times are to the µs
     assert {c["time_s"] for c in commands} <= {round(now, 6) for now, _ in recorded.tally.commands}
     assert summary["format"] == "mcap" and summary["command"]["crc_failures"] == 0
 

@@ -37,6 +37,7 @@ from rdbot.vocab import Message, Request
 Clock = Callable[[], int]  # log time, nanoseconds
 _STATIC_S = 10.0  # how often the map is sent again while a live viewer may have joined
 _CHECK_NS = 1_000_000_000  # how often (log time) the sinks check their size, age and the disk
+SIM_SCENE_S = 1.0  # a simulation's 3D pictures: once a simulated second (the cost of --record)
 
 
 def _stderr(text: str) -> None:
@@ -89,21 +90,23 @@ class Recorder:
     """Logs one brain (and, in simulation, its world) to Foxglove sinks; see the module docstring."""
 
     def __init__(self, site: Site, *, simulation: bool, clock_ns: Clock, clock_name: str,
-                 picture_s: float = 0.2, log: Callable[[str], None] = _stderr) -> None:
+                 picture_s: float = 0.2, scene_s: float = 0.2, log: Callable[[str], None] = _stderr) -> None:
         self.site = site
         self.context = foxglove.Context()
         self.ch = Channels(self.context, simulation=simulation)
         self._clock = clock_ns
         self._clock_name = clock_name
-        self._picture_s = picture_s
+        self._picture_s = picture_s  # the status channels (JSON: the plots' and the report's numbers)
+        self._scene_s = scene_s  # the 3D pictures (Foxglove's messages: dearer to build)
         self._log = log
         self._sinks: list[Sink] = []
         self._server: foxglove.WebSocketServer | None = None
         self._service: BrainService | None = None
-        self._truth: Callable[[int], None] | None = None
+        self._truth: Callable[[int, bool], None] | None = None
         self.active = True
         self.failure: str | None = None
         self._next_picture = -math.inf
+        self._next_scene = -math.inf
         self._next_static = -math.inf
         self._statics_due = True
         self._path: list[Any] | None = None
@@ -114,9 +117,14 @@ class Recorder:
 
     @classmethod
     def for_simulation(cls, sim: Any, **kwargs: Any) -> Recorder:
-        """A recorder of a lock-step `Simulation` (rdbot.run.lockstep), its clock the simulated one."""
+        """A recorder of a lock-step `Simulation` (rdbot.run.lockstep), its clock the simulated one.
+
+        A simulation runs many times faster than real time, so its 3D pictures come once a
+        simulated second (`scene_s`) unless told otherwise; the status channels stay at 5 Hz.
+        """
         from rdbot.record.truth import TruthTap
 
+        kwargs.setdefault("scene_s", SIM_SCENE_S)
         recorder = cls(sim.site, simulation=True, clock_ns=lambda: round(sim.now * 1e9),
                        clock_name="simulated", **kwargs)
         recorder.attach(sim.service)
@@ -206,21 +214,24 @@ class Recorder:
                  requests: Sequence[Request], out: BrainOutput) -> None:
         ns = self._clock()
         ch = self.ch
-        if telemetry:
-            ch.wire_telemetry.log(b'{"data":"' + base64.b64encode(telemetry) + b'"}', log_time=ns)
+        if telemetry:  # the SDK's channel under Channel.log: these are bytes already
+            ch.wire_telemetry.base.log(b'{"data":"' + base64.b64encode(telemetry) + b'"}', ns, None)
         if out.command:
-            ch.wire_command.log(b'{"data":"' + base64.b64encode(out.command) + b'"}', log_time=ns)
+            ch.wire_command.base.log(b'{"data":"' + base64.b64encode(out.command) + b'"}', ns, None)
         codes = [str(m.data["code"]) for m in out.messages if m.action == "order_code"]
         tick = tick_json(now, len(telemetry), len(out.command), detections, requests, codes)
-        ch.tick.log(tick, log_time=ns)
+        ch.tick.base.log(tick, ns, None)
         if detections:
             ch.sightings.log(self._sightings(ns, detections), log_time=ns)
         self._housekeeping(ns)
         if ns >= self._next_picture:
             self._next_picture = ns + round(self._picture_s * 1e9)
-            self._picture(ns, core.snapshot())
+            scene = ns >= self._next_scene
+            if scene:
+                self._next_scene = ns + round(self._scene_s * 1e9)
+            self._picture(ns, core.snapshot(), scene)
             if self._truth is not None:
-                self._truth(ns)
+                self._truth(ns, scene)
 
     def _housekeeping(self, ns: int) -> None:
         if ns >= self._next_check:
@@ -251,13 +262,14 @@ class Recorder:
         registry = [m for m in self._registry() if m[0] in seen]
         return picture.markers(ns, registry, seen)
 
-    def _picture(self, ns: int, snap: Mapping[str, Any]) -> None:
+    def _picture(self, ns: int, snap: Mapping[str, Any], scene: bool) -> None:
         ch = self.ch
         x, y, theta = float(snap["x"]), float(snap["y"]), math.radians(float(snap["angle"]))
-        ch.tf.log(picture.transform(ns, x, y, theta), log_time=ns)
-        ch.pose.log(picture.pose_in_frame(ns, x, y, theta), log_time=ns)
-        ch.estimate.log(picture.estimate(ns, snap), log_time=ns)
-        ch.ranges.log(picture.ranges(ns, snap["sensors"]), log_time=ns)
+        if scene:
+            ch.tf.log(picture.transform(ns, x, y, theta), log_time=ns)
+            ch.pose.log(picture.pose_in_frame(ns, x, y, theta), log_time=ns)
+            ch.estimate.log(picture.estimate(ns, snap), log_time=ns)
+            ch.ranges.log(picture.ranges(ns, snap["sensors"]), log_time=ns)
         order = snap["order"]
         ch.status.log({
             "state": snap["state"], "x": x, "y": y, "angle": snap["angle"],

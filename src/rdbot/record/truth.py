@@ -32,17 +32,17 @@ class TruthTap:
         return [(b.x, b.y, b.length, b.width, b.theta) for b in self._sim.world.floor.obstacles
                 if isinstance(b, Box)]
 
-    def log(self, ns: int) -> None:
-        """One picture of the truth at log time `ns`."""
+    def log(self, ns: int, scene: bool = True) -> None:
+        """The truth at log time `ns`: its numbers, and with `scene` its 3D picture."""
         world, ch = self._sim.world, self._ch
         truth = world.truth
         radius = world.params.body.radius_m
         people = [(p.x, p.y, p.radius_m) for p in world.people]
         gaps = [math.hypot(px - truth.x, py - truth.y) - r - radius for px, py, r in people]
-        trolleys = self._trolleys()
-        scene = picture.truth(ns, truth.x, truth.y, truth.theta, people, trolleys, radius)
-        ch.sim_truth.log(scene, log_time=ns)
-        ch.sim_pose.log(picture.pose_in_frame(ns, truth.x, truth.y, truth.theta), log_time=ns)
+        if scene:
+            drawn = picture.truth(ns, truth.x, truth.y, truth.theta, people, self._trolleys(), radius)
+            ch.sim_truth.log(drawn, log_time=ns)
+            ch.sim_pose.log(picture.pose_in_frame(ns, truth.x, truth.y, truth.theta), log_time=ns)
         new = world.collisions[self._told:]
         self._told = len(world.collisions)
         for c in new:
