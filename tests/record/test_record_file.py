@@ -14,7 +14,7 @@ from mcap.reader import make_reader
 
 from rdbot.record import topics as t
 from rdbot.record.reader import RecordingError, read
-from rdbot.record.recorder import SIM_SCENE_S
+from rdbot.record.recorder import SIM_PICTURE_S, SIM_SCENE_S
 from rdbot.sites import demo_site
 
 
@@ -55,8 +55,9 @@ def test_the_message_counts_match_the_run(recorded):
     changes = sum(1 for before, after in zip([None, *states], states, strict=False) if before != after)
     assert sum(name == "mission" for name, _ in logged) == changes
     assert rec.count(t.WALLS) == rec.count(t.INFLATED) == rec.count(t.MARKERS) == 1
-    sim_s = recorded.summary["sim_s"]  # the status at 5 Hz, a simulation's 3D pictures once a second
-    assert rec.count(t.STATUS) == rec.count(t.SIM_STATUS) > sim_s * 4.9
+    sim_s = recorded.summary["sim_s"]  # a simulation's status twice a second, its 3D pictures once
+    assert rec.count(t.STATUS) == rec.count(t.SIM_STATUS)
+    assert sim_s / SIM_PICTURE_S - 1 <= rec.count(t.STATUS) <= sim_s / SIM_PICTURE_S + 2
     assert rec.count(t.TF) == rec.count(t.ESTIMATE) == rec.count(t.SIM_TRUTH) == rec.count(t.SIM_POSE)
     assert sim_s / SIM_SCENE_S - 1 <= rec.count(t.TF) <= sim_s / SIM_SCENE_S + 2
 

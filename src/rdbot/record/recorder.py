@@ -37,7 +37,8 @@ from rdbot.vocab import Message, Request
 Clock = Callable[[], int]  # log time, nanoseconds
 _STATIC_S = 10.0  # how often the map is sent again while a live viewer may have joined
 _CHECK_NS = 1_000_000_000  # how often (log time) the sinks check their size, age and the disk
-SIM_SCENE_S = 1.0  # a simulation's 3D pictures: once a simulated second (the cost of --record)
+SIM_PICTURE_S = 0.5  # a simulation's status channels: twice a simulated second (the cost of --record)
+SIM_SCENE_S = 1.0  # and its 3D pictures once
 
 
 def _stderr(text: str) -> None:
@@ -119,11 +120,12 @@ class Recorder:
     def for_simulation(cls, sim: Any, **kwargs: Any) -> Recorder:
         """A recorder of a lock-step `Simulation` (rdbot.run.lockstep), its clock the simulated one.
 
-        A simulation runs many times faster than real time, so its 3D pictures come once a
-        simulated second (`scene_s`) unless told otherwise; the status channels stay at 5 Hz.
+        A simulation runs many times faster than real time, so unless told otherwise its status
+        channels come twice a simulated second (`picture_s`) and its 3D pictures once (`scene_s`).
         """
         from rdbot.record.truth import TruthTap
 
+        kwargs.setdefault("picture_s", SIM_PICTURE_S)
         kwargs.setdefault("scene_s", SIM_SCENE_S)
         recorder = cls(sim.site, simulation=True, clock_ns=lambda: round(sim.now * 1e9),
                        clock_name="simulated", **kwargs)
