@@ -54,6 +54,10 @@ def test_too_few_usable_photos_is_refused_in_one_line(tmp_path, capsys):
     assert "only 2 of 3 photos show the board well enough" in err and err.count("\n") == 1
     assert not out.exists()
     assert main(["camera", "calibrate", str(tmp_path / "none.png"), "-o", str(out)]) == 2
+    assert "none.png: no such file" in capsys.readouterr().err  # and no OpenCV warning on the way
+    text = tmp_path / "notes.png"
+    text.write_text("not a picture")
+    assert main(["camera", "calibrate", str(text), "-o", str(out)]) == 2
     assert "not an image OpenCV can read" in capsys.readouterr().err
 
 

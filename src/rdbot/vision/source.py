@@ -35,7 +35,9 @@ def open_source(device: str) -> Iterator[np.ndarray]:
 
 
 def read_image(path: Path) -> np.ndarray:
-    """One image file as BGR; SourceError if OpenCV cannot read it."""
+    """One image file as BGR; SourceError if it is missing or OpenCV cannot read it."""
+    if not path.is_file():
+        raise SourceError(f"{path}: no such file: give the photos' paths")
     image = cv2.imread(str(path), cv2.IMREAD_COLOR)
     if image is None:
         raise SourceError(f"{path}: not an image OpenCV can read ({', '.join(IMAGE_SUFFIXES)})")
