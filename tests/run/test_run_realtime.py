@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from api_call import api_call
 from websockets.sync.client import connect
 
 from rdbot.protocol import Command, Decoder, Telemetry, pty_pair
@@ -124,22 +125,8 @@ class Rig:
 
     # -- the API, as a dashboard uses it -----------------------------------------------------------
 
-    def call(self, method: str, path: str, token: str | None = None, *, form: dict[str, str] | None = None,
-             body: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
-        headers = {"Authorization": f"Bearer {token}"} if token else {}
-        data = None
-        if form is not None:
-            data = urllib.parse.urlencode(form).encode()
-            headers["Content-Type"] = "application/x-www-form-urlencoded"
-        if body is not None:
-            data = json.dumps(body).encode()
-            headers["Content-Type"] = "application/json"
-        request = urllib.request.Request(self.url + path, data=data, headers=headers, method=method)
-        try:
-            with urllib.request.urlopen(request, timeout=10) as answer:
-                return answer.status, json.loads(answer.read())
-        except urllib.error.HTTPError as exc:
-            return exc.code, json.loads(exc.read())
+    def call(self, method: str, path: str, token: str | None = None, **kw: Any) -> tuple[int, dict[str, Any]]:
+        return api_call(self.url, method, path, token, timeout=10, **kw)
 
     def staff(self, method: str, path: str, **kw: Any) -> dict[str, Any]:
         """A staff call; logs in again when a restarted brain has forgotten the session."""

@@ -12,12 +12,10 @@ import socket
 import subprocess
 import sys
 import time
-import urllib.error
-import urllib.parse
-import urllib.request
 from pathlib import Path
 from typing import Any
 
+from api_call import api_call
 from websockets.sync.client import connect
 
 from rdbot.run.simworld import SIM_WORLD
@@ -52,21 +50,8 @@ class Sim:
             time.sleep(0.2)
         self.staff = self.log_in("staff", STAFF)
 
-    def call(self, method: str, path: str, token: str | None = None, *, form: dict[str, str] | None = None,
-             body: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
-        headers = {"Authorization": f"Bearer {token}"} if token else {}
-        data = None
-        if form is not None:
-            data = urllib.parse.urlencode(form).encode()
-            headers["Content-Type"] = "application/x-www-form-urlencoded"
-        if body is not None:
-            data, headers["Content-Type"] = json.dumps(body).encode(), "application/json"
-        request = urllib.request.Request(self.url + path, data=data, headers=headers, method=method)
-        try:
-            with urllib.request.urlopen(request, timeout=30) as answer:
-                return answer.status, json.loads(answer.read())
-        except urllib.error.HTTPError as exc:
-            return exc.code, json.loads(exc.read())
+    def call(self, method: str, path: str, token: str | None = None, **kw: Any) -> tuple[int, dict[str, Any]]:
+        return api_call(self.url, method, path, token, timeout=30, **kw)
 
     def log_in(self, role: str, form: dict[str, str]) -> str:
         status, answer = self.call("POST", f"/auth?role={role}", form=form)
