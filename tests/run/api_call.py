@@ -1,11 +1,13 @@
-"""One dashboard API call over real HTTP, as the run tests' rigs make them: the status and the JSON answer."""
+"""The run tests' rigs and a real server: one API call (status, JSON answer), and waiting on /status."""
 
 from __future__ import annotations
 
 import json
+import time
 import urllib.error
 import urllib.parse
 import urllib.request
+from collections.abc import Callable
 from typing import Any
 
 
@@ -26,3 +28,16 @@ def api_call(url: str, method: str, path: str, token: str | None = None, *,
             return answer.status, json.loads(answer.read())
     except urllib.error.HTTPError as exc:
         return exc.code, json.loads(exc.read())
+
+
+def wait_for(status: Callable[[], dict[str, Any]], check: Callable[[dict[str, Any]], bool], what: str,
+             seconds: float, logs: Callable[[], str]) -> dict[str, Any]:
+    """Poll `status()` until `check` holds, and return it; else fail naming `what`, the last one, `logs()`."""
+    deadline = time.monotonic() + seconds
+    while True:
+        last = status()
+        if check(last):
+            return last
+        if time.monotonic() >= deadline:
+            raise AssertionError(f"waited {seconds:.0f} s for {what}; last /status: {last}\n{logs()}")
+        time.sleep(0.2)

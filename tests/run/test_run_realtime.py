@@ -23,7 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from api_call import api_call
+from api_call import api_call, wait_for
 from websockets.sync.client import connect
 
 from rdbot.protocol import Command, Decoder, Telemetry, pty_pair
@@ -148,13 +148,7 @@ class Rig:
         return self.staff("GET", "/status")
 
     def wait(self, what: str, check: Any) -> dict[str, Any]:
-        deadline = time.monotonic() + WAIT_S
-        while time.monotonic() < deadline:
-            status = self.status()
-            if check(status):
-                return status
-            time.sleep(0.25)
-        raise AssertionError(f"waited {WAIT_S:.0f} s for {what}; last /status: {status}\n{self.logs()}")
+        return wait_for(self.status, check, what, WAIT_S, self.logs)
 
     def wait_state(self, state: str) -> dict[str, Any]:
         return self.wait(state, lambda s: s["state"] == state)

@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from api_call import api_call
+from api_call import api_call, wait_for
 from websockets.sync.client import connect
 
 from rdbot.run.simworld import SIM_WORLD
@@ -62,13 +62,7 @@ class Sim:
         return self.call("GET", "/status", self.staff)[1]
 
     def wait(self, what: str, check: Any) -> dict[str, Any]:
-        deadline = time.monotonic() + WAIT_S
-        while time.monotonic() < deadline:
-            status = self.status()
-            if check(status):
-                return status
-            time.sleep(0.2)
-        raise AssertionError(f"waited for {what}; last /status: {status}\n{self.log.read_text()[-3000:]}")
+        return wait_for(self.status, check, what, WAIT_S, lambda: self.log.read_text()[-3000:])
 
     def send(self, token: str, frames: list[dict[str, Any]], until: str) -> dict[str, Any]:
         with connect(f"ws://127.0.0.1:{self.port}/ws?token={token}") as ws:
