@@ -8,7 +8,7 @@ from brain_world import KinematicBase, camera, corridor_site
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent
 from rdbot.brain.pilot import Pilot, PilotPhase
-from rdbot.brain.safety import Ranges
+from rdbot.brain.safety import Ranges, Ranging
 from rdbot.geometry import Pose
 from rdbot.protocol import Action, Command
 from rdbot.protocol.sensed import TelemetryEdge
@@ -16,9 +16,9 @@ from rdbot.protocol.sensed import TelemetryEdge
 CONFIG = BrainConfig()
 
 
-def _ranges(packet: bytes) -> Ranges:
+def _ranges(packet: bytes) -> Ranging:
     (sensed,) = TelemetryEdge().feed(packet, 0.0)
-    return Ranges.of(sensed)
+    return sensed  # the brain hands the pilot each packet as it is
 
 
 def _run(pilot, base, start, seconds, see=None, until=None):

@@ -18,7 +18,7 @@ import numpy as np
 
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
-from rdbot.brain.safety import HEARTBEAT, STOP, GuardPhase, ObstacleGuard, Ranges
+from rdbot.brain.safety import HEARTBEAT, STOP, GuardPhase, ObstacleGuard, Ranging
 from rdbot.geometry import Pose, wrap_angle
 from rdbot.nav import FollowerConfig, GridCache, NoPath, PathFollower, astar, waypoints
 from rdbot.nav.grid import inflate
@@ -180,7 +180,7 @@ class Pilot:
         if pose.distance_to(self._goal) <= self._config.near_goal_m:
             self._seen_at = now
 
-    def obstacle(self, ranges: Ranges, now: float) -> tuple[NavNotice, ...]:
+    def obstacle(self, ranges: Ranging, now: float) -> tuple[NavNotice, ...]:
         """The base reported an emergency stop before an obstacle."""
         if self._phase is not PilotPhase.DRIVING:
             return ()
@@ -190,7 +190,7 @@ class Pilot:
         """The robot is held in place while driving: the guard waits, backs off and evades; False if not."""
         return self._phase is PilotPhase.DRIVING and self._guard.stalled(now)
 
-    def step(self, pose: Pose, ranges: Ranges, now: float, *, placed: bool = True) -> PilotStep:
+    def step(self, pose: Pose, ranges: Ranging, now: float, *, placed: bool = True) -> PilotStep:
         """One navigation step (every `nav_step_s`): exactly one command for the base.
 
         `placed`: whether `pose` can place on the map an obstacle met now (False for a resumed brain
@@ -215,7 +215,7 @@ class Pilot:
 
     # -- driving ---------------------------------------------------------------------------------------
 
-    def _drive(self, pose: Pose, ranges: Ranges, now: float, placed: bool) -> PilotStep:
+    def _drive(self, pose: Pose, ranges: Ranging, now: float, placed: bool) -> PilotStep:
         notices: tuple[NavNotice, ...] = ()
         if self._guard.active:
             guarded = self._guard.step(ranges, pose.theta, self._to_goal(pose), now)

@@ -6,17 +6,34 @@ import enum
 import math
 from collections import deque
 from dataclasses import dataclass
+from typing import Protocol
 
 from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.geometry import wrap_angle
 from rdbot.protocol import Action, Command
-from rdbot.protocol.sensed import NO_ECHO_M, Sensed
+from rdbot.protocol.sensed import NO_ECHO_M
 
 STOP = Command(Action.STOP)
 HEARTBEAT = Command(Action.HEARTBEAT)
 CRUISE = Command(Action.FWD)  # argument 0: the base's cruise PWM
 REVERSE = Command(Action.BACK)  # argument 0: the base's cruise PWM
+
+
+class Ranging(Protocol):
+    """The base's four ultrasonic distances, metres: a `Ranges`, or a telemetry packet (`Sensed`) as it is."""
+
+    @property
+    def left(self) -> float: ...
+
+    @property
+    def right(self) -> float: ...
+
+    @property
+    def front(self) -> float: ...
+
+    @property
+    def back(self) -> float: ...
 
 
 @dataclass(frozen=True, slots=True)
@@ -27,11 +44,6 @@ class Ranges:
     right: float
     front: float
     back: float
-
-    @classmethod
-    def of(cls, sensed: Sensed) -> Ranges:
-        """The packet's four distances."""
-        return cls(sensed.left, sensed.right, sensed.front, sensed.back)
 
 
 OPEN_RANGES = Ranges(NO_ECHO_M, NO_ECHO_M, NO_ECHO_M, NO_ECHO_M)  # no echo on any side: the open floor
@@ -86,7 +98,7 @@ class ObstacleGuard:
         """Whether the current behaviour answers a stall (what holds the robot is at its body)."""
         return self.active and self._stalled
 
-    def blocked(self, ranges: Ranges) -> bool:
+    def blocked(self, ranges: Ranging) -> bool:
         """Whether the front reading is inside the base's stopping distance."""
         return ranges.front < self._config.obstacle_m
 
@@ -95,7 +107,7 @@ class ObstacleGuard:
         self._phase = GuardPhase.CLEAR
         self._evasions.clear()
 
-    def trigger(self, ranges: Ranges, now: float) -> tuple[NavNotice, ...]:
+    def trigger(self, ranges: Ranging, now: float) -> tuple[NavNotice, ...]:
         """The base stopped before an obstacle: wait for it to move (ignored while already handling one)."""
         if self._phase not in (GuardPhase.CLEAR, GuardPhase.ADVANCING):
             return ()
@@ -111,7 +123,7 @@ class ObstacleGuard:
         self._stalled = True
         return True
 
-    def step(self, ranges: Ranges, heading: float, to_goal_m: float, now: float) -> GuardStep:
+    def step(self, ranges: Ranging, heading: float, to_goal_m: float, now: float) -> GuardStep:
         """One navigation step while active; `to_goal_m` measures progress between evasions."""
         self._track_clear(ranges, now)
         if self._phase is GuardPhase.WAITING:
@@ -135,7 +147,7 @@ class ObstacleGuard:
         self._phase = GuardPhase.CLEAR
         return GuardStep(None, (NavNotice(event, detail),))
 
-    def _track_clear(self, ranges: Ranges, now: float) -> None:
+    def _track_clear(self, ranges: Ranging, now: float) -> None:
         if ranges.front < self._config.clear_m:
             self._clear_since = None
         elif self._clear_since is None:
@@ -144,7 +156,7 @@ class ObstacleGuard:
     def _clear_for(self, now: float) -> bool:
         return self._clear_since is not None and now - self._clear_since >= self._config.clear_s
 
-    def _wait(self, ranges: Ranges, heading: float, to_goal_m: float, now: float) -> GuardStep:
+    def _wait(self, ranges: Ranging, heading: float, to_goal_m: float, now: float) -> GuardStep:
         c = self._config
         if not self._stalled and self._clear_for(now):
             return self._done(NavEvent.CLEARED, "the way cleared: driving on")
@@ -171,7 +183,7 @@ class ObstacleGuard:
         )
         return GuardStep(step, (NavNotice(NavEvent.EVADING, detail),))
 
-    def _start_pivot(self, ranges: Ranges, heading: float, now: float) -> Command:
+    def _start_pivot(self, ranges: Ranging, heading: float, now: float) -> Command:
         self._side, pivot = self._freer_side(ranges)
         self._pivot_from = heading
         self._pivot_target = math.radians(self._config.evade_pivot_deg) * (
@@ -180,20 +192,20 @@ class ObstacleGuard:
         self._enter(GuardPhase.PIVOTING, now)
         return pivot
 
-    def _back(self, ranges: Ranges, heading: float, now: float) -> GuardStep:
+    def _back(self, ranges: Ranging, heading: float, now: float) -> GuardStep:
         """Back off for `evade_advance_s` (while the back is clear), then pivot toward the freer side."""
         if ranges.back >= self._config.clear_m and now - self._since < self._config.evade_advance_s:
             return GuardStep(REVERSE)
         return GuardStep(self._start_pivot(ranges, heading, now))
 
-    def _freer_side(self, ranges: Ranges) -> tuple[str, Command]:
+    def _freer_side(self, ranges: Ranging) -> tuple[str, Command]:
         """The side with more room (left on a tie) and the pivot toward it (LEFT: counter-clockwise)."""
         angle = round(self._config.evade_pivot_deg)
         if ranges.left >= ranges.right:
             return "left", Command(Action.LEFT, angle)
         return "right", Command(Action.RIGHT, angle)
 
-    def _pivot(self, ranges: Ranges, heading: float, now: float) -> GuardStep:
+    def _pivot(self, ranges: Ranging, heading: float, now: float) -> GuardStep:
         c = self._config
         turned = wrap_angle(heading - self._pivot_from)
         done = abs(turned - self._pivot_target) <= math.radians(c.pivot_tolerance_deg)
@@ -204,12 +216,12 @@ class ObstacleGuard:
         self._enter(GuardPhase.ADVANCING, now)
         return GuardStep(CRUISE)
 
-    def _advance(self, ranges: Ranges, now: float) -> GuardStep:
+    def _advance(self, ranges: Ranging, now: float) -> GuardStep:
         if ranges.front >= self._config.clear_m and now - self._since < self._config.evade_advance_s:
             return GuardStep(CRUISE)
         return self._done(NavEvent.EVADED, "evasion done: replanning from here")
 
-    def _hold(self, ranges: Ranges, now: float) -> GuardStep:
+    def _hold(self, ranges: Ranging, now: float) -> GuardStep:
         """Stand still; after each `hold_min_s` resume if the front is clear, else look the freer way."""
         period = self._config.hold_min_s
         if now - self._since < period:

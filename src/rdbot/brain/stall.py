@@ -11,7 +11,7 @@ import math
 from dataclasses import dataclass
 
 from rdbot.brain.config import BrainConfig
-from rdbot.brain.safety import Ranges
+from rdbot.brain.safety import Ranging
 from rdbot.geometry import Pose
 from rdbot.protocol import Action, Command
 from rdbot.protocol.sensed import NO_ECHO_M
@@ -37,7 +37,7 @@ class StallDetector:
     def __init__(self, config: BrainConfig) -> None:
         self._config = config
         self._driving = False
-        self._start: tuple[float, Pose, Ranges] | None = None  # the window: since, pose, ranges then
+        self._start: tuple[float, Pose, Ranging] | None = None  # the window: since, pose, ranges then
         self._claimed_m = 0.0
         self._turned = 0.0  # radians, either way
 
@@ -49,7 +49,7 @@ class StallDetector:
             self._driving = False
             self._start = None
 
-    def observe(self, ranges: Ranges, turn: float, delta_m: float, pose: Pose, now: float) -> Stall | None:
+    def observe(self, ranges: Ranging, turn: float, delta_m: float, pose: Pose, now: float) -> Stall | None:
         """One packet: its ranges, IMU turn (radians), odometry delta (m) and the estimate after it."""
         if not self._driving:
             return None
@@ -69,20 +69,20 @@ class StallDetector:
         self._start = None
         return stall
 
-    def _restart(self, now: float, pose: Pose, ranges: Ranges) -> None:
+    def _restart(self, now: float, pose: Pose, ranges: Ranging) -> None:
         self._start = (now, pose, ranges)
         self._claimed_m = 0.0
         self._turned = 0.0  # radians, either way
 
 
-def _changed(a: Ranges, b: Ranges, noise_m: float) -> bool:
+def _changed(a: Ranging, b: Ranging, noise_m: float) -> bool:
     return any(abs(x - y) > noise_m for x, y in zip(_values(a), _values(b), strict=True))
 
 
-def _values(r: Ranges) -> tuple[float, float, float, float]:
+def _values(r: Ranging) -> tuple[float, float, float, float]:
     return r.left, r.right, r.front, r.back
 
 
-def _echoes(r: Ranges) -> bool:
+def _echoes(r: Ranging) -> bool:
     """Whether the front or back ranger sees something, so that driving would change its reading."""
     return r.front < _ECHO_M or r.back < _ECHO_M

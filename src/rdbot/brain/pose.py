@@ -1,0 +1,155 @@
+"""Pose keeping: the estimate from odometry, walls and markers, what the base is carrying out, the saved pose.
+
+`PoseKeeper` owns the localiser and the wall matcher. Each packet's turn and distance move the
+estimate (with the distance of packets lost on a seed-form line guessed from the drive's running
+speed); a straight packet along walls may correct it; a marker sighting recalibrates it. It
+follows the motions sent to the base (a pivot runs to its end, a drive until the base's
+watchdog, brain or no brain) so that the pose it saves is where the base leaves the robot.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+
+from rdbot.brain.config import BrainConfig
+from rdbot.geometry import Detection, Pose, wrap_angle
+from rdbot.locate import Localiser, MarkerLike, Recalibration, SavedPose, Uncertainty
+from rdbot.locate.walls import WallMatcher
+from rdbot.mission import MissionState
+from rdbot.protocol import Action, Command
+from rdbot.protocol.sensed import Sensed
+from rdbot.vocab import Record
+
+_SAVE_MOVED_M = 0.01  # the saved pose is rewritten only once the estimate has moved this far...
+_SAVE_TURNED = math.radians(1.0)  # ...or turned this much
+_PIVOTS = {Action.RIGHT: 1.0, Action.LEFT: -1.0}  # the way each pivot turns θ
+_MOTIONS = frozenset({*_PIVOTS, Action.FWD, Action.BACK, Action.STOP, Action.UNLOCK})  # each ends the last
+_CRUISE_SMOOTHING = 0.1  # weight of each packet in the running odometry per packet of a drive
+_STRAIGHT = math.radians(1.0)  # a packet turning at most this much (one IMU degree) goes straight
+
+
+class PoseKeeper:
+    """The pose estimate (`localiser`'s, corrected along `walls`) and its saving; see the module docstring."""
+
+    def __init__(self, config: BrainConfig, localiser: Localiser, walls: WallMatcher) -> None:
+        self._config = config
+        self._localiser = localiser
+        self._walls = walls
+        # The most lost packets a drive can have covered: the base stops at its watchdog.
+        self._lost_cap = round(config.base_watchdog_s / config.telemetry_period_s)
+        self._saved: tuple[Pose, MissionState] | None = None  # the pose last saved, and the state then
+        self._next_save = 0.0
+        self._save_now = False
+        self._pivot_to: tuple[float, float] | None = None  # a pivot under way: (heading it ends at, its way)
+        self._driving = False  # FWD was the last motion sent: the base drives on until its watchdog
+        self._cruise_m = 0.0  # metres per telemetry packet while driving forward (the base's own time)
+
+    @property
+    def pose(self) -> Pose:
+        """The current estimate."""
+        return self._localiser.pose
+
+    @property
+    def uncertainty(self) -> Uncertainty:
+        """The estimate's 1-sigma errors now."""
+        return self._localiser.uncertainty
+
+    @property
+    def confirmed(self) -> bool:
+        """False from a resume until the first marker fix."""
+        return self._localiser.confirmed
+
+    # -- moving the estimate ----------------------------------------------------------------------
+
+    def odometry(self, packet: Sensed, now: float) -> Pose:
+        """Move the estimate by one packet's turn and distance (plus the guessed distance of lost ones)."""
+        delta = packet.delta
+        guessed = 0.0  # lost packets on a seed-form line: the drive covered its distance per packet
+        if not packet.recovered and self._driving:
+            guessed = min(packet.lost, self._lost_cap) * self._cruise_m
+        pose = self._localiser.update(packet.turn, delta + guessed, now, guessed_m=guessed)
+        if self._driving:  # per packet: a checked packet after a loss carries the lost ones' distance too
+            self._cruise_m += _CRUISE_SMOOTHING * (delta / (1 + packet.lost) - self._cruise_m)
+        return pose
+
+    def hold(self, held: Pose) -> Pose:
+        """Take the estimate back to `held`'s position (odometry counted while nothing moved)."""
+        pose = self._localiser.pose
+        return self._localiser.shift(held.x - pose.x, held.y - pose.y)
+
+    def match_walls(self, packet: Sensed, pose: Pose) -> Pose:
+        """Correct the estimate from the side and front ranges when `packet` drove straight ahead."""
+        delta = packet.delta
+        if delta <= 0 or abs(packet.turn) > _STRAIGHT:
+            return pose
+        spread = self._localiser.uncertainty.position_m
+        fix = self._walls.correction(
+            pose, packet.left, packet.right, packet.front,
+            driven_m=delta, along_tolerance_m=max(0.3, 2.0 * spread),
+        )
+        return pose if fix is None else self._localiser.shift(fix.dx, fix.dy, fix.dtheta)
+
+    def recalibrate(
+        self, detection: Detection, markers: Mapping[int, MarkerLike], now: float
+    ) -> Recalibration:
+        """Correct the estimate from a marker sighting (ValueError/AttributeError for an unusable one)."""
+        return self._localiser.recalibrate(detection, markers, now)
+
+    # -- what the base carries out, and the saved pose --------------------------------------------
+
+    def commanded(self, commands: Sequence[Command]) -> None:
+        """Follow what the base is carrying out, which it ends on its own, brain or no brain."""
+        theta = self._localiser.pose.theta
+        for command in commands:
+            if command.action not in _MOTIONS:
+                continue  # HEARTBEAT, the LCD, the hatch: the base carries on
+            way = _PIVOTS.get(command.action)
+            driving = command.action is Action.FWD
+            self._save_now |= way is not None or (driving and not self._driving)
+            self._driving = driving
+            self._pivot_to = None
+            if way is not None:
+                self._pivot_to = (wrap_angle(theta + way * math.radians(command.arg)), way)
+        if self._pivot_to is not None:
+            heading, way = self._pivot_to
+            rest = wrap_angle(heading - theta)
+            if abs(rest) < math.pi / 2 and way * rest <= 0.0:  # turned as far (or further: the wheels' lag)
+                self._pivot_to = None
+
+    def save(self, now: float, state: MissionState, front_m: float) -> Record | None:
+        """A "pose" record at most every `pose_save_s` while the estimate changes, at once on a state change.
+
+        The pose saved is where the base leaves the robot if no command follows (saved at once when a
+        pivot or a drive starts): a brain that hangs or dies leaves the base to finish a pivot and to
+        drive on until its watchdog, and a successor starting from the pose of before would be off by
+        all of it (90° at the kitchen's first pivot, a metre along a corridor). `front_m` is the
+        front ranger's last reading (a drive stops before what is ahead).
+        """
+        saved = self._saved
+        if saved is not None and not self._save_now and state == saved[1] and now < self._next_save:
+            return None  # the common case, decided before any pose is worked out
+        pose = self._left_at(front_m)
+        if saved is not None and not self._save_now:
+            last = saved[0]
+            turned = abs(wrap_angle(pose.theta - last.theta))
+            moved = pose.distance_to(last) >= _SAVE_MOVED_M or turned >= _SAVE_TURNED
+            if state == saved[1] and not moved:
+                return None
+        self._saved = (pose, state)
+        self._save_now = False
+        self._next_save = now + self._config.pose_save_s
+        sigma = self._localiser.uncertainty
+        return Record("pose", SavedPose(pose, sigma.position_m, sigma.heading).as_data(), now)
+
+    def _left_at(self, front_m: float) -> Pose:
+        """Where the base leaves the robot on its own: a pivot at its end, a drive at its watchdog or before
+        what is ahead (the odometry per packet, in the base's own time, the same whatever the clocks)."""
+        pose = self._localiser.pose
+        if self._pivot_to is not None:
+            return Pose(pose.x, pose.y, self._pivot_to[0])
+        if not self._driving:
+            return pose
+        coast = self._cruise_m * self._config.base_watchdog_s / self._config.telemetry_period_s
+        reach = max(0.0, min(coast, front_m - self._config.obstacle_m))
+        return Pose(pose.x + reach * math.cos(pose.theta), pose.y + reach * math.sin(pose.theta), pose.theta)
