@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import math
+import os
+import signal
 import sqlite3
+import subprocess
+import sys
 
 import pytest
 
@@ -74,3 +78,25 @@ def test_a_store_written_before_poses_were_saved_gains_the_table(tmp_path):
         assert store.restore_pose() is None
         store.apply([_pose(2.0, 2.0)])
         assert store.restore_pose().pose == Pose(2.0, 2.0, 0.5)
+
+
+def test_a_pose_saved_between_fsyncs_survives_the_brain_being_killed(tmp_path):
+    """Pose-only commits within POSE_FSYNC_S of the last fsync skip the fsync, not the write: a
+    brain killed right after one leaves its successor that pose, not the last fsynced one."""
+    path = tmp_path / "rdbot.db"
+    script = f"""
+import math, os, signal
+from rdbot.geometry import Pose
+from rdbot.locate import SavedPose
+from rdbot.store import Store
+from rdbot.vocab import Record
+store = Store({str(path)!r})
+for i, at in enumerate((10.0, 10.2, 10.4)):  # the first is fsynced, the others within POSE_FSYNC_S
+    pose = SavedPose(Pose(1.0 + i, 2.0, 0.5), 0.3, math.radians(4)).as_data()
+    store.apply([Record("pose", pose, at)])
+os.kill(os.getpid(), signal.SIGKILL)
+"""
+    done = subprocess.run([sys.executable, "-c", script], env={**os.environ}, capture_output=True, text=True)
+    assert done.returncode == -signal.SIGKILL, done.stderr
+    with Store(path) as successor:
+        assert successor.restore_pose().pose == Pose(3.0, 2.0, 0.5)

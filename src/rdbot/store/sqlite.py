@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import os
 import sqlite3
 import threading
@@ -18,6 +19,7 @@ from rdbot.mission import Order, SavedMission
 from rdbot.vocab import Record
 
 SCHEMA_VERSION = 1
+POSE_FSYNC_S = 1.0  # a durable store fsyncs a pose-only commit at least this often (see Store)
 ORDER_COLUMNS = tuple(f.name for f in fields(Order))
 AUDIT_COLUMNS = ("id", "event", "order_id", "actor", "role", "detail")
 
@@ -109,11 +111,22 @@ class Store:
     `durable=False` skips the fsync of each commit (synchronous=OFF): for the lock-step
     simulation, whose "crashes" are a new brain in the same process - the data stays in the
     file, only a power cut could lose it. The robot's shells always keep it durable.
+
+    Durable: every commit holding an order, audit or mission record is fsynced before `apply`
+    returns (persist before ack). A commit of pose records only (the estimate, replaced twice a
+    second while driving, acknowledged to nobody) is written to the WAL at once, so a brain that
+    crashes or hangs leaves its successor the latest, but fsynced only if `POSE_FSYNC_S` of brain
+    time (the records' `at`) has passed since the last fsync; otherwise the next fsync (WAL
+    order) makes it durable with what follows. A power cut loses at most that much of the
+    pose's history, never a state change.
     """
 
     def __init__(self, path: str | os.PathLike[str], *, durable: bool = True) -> None:
         self.path = Path(path)
         self._lock = threading.Lock()
+        self._durable = durable
+        self._sync = "FULL" if durable else "OFF"  # the connection's synchronous setting now
+        self._synced_at = -math.inf  # brain time (`Record.at`) of the last fsynced commit
         if not self.path.parent.is_dir():
             raise StoreError(f"cannot open store {self.path}: folder {self.path.parent} does not exist")
         if not self.path.exists():
@@ -125,7 +138,7 @@ class Store:
         try:
             self._db.execute("PRAGMA busy_timeout = 5000")
             self._db.execute("PRAGMA journal_mode = WAL")
-            self._db.execute(f"PRAGMA synchronous = {'FULL' if durable else 'OFF'}")
+            self._db.execute(f"PRAGMA synchronous = {self._sync}")
             self._check_schema()
         except sqlite3.DatabaseError as exc:
             self._db.close()
@@ -158,20 +171,35 @@ class Store:
 
     def apply(self, records: Iterable[Record]) -> None:
         """Persist records in one transaction: all of them or, on any error, none. Replays change nothing."""
+        records = tuple(records)
+        if not records:
+            return
         stamp = utc_now()
         rows = [_row(record, stamp) for record in records]
-        if not rows:
-            return
         with self._lock:
+            at = max(float(r.at) for r in records)  # the brain's clock: the same cadence in a simulation
+            relaxed = all(r.kind == "pose" for r in records) and 0.0 <= at - self._synced_at < POSE_FSYNC_S
             try:
-                self._db.execute("BEGIN IMMEDIATE")
-                for sql, values in rows:
-                    self._db.execute(sql, values)
-                self._db.execute("COMMIT")
+                self._set_sync("NORMAL" if relaxed and self._durable else "FULL" if self._durable else "OFF")
+                if len(rows) == 1:  # one statement commits on its own, as atomically
+                    self._db.execute(*rows[0])
+                else:
+                    self._db.execute("BEGIN IMMEDIATE")
+                    for sql, values in rows:
+                        self._db.execute(sql, values)
+                    self._db.execute("COMMIT")
             except sqlite3.Error as exc:
                 if self._db.in_transaction:
                     self._db.execute("ROLLBACK")
                 raise StoreError(f"cannot write to store {self.path}: {exc}") from exc
+            if not relaxed:
+                self._synced_at = at
+
+    def _set_sync(self, mode: str) -> None:
+        """Fsync the next commits (FULL, NORMAL: WAL commits unsynced, OFF); a pragma only on a change."""
+        if mode != self._sync:
+            self._db.execute(f"PRAGMA synchronous = {mode}")
+            self._sync = mode
 
     # ------------------------------------------------------------------ reading
 
