@@ -32,7 +32,7 @@ from rdbot.geometry import Detection, Pose
 from rdbot.locate import Localiser, RecalKind, SavedPose
 from rdbot.locate.markers import check_detection
 from rdbot.locate.walls import WallMatcher
-from rdbot.mission import MissionConfig, MissionMachine, MissionState, Outcome, SavedMission
+from rdbot.mission import NOTHING, MissionConfig, MissionMachine, MissionState, Outcome, SavedMission
 from rdbot.protocol import Action, Event
 from rdbot.protocol.sensed import Sensed
 from rdbot.sites.model import Site
@@ -114,7 +114,9 @@ class BrainCore:
         if silence is not None:
             self._alert(f"no valid telemetry from the base for {silence:.1f} s: no motion until it is back",
                         "telemetry_lost")
-        self._apply(self._mission.tick(now))
+        outcome = self._mission.tick(now)
+        if outcome is not NOTHING:  # most ticks: nothing falls due
+            self._apply(outcome)
         if now >= self._next_step:
             self._next_step = max(self._next_step + c.nav_step_s, now)
             self._nav_step(now)

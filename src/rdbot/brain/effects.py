@@ -29,6 +29,9 @@ class BrainOutput:
     errors: tuple[str, ...] = ()
 
 
+NO_EFFECTS = BrainOutput(b"")
+
+
 class Effects:
     """What the tick being handled has produced so far."""
 
@@ -76,6 +79,8 @@ class Effects:
         """The tick's effects, frozen; the commands in `form`'s wire bytes."""
         commands = self.commands
         if not commands:
+            if not (self.messages or self.records or self.errors):
+                return NO_EFFECTS  # most ticks between navigation steps
             command = b""
         elif len(commands) == 1:
             command = commands[0].to_bytes(form)

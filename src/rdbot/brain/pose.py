@@ -100,6 +100,8 @@ class PoseKeeper:
 
     def commanded(self, commands: Sequence[Command]) -> None:
         """Follow what the base is carrying out, which it ends on its own, brain or no brain."""
+        if not commands and self._pivot_to is None:
+            return
         theta = self._localiser.pose.theta
         for command in commands:
             if command.action not in _MOTIONS:

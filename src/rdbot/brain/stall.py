@@ -76,11 +76,8 @@ class StallDetector:
 
 
 def _changed(a: Ranging, b: Ranging, noise_m: float) -> bool:
-    return any(abs(x - y) > noise_m for x, y in zip(_values(a), _values(b), strict=True))
-
-
-def _values(r: Ranging) -> tuple[float, float, float, float]:
-    return r.left, r.right, r.front, r.back
+    return (abs(a.left - b.left) > noise_m or abs(a.right - b.right) > noise_m
+            or abs(a.front - b.front) > noise_m or abs(a.back - b.back) > noise_m)
 
 
 def _echoes(r: Ranging) -> bool:

@@ -42,6 +42,8 @@ class StatusView:
 
     def noted(self, commands: Sequence[Command], messages: Sequence[Message], now: float) -> None:
         """A tick's commands (the hatch) and messages (the alerts)."""
+        if not commands and not messages:
+            return
         for command in commands:
             if command.action is Action.OPEN_SERVO:
                 self.hatch_open = True

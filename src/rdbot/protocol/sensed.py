@@ -30,6 +30,7 @@ from rdbot.protocol.packets import (
     Telemetry,
     odometer_step,
 )
+from rdbot.unchecked import unchecked
 
 CM_PER_M = 100.0  # the one place the wire's unit becomes the brain's
 NO_ECHO_M = NO_ECHO_CM / CM_PER_M  # a ranger with nothing in reach reads this far
@@ -82,6 +83,9 @@ class Sensed:
         return None if self.battery is None else round(self.battery * 100)
 
 
+_new_sensed = unchecked(Sensed)  # the edge's own values: every field is bounded by the packet's bytes
+
+
 class TelemetryEdge:
     """Telemetry bytes of either form → `Sensed` values, in order (see the module docstring).
 
@@ -121,6 +125,9 @@ class TelemetryEdge:
     def feed(self, chunk: bytes, now: float) -> list[Sensed]:
         """The packets this chunk completes, converted; `now` is when it arrived (seconds, monotonic)."""
         located = self._decoder.feed_located(chunk)
+        if len(located) == 1:  # a live line's chunk: one packet
+            sensed = self._convert(*located[0], now)
+            return [] if sensed is None else [sensed]
         converted = [self._convert(offset, packet, now) for offset, packet in located]
         return [sensed for sensed in converted if sensed is not None]
 
@@ -150,10 +157,10 @@ class TelemetryEdge:
         self._rejected = 0
         self._end, self._heard, self._imu = offset + TELEMETRY_SIZE, now, packet.imu_deg
         self._odometer = packet.odometer_cm if checked else None
-        turn = math.radians(turn_deg)
+        turn = math.radians(turn_deg) if turn_deg else 0.0
         self._heading += turn
         battery = None if packet.battery == BATTERY_UNKNOWN else packet.battery / 100
-        return Sensed(
+        return _new_sensed(
             packet.left / CM_PER_M, packet.right / CM_PER_M, packet.front / CM_PER_M, packet.back / CM_PER_M,
             self._heading, turn, moved_cm / CM_PER_M, bool(packet.button), packet.event, battery, lost,
             recovered, Form.CHECKED if checked else Form.SEED,
