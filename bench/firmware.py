@@ -14,6 +14,7 @@ import argparse
 import re
 import subprocess
 
+import baseline
 from rdbot.base.firmware import FIRMWARE_DIR
 
 CPU_HZ = 16_000_000
@@ -63,4 +64,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)

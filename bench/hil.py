@@ -21,6 +21,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import baseline
 from rdbot.base.hal import Readings
 from rdbot.base.simavr import F_CPU, SIM_DIR, Harness, SimavrBase
 from rdbot.run import scenario
@@ -133,4 +134,4 @@ def _delivery(data: Path, firmware: Path | None) -> tuple[dict[str, Any], float]
 
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)

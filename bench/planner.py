@@ -23,6 +23,7 @@ from pathfinding.finder.a_star import AStarFinder
 from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components, dijkstra
 
+import baseline
 from rdbot.nav import MAX_PATH, GridCache, astar, waypoints
 from rdbot.sites import demo_site
 
@@ -195,4 +196,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)

@@ -20,6 +20,7 @@ from collections.abc import Callable
 
 import numpy as np
 
+import baseline
 from rdbot.protocol import Action, CheckedTelemetry, Command, Decoder, Event, Form, ProtocolError, Telemetry
 from rdbot.protocol.damage import accepted, damage
 
@@ -166,4 +167,4 @@ def _corruption(count: int) -> None:
 
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)

@@ -23,6 +23,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+import baseline
 from rdbot.record.reader import read
 from rdbot.record.recorder import Recorder
 from rdbot.record.replay import replay
@@ -100,4 +101,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)

@@ -48,6 +48,7 @@ from typing import Any
 
 from websockets.sync.client import connect
 
+import baseline
 from rdbot.brain.core import BrainCore
 from rdbot.protocol import Action, Command, Decoder, Event, Telemetry, pty_pair
 from rdbot.run import scenario
@@ -484,4 +485,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)

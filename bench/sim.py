@@ -26,6 +26,7 @@ import numba
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
+import baseline
 from rdbot.base.controller import BaseController
 from rdbot.base.hal import Readings, WheelDrive
 from rdbot.geometry import Pose
@@ -189,4 +190,4 @@ def main() -> None:
     print("\n".join(lines[lines.index(next(x for x in lines if x.strip().startswith("ncalls"))):]))
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)

@@ -28,6 +28,7 @@ import cv2
 import numpy as np
 import uvicorn
 
+import baseline
 from rdbot.geometry import Detection
 from rdbot.sim.floor import Floor
 from rdbot.sim.noise import streams
@@ -163,4 +164,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)

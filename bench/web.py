@@ -31,6 +31,7 @@ from starlette.responses import JSONResponse
 from starlette.routing import Route
 from websockets.asyncio.server import broadcast, serve
 
+import baseline
 from rdbot.geometry import Detection
 from rdbot.vocab import Message
 from rdbot.web.accounts import ScryptParams, open_accounts
@@ -297,4 +298,4 @@ def main() -> None:
 
 
 if __name__ == "__main__":
-    main()
+    baseline.main_or_compare(main)
