@@ -157,7 +157,9 @@ class World:
         self._gyro_raw = body.gyro_reading(state, 0.0, 0.0, draws[at], draws[at + 1])
         self._draws = np.zeros((0, layout.DRAWS))  # the coming steps' draws, one row a step
         self._draw_row = 0
-        self._ranges = self._sonars.sample(floor, *self._pose(), self._crowd.walkers)
+        self._sonar_reach = radius + params.sonar.max_cm / 100.0  # from the robot's centre, m
+        near = self._crowd.around(x, y, self._sonar_reach, 0.0)
+        self._ranges = self._sonars.sample(floor, *self._pose(), near)
         self._gauge = round(self._battery.percent)  # the battery gauge, read with the rangers
         self._next_sonar = params.sonar.period_s
         self._frame_period = 1.0 / params.camera.rate_hz
@@ -231,11 +233,14 @@ class World:
         self.now = now = now + dt
         if now >= self._next_sonar:
             self._next_sonar += self.params.sonar.period_s
-            self._ranges = self._sonars.sample(floor, *self._pose(), crowd.walkers)
+            x, y, theta = self._pose()
+            self._ranges = self._sonars.sample(floor, x, y, theta, crowd.around(x, y, self._sonar_reach, now))
             self._gauge = round(self._battery.percent)
         if now >= self._next_frame:
             self._next_frame += self._frame_period
-            self._detections += self._camera.see(floor, *self._pose(), crowd.walkers)
+            x, y, theta = self._pose()
+            reach = self.params.camera.max_range_m
+            self._detections += self._camera.see(floor, x, y, theta, crowd.around(x, y, reach, now))
 
     def _next_draws(self) -> np.ndarray:
         """The next _DRAW_STEPS steps' noise: each row the body's two draws, then the gyro's two."""

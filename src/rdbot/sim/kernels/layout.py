@@ -84,3 +84,15 @@ E_NOISE_CM = 3  # noise of a reading, cm, plus
 E_NOISE_FRACTION = 4  # this share of the distance
 E_MIN_CM, E_MAX_CM = 5, 6  # the nearest reading and the one that means no echo, whole cm
 ECHO_SIZE = 7
+
+# A person's mind (`scenery.people.Crowd`'s `minds`, one row a person; `kernels.minds`).
+MIND_ACTIVITY = 0  # what they are doing: one of the A_ codes below
+MIND_UNTIL = 1  # when a wait, pause or block ends, s
+MIND_SPEED = 2  # their own pace, m/s
+MIND_TARGET_X, MIND_TARGET_Y = 3, 4  # the corner of their way they head for now (NaN: none left)
+MIND_LAST_X, MIND_LAST_Y = 5, 6  # where they were when they last made headway
+MIND_STUCK_SINCE = 7  # since when they have made no headway, s
+MIND_ENCOUNTER = 8  # this encounter with the robot: 1 yield, 0 block, -1 none yet
+MIND_SCRIPTED = 9  # 1.0: a scripted route (stand at its end), 0.0: a wanderer
+MIND_COLUMNS = 10
+A_WAITING, A_WALKING, A_PAUSED, A_BLOCKING, A_STANDING = 0, 1, 2, 3, 4

@@ -4,6 +4,7 @@
 - `routes`: `WalkGrid`, where people fit on a floor, and their ways to places (a distance field
   per destination, cached), not the robot's planner.
 - `people`: `Crowd`, `Pedestrian`, `CrowdParams`, `PersonView`, `Activity`.
+- `cells`: `CellList`, who of the people is near a point (what the robot's sensors can meet).
 
 The simulator has no doors that open and close: a site's doorways are gaps in its wall raster.
 """

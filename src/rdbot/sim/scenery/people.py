@@ -21,7 +21,10 @@ nobody lingers in the blind corners diagonally ahead of it, which its four range
 A non-yielding person (`yield_chance`, or `yields=False`) instead steps square into its path
 while it is 0.6 to 1.5 m away, where its front ranger sees them, and stands there for a while
 (`block_s`) before giving way; caught beside its front, out of the ranger's sight, they give way.
-People do not avoid one another.
+People do not avoid one another. Each think costs O(people): `kernels.minds.routine` settles at
+once everyone far from the robot with nothing new to decide, and only the others go through the
+rules here; the robot's sensors meet only the people near it (`around`, a `cells.CellList`
+rebuilt at each think).
 """
 
 from __future__ import annotations
@@ -33,8 +36,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from rdbot.sim.floor import Floor
-from rdbot.sim.kernels import foresight, layout
+from rdbot.sim.kernels import foresight, layout, minds
 from rdbot.sim.noise import NoiseStream
+from rdbot.sim.scenery.cells import CellList
 from rdbot.sim.scenery.routes import WalkGrid
 
 
@@ -124,6 +128,14 @@ class PersonView:
     activity: Activity
 
 
+_CODES = {Activity.WAITING: layout.A_WAITING, Activity.WALKING: layout.A_WALKING,
+          Activity.PAUSED: layout.A_PAUSED, Activity.BLOCKING: layout.A_BLOCKING,
+          Activity.STANDING: layout.A_STANDING}  # the activities as `minds` holds them
+_ENCOUNTERS = {None: -1.0, True: 1.0, False: 0.0}
+_STEP_IN_MPS = 0.4  # how fast a blocker steps square in front of the robot
+_CELL_M = 2.0  # the people's cell list: about the reach of the robot's rangers and camera
+
+
 class _Person:
     __slots__ = ("plan", "speed", "route", "leg", "activity", "until", "encounter", "stuck_since", "last_x",
                  "last_y")
@@ -155,6 +167,11 @@ class Crowd:
         self._noise = noise
         self._people: list[_Person] = []
         self.walkers = np.zeros((0, layout.WALKER_COLUMNS))
+        self._minds = np.zeros((0, layout.MIND_COLUMNS))  # what `kernels.minds.routine` reads of each
+        self._flags = np.zeros(0, dtype=np.bool_)  # who needs the rules below at this think
+        self._cells = CellList(floor.width_m, _CELL_M)  # rebuilt at every think
+        self._fastest = max(params.side_speed_mps, _STEP_IN_MPS)  # nobody walks faster than this, m/s
+        self._binned = 0  # how many people the cell list holds
         self._manner = np.empty(layout.MANNER_SIZE)  # how they foresee the robot (kernels.foresight)
         self._manner[layout.M_ACCEL], self._manner[layout.M_REACH] = params.accel_mps2, params.reach_s
         self._manner[layout.M_TOUCH], self._manner[layout.M_PERSONAL] = self._touch_m, params.personal_m
@@ -171,12 +188,44 @@ class Crowd:
                 f"a pedestrian at ({plan.x:.2f}, {plan.y:.2f}) m would overlap a wall or obstacle "
                 f"(clearance {room:.2f} m < body radius {self.params.radius_m} m): pick a free place"
             )
-        self._people.append(_Person(plan))
+        person = _Person(plan)
+        self._people.append(person)
         row = np.zeros((1, layout.WALKER_COLUMNS))
         row[0, layout.DISC_X], row[0, layout.DISC_Y] = plan.x, plan.y
         row[0, layout.DISC_R] = self.params.radius_m
         row[0, layout.KEEP_OFF], row[0, layout.ROOM] = self._keep_off_m, -math.inf
         self.walkers = np.vstack([self.walkers, row])
+        self._minds = np.vstack([self._minds, np.zeros((1, layout.MIND_COLUMNS))])
+        self._flags = np.zeros(len(self._people), dtype=np.bool_)
+        self._minds[-1, layout.MIND_SPEED] = person.speed
+        self._fastest = max(self._fastest, person.speed)
+        self._minds[-1, layout.MIND_SCRIPTED] = float(bool(plan.route))
+        self._store(person, len(self._people) - 1)
+
+    def _store(self, person: _Person, k: int) -> None:
+        """Write what `kernels.minds.routine` reads of `person` into their row of `_minds`."""
+        mind = self._minds[k]
+        mind[layout.MIND_ACTIVITY], mind[layout.MIND_UNTIL] = _CODES[person.activity], person.until
+        mind[layout.MIND_TARGET_X], mind[layout.MIND_TARGET_Y] = (
+            person.route[person.leg] if person.leg < len(person.route) else (math.nan, math.nan))
+        mind[layout.MIND_LAST_X], mind[layout.MIND_LAST_Y] = person.last_x, person.last_y
+        mind[layout.MIND_STUCK_SINCE] = person.stuck_since
+        mind[layout.MIND_ENCOUNTER] = _ENCOUNTERS[person.encounter]
+
+    def _load(self, person: _Person, k: int) -> None:
+        """Take back what `kernels.minds.routine` changed of `person`: their headway and encounter."""
+        mind = self._minds[k]
+        person.last_x, person.last_y = mind.item(layout.MIND_LAST_X), mind.item(layout.MIND_LAST_Y)
+        person.stuck_since, encounter = mind.item(layout.MIND_STUCK_SINCE), mind.item(layout.MIND_ENCOUNTER)
+        person.encounter = None if encounter < 0 else encounter > 0
+
+    def around(self, x: float, y: float, reach_m: float, now: float) -> np.ndarray:
+        """The walkers' rows (a copy) of everyone whose body comes within `reach_m` of (x, y) at `now`:
+        what the robot's sensors there can meet (found through the cell list, not by measuring all)."""
+        if self._binned != len(self._people):
+            self._cells.rebuild(self.walkers, now, self._fastest)
+            self._binned = len(self._people)
+        return self.walkers[self._cells.near(self.walkers, x, y, reach_m + self.params.radius_m, now)]
 
     @property
     def velocities(self) -> np.ndarray:
@@ -241,10 +290,20 @@ class Crowd:
         self.next_think_s = now + self.params.think_s
         if not self._people:
             return
-        self.wanted[:] = [
-            self._think(person, w[layout.DISC_X], w[layout.DISC_Y], (w[layout.VX], w[layout.VY]), now, robot)
-            for person, w in zip(self._people, self.walkers.tolist(), strict=True)
-        ]
+        self._cells.rebuild(self.walkers, now, self._fastest)
+        self._binned = len(self._people)
+        p, walkers = self.params, self.walkers
+        if not minds.routine(walkers, self._minds, robot[0], robot[1], now, p.waypoint_m, p.notice_m,
+                             self._flags):
+            return
+        for k in np.flatnonzero(self._flags).tolist():
+            person = self._people[k]
+            self._load(person, k)
+            w = walkers[k]
+            x, y = w.item(layout.DISC_X), w.item(layout.DISC_Y)
+            velocity = w.item(layout.VX), w.item(layout.VY)
+            w[layout.WANT_X], w[layout.WANT_Y] = self._think(person, x, y, velocity, now, robot)
+            self._store(person, k)
 
     def _span(self, bounds: tuple[float, float]) -> float:
         low, high = bounds
@@ -267,9 +326,9 @@ class Crowd:
             tx, ty = person.route[person.leg]
             dist = math.hypot(tx - x, ty - y)
             if dist > self.params.waypoint_m:
-                if math.hypot(x - person.last_x, y - person.last_y) > 0.2:
+                if math.hypot(x - person.last_x, y - person.last_y) > minds.HEADWAY_M:
                     person.last_x, person.last_y, person.stuck_since = x, y, now
-                elif now - person.stuck_since > 3.0 and not person.plan.route:
+                elif now - person.stuck_since > minds.STUCK_S and not person.plan.route:
                     self._plan_route(person, x, y)
                     person.stuck_since = now
                     return 0.0, 0.0
@@ -303,7 +362,7 @@ class Crowd:
             if self._blocks(person, ahead, lateral, now):
                 if person.activity is Activity.STANDING:
                     return 0.0, 0.0
-                shift = -math.copysign(min(0.4, 2.0 * abs(lateral)), lateral)  # square in front of its ranger
+                shift = -math.copysign(min(_STEP_IN_MPS, 2 * abs(lateral)), lateral)  # before its ranger
                 return -hy * shift, hx * shift
             if ahead > p.block_within_m and abs(lateral) < self._touch_m + p.passing_gap_m:
                 return walk  # in its path and coming to stand there
