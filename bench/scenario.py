@@ -1,6 +1,7 @@
 """Full-stack benchmark: the lock-step real-time factor, and the real-time brain's latency and CPU.
 
-Run: `python bench/scenario.py [--seed 1] [--samples 200] [--skip-realtime]`.
+Run: `python bench/scenario.py [--seed 1] [--samples 200] [--skip-realtime] [--skip-scale]
+[--baseline REV]`.
 
 (a) Lock-step, one core, simulated seconds per CPU second of this process (process_time, so
     other load on a shared machine does not count), on the standard scenario: floor-f, one
@@ -23,6 +24,8 @@ Run: `python bench/scenario.py [--seed 1] [--samples 200] [--skip-realtime]`.
 (c) The brain's CPU use (utime + stime of its process, /proc/PID/stat) idle (MISSION_IDLE,
     telemetry at 20 Hz, no dashboard) and while driving (a delivery with `rdbot base` on a
     null-modem, the robot on its way to the room).
+(d) The scale table (bench/scale.py): the full stack's cost against people (0, 6, 25, 100), the
+    floor's size (floor-f and a generated floor 4x its area) and the deliveries per run.
 """
 
 from __future__ import annotations
@@ -49,6 +52,7 @@ from typing import Any
 from websockets.sync.client import connect
 
 import baseline
+import scale
 from rdbot.brain.core import BrainCore
 from rdbot.protocol import Action, Command, Decoder, Event, Telemetry, pty_pair
 from rdbot.run import scenario
@@ -477,9 +481,13 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=200, help="latency samples (default 200)")
     parser.add_argument("--skip-lockstep", action="store_true", help="only the real-time part")
     parser.add_argument("--skip-realtime", action="store_true", help="only the lock-step part")
+    parser.add_argument("--skip-scale", action="store_true", help="no scale table (d)")
     args = parser.parse_args()
     if not args.skip_lockstep:
         lockstep(args.seed)
+        if not args.skip_scale:
+            with tempfile.TemporaryDirectory(prefix="rdbot-bench-scale-") as tmp:
+                print("\n".join(scale.table(args.seed, Path(tmp))))
     if not args.skip_realtime:
         realtime(args.samples)
 
