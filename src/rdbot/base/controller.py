@@ -38,7 +38,8 @@ from dataclasses import dataclass
 from rdbot.base.centering import CenteringRule, WallCentering
 from rdbot.base.config import BaseConfig
 from rdbot.base.fixed import Fixed
-from rdbot.base.hal import LCD_WIDTH, Outputs, Readings, WheelDrive
+from rdbot.base.hal import LCD_WIDTH, Outputs, Readings
+from rdbot.base.wheels import WheelRamp
 from rdbot.protocol import (
     BATTERY_UNKNOWN,
     LCD_MAX_STARS,
@@ -96,14 +97,6 @@ class BaseStats:
     watchdog_trips: int = 0
 
 
-def _ramp_step(current: int, target: int, step: int) -> int:
-    """One ramp step of a wheel's signed PWM; a wheel changing direction passes through 0 first."""
-    goal = 0 if current and (target == 0 or (current > 0) != (target > 0)) else target
-    if goal > current:
-        return min(current + step, goal)
-    return max(current - step, goal)
-
-
 def _lcd_line(text: str) -> str:
     return text[:LCD_WIDTH].ljust(LCD_WIDTH)
 
@@ -132,6 +125,12 @@ class BaseController:
         }
         self._fx = fx = Fixed.of(cfg)
         self._centering = WallCentering(cfg, fx)
+        # the figures every tick reads, as plain attributes
+        self._needed = cfg.calibration_samples
+        self._dead_band, self._wheel_um_s = fx.gyro_dead_band, fx.wheel_um_s
+        self._maximum, self._front_stop = cfg.sensor_max_cm, cfg.front_stop_cm
+        self._back_stop = cfg.back_stop_cm
+        self._watchdog_us, self._period_us = fx.watchdog_us, fx.telemetry_period_us
         self._t0_us: int | None = None  # the first tick's time, whole µs
         self._t_last = 0.0
         self._t_last_us = 0
@@ -141,10 +140,7 @@ class BaseController:
         self._motion = BaseMode.STOPPED
         self._speed = 0  # PWM of the current motion command
         self._pivot_goal: int | None = None  # yaw (Fixed.yaw_degree units) at which the pivot stops
-        self._left = 0  # ramped signed PWM actually commanded, per wheel
-        self._right = 0
-        self._ramping = False
-        self._next_step_us: int | None = None  # when the next ramp step is due (None: whenever)
+        self._wheels = WheelRamp(fx.ramp_period_us, cfg.ramp_step_pwm)
         self._front_hold = False
         self._back_hold = False
         self._delivery = False
@@ -161,10 +157,7 @@ class BaseController:
         self._events: deque[list] = deque(maxlen=EVENT_QUEUE)  # [event, packets left to carry it]
         self._counts = dict.fromkeys(("commands", "refused", "bad_arguments", "obstacle_stops",
                                       "watchdog_trips"), 0)
-        self._left_target = self._right_target = 0
-        self._drives: dict[tuple[int, int], WheelDrive] = {}
         self._outputs: Outputs | None = None
-        self._output_state: tuple[object, ...] = ()  # what `_outputs` was made from
 
     # -- read-only state ---------------------------------------------------------------------------
 
@@ -189,7 +182,7 @@ class BaseController:
     @property
     def calibrated(self) -> bool:
         """Whether the gyro bias is known (motion is refused until it is)."""
-        return self._samples >= self._cfg.calibration_samples
+        return self._samples >= self._needed
 
     @property
     def gyro_bias_raw(self) -> float:
@@ -209,7 +202,7 @@ class BaseController:
     @property
     def wheels_pwm(self) -> tuple[int, int]:
         """The ramped signed PWM of the left and right wheels (negative backwards)."""
-        return self._left, self._right
+        return self._wheels.left, self._wheels.right
 
     @property
     def stats(self) -> BaseStats:
@@ -226,7 +219,6 @@ class BaseController:
     def tick(self, now: float, received: bytes, readings: Readings) -> Outputs:
         """Advance to `now` (seconds, monotonic) with the bytes received since the last tick and a sensor
         sample; returns what to send and how to drive the actuators until the next tick."""
-        cfg = self._cfg
         now_us = round(now * 1_000_000)  # every comparison of times is exact, in whole µs
         if self._t0_us is None:
             self._t_last = now
@@ -237,13 +229,15 @@ class BaseController:
         self._integrate(now_us - self._t_last_us, readings.gyro_z_raw)
         self._t_last_us = now_us
 
-        maximum = cfg.sensor_max_cm
+        maximum = self._maximum
         front, back = readings.front_cm, readings.back_cm
-        front = front if front < maximum else maximum
-        back = back if back < maximum else maximum
-        if self._front_hold and front >= cfg.front_stop_cm:
+        if front > maximum:
+            front = maximum
+        if back > maximum:
+            back = maximum
+        if self._front_hold and front >= self._front_stop:
             self._front_hold = False
-        if self._back_hold and back >= cfg.back_stop_cm:
+        if self._back_hold and back >= self._back_stop:
             self._back_hold = False
 
         if received:
@@ -256,8 +250,8 @@ class BaseController:
                     self._handlers[command.action](command)
 
         self._safety(now_us, front, back, readings.button)
-        self._drive_wheels(now_us, readings)
-        index = (now_us - self._t0_us) // self._fx.telemetry_period_us
+        self._steer(now_us, readings)
+        index = (now_us - self._t0_us) // self._period_us
         if index > self._telemetry_index:
             self._telemetry_index = index
             return self._output(self._telemetry(readings, front, back))
@@ -359,36 +353,35 @@ class BaseController:
         """Emergency stop: both wheels to 0 at once, no ramp."""
         self._motion = BaseMode.STOPPED
         self._pivot_goal = None
-        self._left = self._right = 0
-        self._ramping = False
+        self._wheels.halt()
 
     def _event(self, event: Event) -> None:
         self._events.append([event, self._cfg.event_repeats])
 
     def _integrate(self, dt_us: int, gyro_raw: int) -> None:
-        samples = self._cfg.calibration_samples
+        samples = self._needed
         if self._samples < samples:
             self._samples += 1
             self._sample_sum += gyro_raw
         else:  # the rate against the bias, both times the sample count: no division
             rate = gyro_raw * samples - self._sample_sum
-            self._turn = rate if abs(rate) >= self._fx.gyro_dead_band else 0
-            self._yaw += self._turn * dt_us
-        left, right = self._left, self._right
+            self._turn = turn = rate if rate >= self._dead_band or -rate >= self._dead_band else 0
+            self._yaw += turn * dt_us
+        wheels = self._wheels
+        left, right = wheels.left, wheels.right
         if left or right:  # the robot moves at the mean of its wheels' speeds
-            table = self._fx.wheel_um_s
+            table = self._wheel_um_s
             self._odometry += (table[left + 255] + table[right + 255]) * dt_us
 
     def _safety(self, now_us: int, front: int, back: int, button: bool) -> None:
-        cfg = self._cfg
         motion = self._motion
-        if motion is BaseMode.FORWARD and front < cfg.front_stop_cm:
+        if motion is BaseMode.FORWARD and front < self._front_stop:
             self._front_hold = True
             self._obstacle_stop()
-        elif motion is BaseMode.BACKWARD and back < cfg.back_stop_cm:
+        elif motion is BaseMode.BACKWARD and back < self._back_stop:
             self._back_hold = True
             self._obstacle_stop()
-        if not self._watchdog_tripped and now_us - self._last_packet_us >= self._fx.watchdog_us:
+        if not self._watchdog_tripped and now_us - self._last_packet_us >= self._watchdog_us:
             self._watchdog_tripped = True
             self._counts["watchdog_trips"] += 1
             self._halt()
@@ -398,7 +391,7 @@ class BaseController:
         if self._delivery and self._hatch_open and not button:
             self._delivery = False
             self._hatch_open = False
-            self._servo_deg = cfg.servo_locked_deg
+            self._servo_deg = self._cfg.servo_locked_deg
             self._show(*LCD_MESSAGES[LcdMessage.ENJOY])
             self._event(Event.HATCH_OPENED)
 
@@ -408,37 +401,26 @@ class BaseController:
         self._show(*LCD_MESSAGES[LcdMessage.OBSTACLE])
         self._event(Event.OBSTACLE)
 
-    def _targets(self, now_us: int, readings: Readings) -> tuple[int, int]:
-        motion, speed = self._motion, self._speed
+    def _steer(self, now_us: int, readings: Readings) -> None:
+        """Set the wheels' targets for the motion (wall centering going forward) and ramp toward them."""
+        motion, speed, wheels = self._motion, self._speed, self._wheels
         if motion is BaseMode.FORWARD:
-            maximum = self._cfg.sensor_max_cm
-            steer = self._centering.update(now_us, min(readings.left_cm, maximum),
-                                           min(readings.right_cm, maximum), self._turn, speed)
-            return (speed - steer, speed) if steer > 0 else (speed, speed + steer)
-        if motion is BaseMode.BACKWARD:
-            return -speed, -speed
-        if motion is BaseMode.PIVOT_LEFT:
-            return -speed, speed
-        if motion is BaseMode.PIVOT_RIGHT:
-            return speed, -speed
-        return 0, 0
-
-    def _drive_wheels(self, now_us: int, readings: Readings) -> None:
-        left_target, right_target = self._targets(now_us, readings)
-        self._left_target, self._right_target = left_target, right_target
-        if self._left == left_target and self._right == right_target:
-            self._ramping = False
-            return
-        period, step = self._fx.ramp_period_us, self._cfg.ramp_step_pwm
-        due = self._next_step_us
-        if due is None or (not self._ramping and due < now_us):
-            due = now_us
-        while due <= now_us and (self._left != left_target or self._right != right_target):
-            self._left = _ramp_step(self._left, left_target, step)
-            self._right = _ramp_step(self._right, right_target, step)
-            due += period
-        self._next_step_us = due
-        self._ramping = self._left != left_target or self._right != right_target
+            maximum = self._maximum
+            left, right = readings.left_cm, readings.right_cm
+            steer = self._centering.update(now_us, left if left < maximum else maximum,
+                                           right if right < maximum else maximum, self._turn, speed)
+            if steer > 0:
+                wheels.follow(now_us, speed - steer, speed)
+            else:
+                wheels.follow(now_us, speed, speed + steer)
+        elif motion is BaseMode.STOPPED:
+            wheels.follow(now_us, 0, 0)
+        elif motion is BaseMode.BACKWARD:
+            wheels.follow(now_us, -speed, -speed)
+        elif motion is BaseMode.PIVOT_LEFT:
+            wheels.follow(now_us, -speed, speed)
+        else:
+            wheels.follow(now_us, speed, -speed)
 
     def _telemetry(self, readings: Readings, front: int, back: int) -> bytes:
         event = Event.NONE
@@ -462,23 +444,10 @@ class BaseController:
             BATTERY_UNKNOWN if battery is None else battery, checked=self._checked,
         )
 
-    def _drive(self, current: int, target: int) -> WheelDrive:
-        key = (current, (target > 0) - (target < 0))
-        drive = self._drives.get(key)
-        if drive is None:
-            drive = WheelDrive(abs(current), current > 0 or (current == 0 and target >= 0),
-                               current == 0 and target == 0)
-            self._drives[key] = drive
-        return drive
-
     def _output(self, tx: bytes) -> Outputs:
+        """This tick's outputs: the previous tick's object itself when nothing changed and nothing is sent."""
+        left, right = self._wheels.drives()
         previous = self._outputs
-        state = (self._left, self._left_target, self._right, self._right_target, self._servo_deg, self._lcd)
-        if not tx and previous is not None and not previous.tx and state == self._output_state:
-            return previous  # the same wheels, servo and LCD as the previous tick, nothing to send
-        self._output_state = state
-        left = self._drive(self._left, self._left_target)
-        right = self._drive(self._right, self._right_target)
         if (not tx and previous is not None and not previous.tx and previous.left is left
                 and previous.right is right and previous.servo_deg == self._servo_deg
                 and previous.lcd == self._lcd):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -43,16 +44,10 @@ class Readings:
             _check_int("battery_pct", self.battery_pct, 0, 100)
 
 
-_new_readings = unchecked(Readings)
-
-
-def trusted_readings(left_cm: int, right_cm: int, front_cm: int, back_cm: int, gyro_z_raw: int,
-                     button: bool, battery_pct: int | None) -> Readings:
-    """A `Readings` from values our own code guarantees in range (the simulator's), skipping the checks.
-
-    Drivers of real hardware build `Readings(...)`, which validates every field.
-    """
-    return _new_readings(left_cm, right_cm, front_cm, back_cm, gyro_z_raw, button, battery_pct)
+trusted_readings: Callable[[int, int, int, int, int, bool, int | None], Readings] = unchecked(Readings)
+"""`trusted_readings(left_cm, right_cm, front_cm, back_cm, gyro_z_raw, button, battery_pct)`: a `Readings`
+from values our own code guarantees in range (the simulator's), skipping the checks, at the cost of
+one call. Drivers of real hardware build `Readings(...)`, which validates every field."""
 
 
 @dataclass(frozen=True, slots=True)
