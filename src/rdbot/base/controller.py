@@ -23,7 +23,8 @@ Decisions where SPEC §2 leaves room:
   odometer after a checked (0xAC) command, else 0xBB with the per-packet delta (0xBB before any).
 - Calibration takes one gyro sample per tick; motion commands are refused until it is done.
 - Every emergency stop for an obstacle shows LCD message 6, "Obstacle !".
-- At most `EVENT_QUEUE` events wait to be sent (the firmware's static memory); a ninth drops the oldest.
+- At most `EVENT_QUEUE` events wait to be sent (the firmware's static memory); a ninth drops the oldest
+  (`rdbot.base.report`, which also keeps the distance not yet reported and makes the packet).
 
 It computes as the firmware does (firmware/base/core/base.cpp), in integers (`rdbot.base.fixed`):
 the yaw, the odometry and the centering law; the time is taken in whole microseconds.
@@ -32,18 +33,16 @@ the yaw, the odometry and the centering law; the time is taken in whole microsec
 from __future__ import annotations
 
 import enum
-from collections import deque
 from dataclasses import dataclass
 
 from rdbot.base.centering import CenteringRule, WallCentering
 from rdbot.base.config import BaseConfig
 from rdbot.base.fixed import Fixed
 from rdbot.base.hal import LCD_WIDTH, Outputs, Readings
+from rdbot.base.report import Report
 from rdbot.base.wheels import WheelRamp
 from rdbot.protocol import (
-    BATTERY_UNKNOWN,
     LCD_MAX_STARS,
-    ODOMETER_MODULUS,
     Action,
     Command,
     Decoder,
@@ -52,7 +51,6 @@ from rdbot.protocol import (
     Form,
     LcdMessage,
 )
-from rdbot.protocol.packets import telemetry_bytes
 
 _NO_TX = b""
 
@@ -66,7 +64,6 @@ LCD_MESSAGES: dict[int, tuple[str, str]] = {  # the texts of the wire's LCD_MSG 
     LcdMessage.BATTERY_LOW: ("Batterie faible", ""),
 }
 UNLOCK_CODE_MAX = 999_999
-EVENT_QUEUE = 8
 
 
 class BaseMode(enum.Enum):
@@ -99,10 +96,6 @@ class BaseStats:
 
 def _lcd_line(text: str) -> str:
     return text[:LCD_WIDTH].ljust(LCD_WIDTH)
-
-
-def _int16(value: int) -> int:
-    return ((value + 32768) & 0xFFFF) - 32768
 
 
 class BaseController:
@@ -151,10 +144,7 @@ class BaseController:
         self._sample_sum = 0
         self._yaw = 0  # Fixed.yaw_degree units, clockwise > 0
         self._turn = 0  # the gyro's rate past its dead band, Fixed.gyro_dps units, clockwise > 0
-        self._odometry = 0  # estimated distance not yet reported, Fixed.odometry_cm units
-        self._odometer = 0  # the running sum of reported cm, modulo 256 (the checked telemetry's byte 9)
-        self._checked = False  # the last valid command was checked: answer in the checked form
-        self._events: deque[list] = deque(maxlen=EVENT_QUEUE)  # [event, packets left to carry it]
+        self._report = Report(cfg.event_repeats, fx.odometry_cm, fx.yaw_degree, cfg.sensor_max_cm)
         self._counts = dict.fromkeys(("commands", "refused", "bad_arguments", "obstacle_stops",
                                       "watchdog_trips"), 0)
         self._outputs: Outputs | None = None
@@ -245,7 +235,7 @@ class BaseController:
             if commands:
                 self._last_packet_us = now_us
                 self._watchdog_tripped = False
-                self._checked = self._decoder.last_form is Form.CHECKED
+                self._report.checked = self._decoder.last_form is Form.CHECKED
                 for command in commands:
                     self._handlers[command.action](command)
 
@@ -254,7 +244,7 @@ class BaseController:
         index = (now_us - self._t0_us) // self._period_us
         if index > self._telemetry_index:
             self._telemetry_index = index
-            return self._output(self._telemetry(readings, front, back))
+            return self._output(self._report.packet(readings, front, back, self._yaw))
         return self._output(_NO_TX)
 
     # -- commands ----------------------------------------------------------------------------------
@@ -355,9 +345,6 @@ class BaseController:
         self._pivot_goal = None
         self._wheels.halt()
 
-    def _event(self, event: Event) -> None:
-        self._events.append([event, self._cfg.event_repeats])
-
     def _integrate(self, dt_us: int, gyro_raw: int) -> None:
         samples = self._needed
         if self._samples < samples:
@@ -371,7 +358,7 @@ class BaseController:
         left, right = wheels.left, wheels.right
         if left or right:  # the robot moves at the mean of its wheels' speeds
             table = self._wheel_um_s
-            self._odometry += (table[left + 255] + table[right + 255]) * dt_us
+            self._report.odometry += (table[left + 255] + table[right + 255]) * dt_us
 
     def _safety(self, now_us: int, front: int, back: int, button: bool) -> None:
         motion = self._motion
@@ -393,13 +380,13 @@ class BaseController:
             self._hatch_open = False
             self._servo_deg = self._cfg.servo_locked_deg
             self._show(*LCD_MESSAGES[LcdMessage.ENJOY])
-            self._event(Event.HATCH_OPENED)
+            self._report.event(Event.HATCH_OPENED)
 
     def _obstacle_stop(self) -> None:
         self._halt()
         self._counts["obstacle_stops"] += 1
         self._show(*LCD_MESSAGES[LcdMessage.OBSTACLE])
-        self._event(Event.OBSTACLE)
+        self._report.event(Event.OBSTACLE)
 
     def _steer(self, now_us: int, readings: Readings) -> None:
         """Set the wheels' targets for the motion (wall centering going forward) and ramp toward them."""
@@ -421,28 +408,6 @@ class BaseController:
             wheels.follow(now_us, -speed, speed)
         else:
             wheels.follow(now_us, speed, -speed)
-
-    def _telemetry(self, readings: Readings, front: int, back: int) -> bytes:
-        event = Event.NONE
-        if self._events:
-            pending = self._events[0]
-            event = pending[0]
-            pending[1] -= 1
-            if not pending[1]:
-                self._events.popleft()
-        unit = self._fx.odometry_cm
-        whole = abs(self._odometry) // unit  # toward zero: the remainder waits for the next packet
-        delta = max(-128, min(127, whole if self._odometry >= 0 else -whole))
-        self._odometry -= delta * unit
-        self._odometer = (self._odometer + delta) % ODOMETER_MODULUS
-        maximum = self._cfg.sensor_max_cm
-        battery = readings.battery_pct
-        return telemetry_bytes(
-            min(readings.left_cm, maximum), min(readings.right_cm, maximum), front, back,
-            _int16((2 * self._yaw + self._fx.yaw_degree) // (2 * self._fx.yaw_degree)),
-            int(readings.button), event, self._odometer if self._checked else delta,
-            BATTERY_UNKNOWN if battery is None else battery, checked=self._checked,
-        )
 
     def _output(self, tx: bytes) -> Outputs:
         """This tick's outputs: the previous tick's object itself when nothing changed and nothing is sent."""
