@@ -101,7 +101,7 @@ def run_there(root: Path, script: str, args: list[str]) -> tuple[str, str]:
 
 
 def _template(line: str) -> str:
-    return _NUMBER.sub("#", line).strip()
+    return " ".join(_NUMBER.sub("#", line).split())  # the words, numbers and spacing aside
 
 
 def _ratio(ours: str, theirs: str) -> str:
