@@ -127,7 +127,7 @@ class BaseController:
         self._t0_us: int | None = None  # the first tick's time, whole µs
         self._t_last = 0.0
         self._t_last_us = 0
-        self._telemetry_index = -1
+        self._next_telemetry_us = 0  # when the next telemetry packet is due, whole µs
         self._last_packet_us = 0
         self._watchdog_tripped = False
         self._motion = BaseMode.STOPPED
@@ -212,7 +212,7 @@ class BaseController:
         now_us = round(now * 1_000_000)  # every comparison of times is exact, in whole µs
         if self._t0_us is None:
             self._t_last = now
-            self._t0_us = self._t_last_us = self._last_packet_us = now_us
+            self._t0_us = self._t_last_us = self._last_packet_us = self._next_telemetry_us = now_us
         if now < self._t_last:
             raise ValueError(f"tick time went backwards: {now} s after {self._t_last} s; pass monotonic time")
         self._t_last = now
@@ -241,9 +241,9 @@ class BaseController:
 
         self._safety(now_us, front, back, readings.button)
         self._steer(now_us, readings)
-        index = (now_us - self._t0_us) // self._period_us
-        if index > self._telemetry_index:
-            self._telemetry_index = index
+        if now_us >= self._next_telemetry_us:  # the packet of period (now - t0) // period is due
+            period = self._period_us
+            self._next_telemetry_us = self._t0_us + ((now_us - self._t0_us) // period + 1) * period
             return self._output(self._report.packet(readings, front, back, self._yaw))
         return self._output(_NO_TX)
 
