@@ -43,6 +43,11 @@ class FrameCamera(Camera):
         self._textures = {marker_id: marker_texture(marker_id) for marker_id in self._ids}
         self.last_frame: np.ndarray | None = None
 
+    @property
+    def reach_m(self) -> float:
+        """How far the rendered frame's rays go: people nearer than this show in it."""
+        return _MAX_DEPTH_M
+
     def see(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> list[Detection]:
         """The registry markers `detect` finds in the frame taken from (x, y, θ), nearest first."""
         sight = self.in_sight(floor, x, y, theta, people)

@@ -226,6 +226,11 @@ class Camera:
         self._facing = [m.facing for m in markers]
         self._max_view = math.radians(params.max_view_deg)
 
+    @property
+    def reach_m(self) -> float:
+        """How far from the robot's centre anything this camera sees can be (people beyond cannot matter)."""
+        return self.params.max_range_m
+
     def see(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> list[Detection]:
         """What one frame shows from the robot at (x, y, θ), nearest marker first."""
         seen = []

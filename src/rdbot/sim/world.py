@@ -239,8 +239,8 @@ class World:
         if now >= self._next_frame:
             self._next_frame += self._frame_period
             x, y, theta = self._pose()
-            reach = self.params.camera.max_range_m
-            self._detections += self._camera.see(floor, x, y, theta, crowd.around(x, y, reach, now))
+            near = crowd.around(x, y, self._camera.reach_m, now)
+            self._detections += self._camera.see(floor, x, y, theta, near)
 
     def _next_draws(self) -> np.ndarray:
         """The next _DRAW_STEPS steps' noise: each row the body's two draws, then the gyro's two."""
