@@ -148,6 +148,31 @@ def test_telemetry_loss_alerts_once_stops_motion_and_recovers():
     assert loop.run(90.0, until=lambda: loop.state == "WAITING_DELIVERY")
 
 
+def test_while_the_line_is_cut_both_ways_the_estimate_drives_on_with_the_base_and_says_it_guesses():
+    loop = Loop()
+    loop.run(5.0, [ORDER], until=lambda: loop.state == "WAITING_LOADING")
+    loop.run(30.0, [Request("kitchen_loaded", NURSE)], until=lambda: loop.state == "GOING_TO_ROOM")
+    loop.run(3.0)
+    assert loop.run(5.0, until=lambda: loop.base.moving and loop.base.received[-1].action is Action.FWD)
+    loop.see = lambda pose: []  # no marker fix to hide what the odometry does
+
+    def error():
+        snap, truth = loop.core.snapshot(), loop.base.pose
+        return math.hypot(snap["x"] - truth.x, snap["y"] - truth.y)
+
+    before, sigma = error(), loop.core.snapshot()["uncertainty_m"]
+    obey = loop.base.obey
+    loop.base.obey = lambda data: None  # commands are lost too: the base drives on on its last FWD
+    loop.link_up = False
+    loop.run(2.0)  # within the base's 3 s watchdog (the kinematic base has none)
+    driven = 2.0 * loop.base.speed
+    assert error() < before + 0.1 * driven  # not left 0.8 m behind
+    assert loop.core.snapshot()["uncertainty_m"] >= sigma + 0.9 * driven  # and it says it is a guess
+    loop.base.obey, loop.link_up = obey, True
+    loop.run(0.05)
+    assert error() < before + 0.1 * driven  # the guess taken back, the gap filled in from the drive's speed
+
+
 def test_bad_requests_get_an_error_and_change_nothing():
     loop = Loop()
     loop.run(1.0)

@@ -229,3 +229,67 @@ def test_turning_drives_teach_the_scale_nothing():
         feed(loc, packet * 6, 10, packet * 0.05)
     loc.recalibrate(Detection(7, 1.0, 0.0, 0.0), REGISTRY, 5.0)
     assert loc.odometry_scale == 1.0
+
+
+def _drives(loc: Localiser, legs: int) -> None:
+    """Legs of 6 m, reported exactly, toward REGISTRY's marker and back, an exact sighting at each end."""
+    for leg in range(legs):
+        for delta in (10, -10):
+            for _ in range(60):
+                feed(loc, 0, delta, leg)
+            loc.recalibrate(Detection(7, 1.0 if delta > 0 else 7.0, 0.0, 0.0), REGISTRY, leg)
+
+
+def _taught() -> Localiser:
+    loc = Localiser(Pose(5.0, 9.0, -math.pi / 2))
+    feed(loc, 0, 0, 0.0)
+    loc.recalibrate(Detection(7, 7.0, 0.0, 0.0), REGISTRY, 0.0)
+    _drives(loc, 4)
+    assert abs(loc.odometry_scale - 1.0) < 0.002
+    return loc
+
+
+def test_one_noisy_sighting_moves_a_scale_several_drives_have_taught_by_little():
+    # Issue 12: a sighting 13 cm short after 6 m taught the scale 1.3 % wrong in one go (0.6 of the
+    # 2.2 % it showed); 30 m without a marker then made that 0.4 m. Weighed against four drives, it
+    # moves the scale by a fraction of that.
+    loc = _taught()
+    for _ in range(60):
+        feed(loc, 0, 10, 10.0)
+    loc.recalibrate(Detection(7, 1.0 - 0.13, 0.0, 0.0), REGISTRY, 10.0)
+    assert 1.0 < loc.odometry_scale < 1.004
+
+
+def test_a_lesson_far_off_what_the_drives_taught_is_not_taught():
+    loc = _taught()
+    for _ in range(60):
+        feed(loc, 0, 10, 10.0)  # 6 m reported, 7 m true: a bump, a wheel off the floor
+    loc.recalibrate(Detection(7, 0.3, 0.0, 0.0), REGISTRY, 10.0)
+    assert abs(loc.odometry_scale - 1.0) < 0.002
+
+
+def test_a_correction_on_the_way_is_not_taken_for_the_odometry_s_error():
+    loc = Localiser(Pose(5.0, 9.0, -math.pi / 2))
+    feed(loc, 0, 0, 0.0)
+    loc.recalibrate(Detection(7, 7.0, 0.0, 0.0), REGISTRY, 0.0)
+    for packet in range(60):
+        feed(loc, 0, 10, 1.0)
+        if packet == 30:
+            loc.shift(0.0, -0.3)  # a wrong wall match: 30 cm on along the drive
+    loc.recalibrate(Detection(7, 1.0, 0.0, 0.0), REGISTRY, 1.0)  # where the odometry alone put it
+    assert loc.odometry_scale == pytest.approx(1.0, abs=1e-3)
+
+
+def test_a_gap_s_guess_moves_the_estimate_until_the_next_packet_takes_it_back():
+    loc = Localiser(Pose(0.0, 0.0, 0.0))
+    feed(loc, 0, 0, 0.0)
+    sigma = loc.uncertainty.position_m
+    loc.coast(0.2)
+    loc.coast(0.5)  # each guess replaces the last
+    assert (loc.pose.x, loc.pose.y) == pytest.approx((0.5, 0.0))
+    assert loc.coasted_m == pytest.approx(0.5)
+    assert loc.uncertainty.position_m == pytest.approx(sigma + 0.5)
+    feed(loc, 0, 60, 0.6)  # the odometer: 0.6 m driven in all
+    assert (loc.pose.x, loc.pose.y) == pytest.approx((0.6, 0.0))
+    assert loc.coasted_m == 0.0
+    assert loc.uncertainty.position_m < sigma + 0.5

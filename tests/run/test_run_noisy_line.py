@@ -3,8 +3,11 @@
 Each scenario runs once clean and once under each mix of faults (the line drops bytes, flips
 bits, is cut for 5 s): every order is delivered, nothing is hit, and the localisation error stays
 within 1.5x of the clean run's. What makes it hold: checked commands (a damaged one is dropped,
-not obeyed), the odometer telemetry (a lost packet loses no distance), the pilot sending again
-a pivot the base never began, and the base's own rangers.
+not obeyed), the odometer telemetry (a lost packet loses no distance), the estimate driving on
+with the base while the line is cut (the brain's guess, taken back by the next packet), the odometry
+scale weighed over several drives (one far, noisy sighting once taught it 1.3 % wrong), side walls
+matched only when they face the ranger squarely (a person beside the robot was taken for one), the
+pilot sending again a pivot the base never began, and the base's own rangers.
 """
 
 from __future__ import annotations
@@ -26,21 +29,8 @@ MIXES = {
     "finding": ("flip=0.002", "drop=0.02", "drop=0.02,flip=0.002,cut=60+5"),
     "standard": ("drop=0.02,flip=0.002,cut=60+5",),
 }
-# Not yet: with flip=0.002 the run goes another way, and a marker sighted at 2.5 m, measured 13 cm
-# short (the estimate was 2 cm off), teaches the odometry scale 1.3 % low; 30 m of the East corridor
-# without a marker make that 0.9 m, and the robot misses F-041's corridor (the localiser's scale
-# learning from one far sighting, not the wire: the same can happen without faults).
-SCALE_FROM_ONE_SIGHTING = pytest.mark.xfail(
-    reason="odometry scale learnt from one far, noisy sighting (rdbot.locate), see the comment", strict=False
-)
-PEAK_ERROR = pytest.mark.xfail(
-    reason="all delivered, no collision, mean error within 1.5x; the peak error is 0.81 m against 0.31 m "
-    "clean since this round's merges (integer base, people's own routes): issue 12 stays open", strict=False
-)
-KNOWN = {("finding", "flip=0.002"): SCALE_FROM_ONE_SIGHTING,
-         ("standard", "drop=0.02,flip=0.002,cut=60+5"): PEAK_ERROR}
 CASES = [
-    pytest.param(name, mix, id=f"{name}-{mix}", marks=KNOWN.get((name, mix), ()))
+    pytest.param(name, mix, id=f"{name}-{mix}")
     for name, mixes in MIXES.items() for mix in mixes
 ]
 

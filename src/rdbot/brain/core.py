@@ -108,6 +108,7 @@ class BrainCore:
         self._next_save = 0.0
         self._pivot_to: tuple[float, float] | None = None  # a pivot under way: (heading it ends at, its way)
         self._driving = False  # FWD was the last motion sent: the base drives on until its watchdog
+        self._base_driving = False  # FWD was the last motion sent while telemetry came: the base heard it
         self._cruise_m = 0.0  # metres per telemetry packet while driving forward (the base's own time)
         self._save_now = False
         self._walls = WallMatcher(site.walls(), site.meters_per_pixel)
@@ -149,6 +150,8 @@ class BrainCore:
                 self._apply(self._mission.restore(self._restored, now))
         for packet in self._edge.feed(bytes(telemetry), now):
             self._on_telemetry(packet, now)
+        if self._heard_at is not None and self._overdue(now) and self._base_driving:
+            self._localiser.coast(self._coast_m(now - self._heard_at))  # lost packets: the base drives on
         for request in requests:
             self._on_request(request, now)
         for detection in detections:
@@ -237,9 +240,10 @@ class BrainCore:
         """Metres to add for packets lost before `packet` that its distance does not cover (seed form).
 
         The base drives on what it was last told, so a drive's lost packets covered the distance per
-        packet of that drive, until the base's watchdog; the localiser counts the fill as a guess.
+        packet of that drive, until the base's watchdog; the localiser counts the fill as a guess. The
+        drive is the last the base heard: a STOP sent into the silence is taken as lost with the line.
         """
-        if packet.recovered or not self._driving:
+        if packet.recovered or not self._base_driving:
             return 0.0
         c = self._config
         return min(packet.lost, round(c.base_watchdog_s / c.telemetry_period_s)) * self._cruise_m
@@ -318,7 +322,7 @@ class BrainCore:
 
     def _track_motion(self, commands: Sequence[Command]) -> None:
         """Follow what the base is carrying out, which it ends on its own, brain or no brain."""
-        theta = self._localiser.pose.theta
+        theta, heard = self._localiser.pose.theta, not self._overdue(self._now)
         for command in commands:
             if command.action not in _MOTIONS:
                 continue  # HEARTBEAT, the LCD, the hatch: the base carries on
@@ -326,6 +330,8 @@ class BrainCore:
             driving = command.action is Action.FWD
             self._save_now |= way is not None or (driving and not self._driving)
             self._driving = driving
+            if heard:  # sent while telemetry is lost, it is likely lost too (a cut line loses both ways)
+                self._base_driving = driving
             self._pivot_to = None
             if way is not None:
                 self._pivot_to = (wrap_angle(theta + way * math.radians(command.arg)), way)
@@ -364,9 +370,16 @@ class BrainCore:
             return Pose(pose.x, pose.y, self._pivot_to[0])
         if not self._driving:
             return pose
-        coast = self._cruise_m * c.base_watchdog_s / c.telemetry_period_s
-        reach = max(0.0, min(coast, self._ranges.front - c.obstacle_m))
+        reach = max(0.0, self._coast_m(c.base_watchdog_s) - self._localiser.coasted_m)
         return Pose(pose.x + reach * math.cos(pose.theta), pose.y + reach * math.sin(pose.theta), pose.theta)
+
+    def _coast_m(self, seconds: float) -> float:
+        """Metres a drive goes on by itself in `seconds` without a command: the odometry per packet times
+        the packets (the base's own clock), until the base's watchdog, never past the front reading
+        less `obstacle_m`."""
+        c = self._config
+        packets = min(seconds, c.base_watchdog_s) / c.telemetry_period_s
+        return max(0.0, min(self._cruise_m * packets, self._ranges.front - c.obstacle_m))
 
     # -- navigation ----------------------------------------------------------------------------------
 

@@ -29,7 +29,10 @@ class LocaliserConfig:
     measured_position_m: float = 0.05  # range and bearing measured by the camera
     measured_heading: float = math.radians(3.0)  # heading from the measured yaw
     # Odometry scale learning: the base has no encoders and each robot's wheels differ by a few %.
-    scale_learn_rate: float = 0.6  # share of the along-track error (per metre) taken into the scale
+    scale_sigma: float = 0.03  # 1-sigma of the scale before any lesson (each wheel's gain, a few %)
+    scale_sigma_floor: float = 0.002  # the scale's sigma never falls below this: it goes on learning
+    slip_m_per_sqrt_m: float = 0.01  # wheel slip: a drive's distance is off by this times sqrt(metres)
+    scale_gate: float = 3.0  # a lesson this many sigmas from the scale is an outlier, not taught
     scale_min_travel_m: float = 4.0  # a fix teaches the scale only after this much driving
     scale_bounds: tuple[float, float] = (0.85, 1.15)
     # A restarted brain resumes from the last saved estimate; the robot may have moved meanwhile.
@@ -108,6 +111,7 @@ class Localiser:
         self._config = config or LocaliserConfig()
         self._pose = Pose(pose.x, pose.y, wrap_angle(pose.theta))
         self._guessed_m = 0.0  # distance filled in by guess since the last fix, metres
+        self._coast = (0.0, 0.0, 0.0)  # a gap's provisional drive (`coast`): dx, dy, metres
         self._sigma_fix_m = self._config.id_only_position_m
         self._sigma_fix_heading = self._config.id_only_heading
         self._since_fix_m = 0.0
@@ -115,7 +119,9 @@ class Localiser:
         self._fix_time = now
         self._now = 0.0 if now is None else now
         self._scale = 1.0
+        self._scale_var = self._config.scale_sigma**2
         self._driven = (0.0, 0.0)  # the odometry's displacement since the last fix, metres
+        self._shifted = (0.0, 0.0)  # the corrections (`shift`) since the last fix, metres
         self._bias = 0.0  # the gyro's residual bias while the base turns, radians per second
         self._packet_at: float | None = None  # the last telemetry packet's time
         self._moved_at: float | None = None  # when the IMU reading last changed
@@ -137,7 +143,7 @@ class Localiser:
             + c.heading_per_rad * self._turned_since_fix
             + c.heading_per_s * (0.0 if self._fix_time is None else max(0.0, self._now - self._fix_time))
         )
-        position = self._sigma_fix_m + c.position_per_m * self._since_fix_m + self._guessed_m
+        position = self._sigma_fix_m + c.position_per_m * self._since_fix_m + self._guessed_m + self._coast[2]
         return Uncertainty(position, heading, self._since_fix_m)
 
     @property
@@ -174,8 +180,10 @@ class Localiser:
         """Apply one telemetry packet's turn (radians, clockwise) and distance driven (metres).
 
         `guessed_m` is distance added by guess (see the class docstring), included in `distance_m`.
-        While the base turns, the learnt gyro bias is taken off the packet's turn.
+        While the base turns, the learnt gyro bias is taken off the packet's turn. A provisional drive
+        (`coast`) is taken back first: the packet says what the base did.
         """
+        self._uncoast()
         turning_s = self._turning(turn, now)
         self._turning_s += turning_s
         turn -= self._bias * turning_s
@@ -196,12 +204,41 @@ class Localiser:
             self._fix_time = now
         return self._pose
 
+    def coast(self, distance_m: float) -> Pose:
+        """While telemetry is lost: the estimate `distance_m` (metres as the base reports them) ahead along
+        its heading, provisionally - the brain's guess of how far the base drove on its own since the
+        last packet, all of it counted in the position uncertainty. Each call replaces the last guess;
+        the next `update` takes it back before applying what the packet reports (a checked packet
+        brings the lost distance), a marker fix keeps the pose it sets.
+        """
+        self._uncoast()
+        distance = distance_m * self._scale
+        p = self._pose
+        dx, dy = distance * math.cos(p.theta), distance * math.sin(p.theta)
+        self._pose = Pose(p.x + dx, p.y + dy, p.theta)
+        self._coast = (dx, dy, abs(distance))
+        return self._pose
+
+    @property
+    def coasted_m(self) -> float:
+        """The provisional distance `coast` added since the last packet, metres (0 when none)."""
+        return self._coast[2]
+
+    def _uncoast(self) -> None:
+        dx, dy, _ = self._coast
+        if dx or dy:
+            p = self._pose
+            self._pose = Pose(p.x - dx, p.y - dy, p.theta)
+        self._coast = (0.0, 0.0, 0.0)
+
     def shift(self, dx: float, dy: float, dtheta: float = 0.0) -> Pose:
         """Move the estimate by (dx, dy) metres and turn it by `dtheta` (a wall-matching correction).
 
         A heading correction counts toward the gyro bias learning.
         """
         self._pose = Pose(self._pose.x + dx, self._pose.y + dy, wrap_angle(self._pose.theta + dtheta))
+        sx, sy = self._shifted
+        self._shifted = (sx + dx, sy + dy)
         self._learn_bias(dtheta)
         return self._pose
 
@@ -273,10 +310,20 @@ class Localiser:
         self._corrected = 0.0
 
     def _learn_scale(self, dx: float, dy: float) -> None:
-        """A measured fix's along-track error, per metre driven since the last fix, corrects the scale.
+        """A measured fix's along-track error after a straight drive is a lesson for the scale.
 
-        Only after a mostly straight drive (the displacement at least 80 % of the distance driven):
-        a fix ahead of the estimate along that drive means the base under-reports its distance.
+        Only after a mostly straight drive (the displacement at least 80 % of the distance driven): a
+        fix ahead of the odometry along that drive means the base under-reports its distance. The
+        corrections made on the way (`shift`: wall matching, a stall) are taken out first - the lesson
+        is the odometry's own error, whatever a wall ahead already put right, and a wrong wall match
+        (a person taken for a wall) teaches nothing. The lesson, the scale that drive shows, is
+        weighed against the scale learnt so far by their variances (a scalar Kalman update): its
+        error is that of the estimate where the drive began (the last fix's sigma), the sighting's
+        range (`measured_position_m`: the drive runs toward the marker), the wheels' slip, any
+        guessed distance, and the heading's error over the part of the drive that was not straight,
+        all over the drive's length. So one far, noisy sighting after a short drive moves a scale
+        several drives have taught by little, and a lesson further off than `scale_gate` sigmas is
+        not taught at all.
         """
         c = self._config
         travelled = self._since_fix_m
@@ -284,18 +331,30 @@ class Localiser:
         straight = math.hypot(ex, ey)
         if travelled < c.scale_min_travel_m or straight < 0.8 * travelled:
             return
-        along = (dx * ex + dy * ey) / straight
-        error = max(-0.1, min(0.1, along / straight))
+        sx, sy = self._shifted
+        along = ((dx + sx) * ex + (dy + sy) * ey) / straight
+        lesson = self._scale * (1.0 + along / straight)
+        noise_m = math.hypot(
+            self._sigma_fix_m, c.measured_position_m, c.slip_m_per_sqrt_m * math.sqrt(travelled),
+            self._guessed_m, self.uncertainty.heading * (travelled - straight),
+        )
+        lesson_var = (self._scale * noise_m / straight) ** 2
+        innovation = lesson - self._scale
+        if innovation**2 > c.scale_gate**2 * (self._scale_var + lesson_var):
+            return
+        gain = self._scale_var / (self._scale_var + lesson_var)
         low, high = c.scale_bounds
-        self._scale = max(low, min(high, self._scale * (1.0 + c.scale_learn_rate * error)))
+        self._scale = max(low, min(high, self._scale + gain * innovation))
+        self._scale_var = max(c.scale_sigma_floor**2, (1.0 - gain) * self._scale_var)
 
     def _fix(self, position_m: float, heading: float, now: float) -> None:
         self._confirmed = True
-        self._driven = (0.0, 0.0)
+        self._driven = self._shifted = (0.0, 0.0)
         self._sigma_fix_m = position_m
         self._sigma_fix_heading = heading
         self._since_fix_m = 0.0
         self._guessed_m = 0.0
+        self._coast = (0.0, 0.0, 0.0)
         self._turned_since_fix = 0.0
         self._fix_time = now
         self._now = max(self._now, now)

@@ -131,8 +131,8 @@ class WallMatcher:
         if left is None and right is None:
             return None
         c = self._config
-        plan_left = self.distance(pose.x, pose.y, pose.theta - math.pi / 2)
-        plan_right = self.distance(pose.x, pose.y, pose.theta + math.pi / 2)
+        plan_left = self._square(pose, -math.pi / 2) if left is not None else None
+        plan_right = self._square(pose, math.pi / 2) if right is not None else None
         if left is not None and right is not None and plan_left is not None and plan_right is not None:
             if abs((left + right) - (plan_left + plan_right)) <= c.width_tolerance_m:
                 return ((left - right) - (plan_left - plan_right)) / 2.0
@@ -142,6 +142,22 @@ class WallMatcher:
         if right is not None and plan_right is not None and abs(right - plan_right) <= c.side_tolerance_m:
             return plan_right - right
         return None
+
+    def _square(self, pose: Pose, side: float) -> float | None:
+        """The plan's distance from `pose` to the wall `side` radians off its heading, if that wall
+        faces the ranger squarely (the plan agrees across its beam); else None.
+
+        A wall met at a slant (the robot crossing a corridor, turning into one, at a corner) is no
+        cue: the reading then changes more with the position along the wall than across it, and a
+        person beside the robot, nearer than that wall, was taken for it - 0.4 m of sideways
+        "correction" in a second (floor-f, seed 5150)."""
+        c = self._config
+        plans = [self.distance(pose.x, pose.y, pose.theta + side + k * c.cone_half_angle) for k in (-1, 0, 1)]
+        if None in plans:
+            return None
+        if max(plans) - min(plans) > c.square_tolerance_m:
+            return None
+        return plans[1]
 
     def _along(self, pose: Pose, front: float | None, tolerance: float) -> float | None:
         """Metres the robot truly is ahead of the estimate, from a wall ahead, or None."""
