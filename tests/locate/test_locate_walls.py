@@ -86,3 +86,14 @@ def test_a_wall_ahead_corrects_the_distance_driven_within_the_estimates_uncertai
     assert matcher.correction(Pose(13.5, 1.9, 0.0), left, right, front, along_tolerance_m=0.3).dx == 0.0
     nothing_aside = (NO_ECHO_M, NO_ECHO_M)
     assert matcher.correction(Pose(13.5, 1.9, 0.0), *nothing_aside, front, along_tolerance_m=0.6) is None
+
+
+def test_a_wall_met_at_a_slant_is_no_cue():
+    # Facing 25° across the corridor (turning into a crossing): the left ranger meets the wall at a
+    # slant; a person there, 20 cm nearer than the wall, was taken for it and moved the estimate.
+    pose = Pose(5.0, 1.9, math.radians(-25.0))
+    slant = MATCHER.distance(pose.x, pose.y, pose.theta - math.pi / 2) - CONFIG.sensor_offset_m
+    assert MATCHER.correction(pose, slant - 0.20, NO_ECHO_M) is None
+    square = Pose(5.0, 1.9, math.radians(-3.0))  # nearly along the corridor: the wall still counts
+    left, _ = _readings(true_y=1.8)
+    assert MATCHER.correction(square, left, NO_ECHO_M) is not None

@@ -6,7 +6,8 @@ where the robot truly is; the plan says where the estimate thinks it is:
 
 - sideways: when the left and right readings agree with the plan on the corridor (the widths
   match), their difference is the sideways error; where only one wall answers (a door, a
-  crossing), that wall alone is used if it is close to where the plan puts it;
+  crossing), that wall alone is used if it is close to where the plan puts it; a wall is used only
+  where it faces the ranger squarely (the plan agrees across the beam), not met at a slant;
 - heading: a sideways error that keeps growing while the robot drives between two walls means the
   heading is off; a little of it, in proportion to the distance driven, turns the estimate (one
   wall alone, at a door or a crossing, is more easily the wrong wall: it steers the heading less);
