@@ -268,18 +268,6 @@ def test_a_lesson_far_off_what_the_drives_taught_is_not_taught():
     assert abs(loc.odometry_scale - 1.0) < 0.002
 
 
-def test_a_correction_on_the_way_is_not_taken_for_the_odometry_s_error():
-    loc = Localiser(Pose(5.0, 9.0, -math.pi / 2))
-    feed(loc, 0, 0, 0.0)
-    loc.recalibrate(Detection(7, 7.0, 0.0, 0.0), REGISTRY, 0.0)
-    for packet in range(60):
-        feed(loc, 0, 10, 1.0)
-        if packet == 30:
-            loc.shift(0.0, -0.3)  # a wrong wall match: 30 cm on along the drive
-    loc.recalibrate(Detection(7, 1.0, 0.0, 0.0), REGISTRY, 1.0)  # where the odometry alone put it
-    assert loc.odometry_scale == pytest.approx(1.0, abs=1e-3)
-
-
 def test_a_gap_s_guess_moves_the_estimate_until_the_next_packet_takes_it_back():
     loc = Localiser(Pose(0.0, 0.0, 0.0))
     feed(loc, 0, 0, 0.0)

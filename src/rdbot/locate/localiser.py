@@ -121,7 +121,6 @@ class Localiser:
         self._scale = 1.0
         self._scale_var = self._config.scale_sigma**2
         self._driven = (0.0, 0.0)  # the odometry's displacement since the last fix, metres
-        self._shifted = (0.0, 0.0)  # the corrections (`shift`) since the last fix, metres
         self._bias = 0.0  # the gyro's residual bias while the base turns, radians per second
         self._packet_at: float | None = None  # the last telemetry packet's time
         self._moved_at: float | None = None  # when the IMU reading last changed
@@ -237,8 +236,6 @@ class Localiser:
         A heading correction counts toward the gyro bias learning.
         """
         self._pose = Pose(self._pose.x + dx, self._pose.y + dy, wrap_angle(self._pose.theta + dtheta))
-        sx, sy = self._shifted
-        self._shifted = (sx + dx, sy + dy)
         self._learn_bias(dtheta)
         return self._pose
 
@@ -313,17 +310,14 @@ class Localiser:
         """A measured fix's along-track error after a straight drive is a lesson for the scale.
 
         Only after a mostly straight drive (the displacement at least 80 % of the distance driven): a
-        fix ahead of the odometry along that drive means the base under-reports its distance. The
-        corrections made on the way (`shift`: wall matching, a stall) are taken out first - the lesson
-        is the odometry's own error, whatever a wall ahead already put right, and a wrong wall match
-        (a person taken for a wall) teaches nothing. The lesson, the scale that drive shows, is
-        weighed against the scale learnt so far by their variances (a scalar Kalman update): its
-        error is that of the estimate where the drive began (the last fix's sigma), the sighting's
-        range (`measured_position_m`: the drive runs toward the marker), the wheels' slip, any
-        guessed distance, and the heading's error over the part of the drive that was not straight,
-        all over the drive's length. So one far, noisy sighting after a short drive moves a scale
-        several drives have taught by little, and a lesson further off than `scale_gate` sigmas is
-        not taught at all.
+        fix ahead of the estimate along that drive means the base under-reports its distance. The
+        lesson, the scale that drive shows, is weighed against the scale learnt so far by their
+        variances (a scalar Kalman update): its error is that of the estimate where the drive began
+        (the last fix's sigma), the sighting's range (`measured_position_m`: the drive runs toward
+        the marker), the wheels' slip, any guessed distance, and the heading's error over the part
+        of the drive that was not straight, all over the drive's length. So one far, noisy sighting
+        after a short drive moves a scale several drives have taught by little, and a lesson further
+        off than `scale_gate` sigmas (a bump, a wrong wall match) is not taught at all.
         """
         c = self._config
         travelled = self._since_fix_m
@@ -331,8 +325,7 @@ class Localiser:
         straight = math.hypot(ex, ey)
         if travelled < c.scale_min_travel_m or straight < 0.8 * travelled:
             return
-        sx, sy = self._shifted
-        along = ((dx + sx) * ex + (dy + sy) * ey) / straight
+        along = (dx * ex + dy * ey) / straight
         lesson = self._scale * (1.0 + along / straight)
         noise_m = math.hypot(
             self._sigma_fix_m, c.measured_position_m, c.slip_m_per_sqrt_m * math.sqrt(travelled),
@@ -349,7 +342,7 @@ class Localiser:
 
     def _fix(self, position_m: float, heading: float, now: float) -> None:
         self._confirmed = True
-        self._driven = self._shifted = (0.0, 0.0)
+        self._driven = (0.0, 0.0)
         self._sigma_fix_m = position_m
         self._sigma_fix_heading = heading
         self._since_fix_m = 0.0
