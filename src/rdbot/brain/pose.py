@@ -43,6 +43,7 @@ class PoseKeeper:
         self._save_now = False
         self._pivot_to: tuple[float, float] | None = None  # a pivot under way: (heading it ends at, its way)
         self._driving = False  # FWD was the last motion sent: the base drives on until its watchdog
+        self._base_driving = False  # FWD was the last motion sent while telemetry came: the base heard it
         self._cruise_m = 0.0  # metres per telemetry packet while driving forward (the base's own time)
 
     @property
@@ -66,7 +67,7 @@ class PoseKeeper:
         """Move the estimate by one packet's turn and distance (plus the guessed distance of lost ones)."""
         delta = packet.delta
         guessed = 0.0  # lost packets on a seed-form line: the drive covered its distance per packet
-        if not packet.recovered and self._driving:
+        if not packet.recovered and self._base_driving:  # a STOP sent into the silence went with the line
             guessed = min(packet.lost, self._lost_cap) * self._cruise_m
         pose = self._localiser.update(packet.turn, delta + guessed, now, guessed_m=guessed)
         if self._driving:  # per packet: a checked packet after a loss carries the lost ones' distance too
@@ -98,8 +99,17 @@ class PoseKeeper:
 
     # -- what the base carries out, and the saved pose --------------------------------------------
 
-    def commanded(self, commands: Sequence[Command]) -> None:
-        """Follow what the base is carrying out, which it ends on its own, brain or no brain."""
+    def coast(self, silence_s: float, front_m: float) -> None:
+        """While telemetry is lost (`silence_s` since the last packet): a drive the base heard goes on."""
+        if self._base_driving:
+            self._localiser.coast(self._coast_m(silence_s, front_m))
+
+    def commanded(self, commands: Sequence[Command], *, heard: bool = True) -> None:
+        """Follow what the base is carrying out, which it ends on its own, brain or no brain.
+
+        `heard`: telemetry is coming; a command sent while it is lost is likely lost too (a cut line
+        loses both ways), so the drive the base carries out stays the last one sent while heard.
+        """
         if not commands and self._pivot_to is None:
             return
         theta = self._localiser.pose.theta
@@ -110,6 +120,8 @@ class PoseKeeper:
             driving = command.action is Action.FWD
             self._save_now |= way is not None or (driving and not self._driving)
             self._driving = driving
+            if heard:
+                self._base_driving = driving
             self._pivot_to = None
             if way is not None:
                 self._pivot_to = (wrap_angle(theta + way * math.radians(command.arg)), way)
@@ -152,6 +164,13 @@ class PoseKeeper:
             return Pose(pose.x, pose.y, self._pivot_to[0])
         if not self._driving:
             return pose
-        coast = self._cruise_m * self._config.base_watchdog_s / self._config.telemetry_period_s
-        reach = max(0.0, min(coast, front_m - self._config.obstacle_m))
+        reach = max(0.0, self._coast_m(self._config.base_watchdog_s, front_m) - self._localiser.coasted_m)
         return Pose(pose.x + reach * math.cos(pose.theta), pose.y + reach * math.sin(pose.theta), pose.theta)
+
+    def _coast_m(self, seconds: float, front_m: float) -> float:
+        """Metres a drive goes on by itself in `seconds` without a command: the odometry per packet times
+        the packets (the base's own clock), until the base's watchdog, never past the front reading
+        `front_m` less `obstacle_m`."""
+        c = self._config
+        packets = min(seconds, c.base_watchdog_s) / c.telemetry_period_s
+        return max(0.0, min(self._cruise_m * packets, front_m - c.obstacle_m))
