@@ -77,6 +77,30 @@ def test_bytes_a_stalled_reader_never_takes_are_dropped_and_the_writer_goes_on()
         assert len(received) + cable.dropped == 400_000
 
 
+def test_a_pulled_line_loses_both_ways_noise_arrives_and_the_tap_sees_it_all():
+    seen = []
+    with NullModem(tap=lambda source, data, arrives: seen.append((source, data, arrives))) as cable:
+        with serial.Serial(cable.paths[0], timeout=5) as a, serial.Serial(cable.paths[1], timeout=0.3) as b:
+            a.write(b"before")
+            assert _read_exactly(b, 6) == b"before"
+            cable.cut = True
+            a.write(b"lost")
+            b.write(b"gone")
+            cable.inject(1, b"noise")  # not while cut either
+            assert b.read(100) == b""
+            a.timeout = 0.3
+            assert a.read(100) == b""
+            cable.cut = False
+            cable.inject(1, EVERY_BYTE)
+            a.write(b"after")
+            assert _read_exactly(b, 256 + 5) == EVERY_BYTE + b"after"
+        assert cable.cut_bytes == 8
+    assert (0, b"lost", False) in seen and (1, b"gone", False) in seen
+    order = [seen.index((0, chunk, True)) for chunk in (b"before", EVERY_BYTE, b"after")]
+    assert order == sorted(order)
+    assert all(data != b"noise" for _, data, _ in seen)
+
+
 def test_links_name_the_ends_and_vanish_on_close(tmp_path):
     links = (tmp_path / "ttyV0", tmp_path / "ttyV1")
     with NullModem(links) as cable:

@@ -10,6 +10,10 @@ relay thread moves the bytes with `select`. A reader that is merely slow loses n
 `max_backlog` bytes wait for it, then the writer waits too. A reader that stops reading (a hung or
 absent program) is treated as a real line would: after `stall_s` without taking a byte, what
 waits for it is dropped and counted, so the writer on the other end never hangs on it.
+
+For fault injection (`rdbot scenario soak`): `cut = True` pulls the wire (what either end writes
+is read and lost, `cut_bytes` counts it), `inject(end, data)` puts line noise into one end's input,
+and `tap`, if given, sees every chunk on its way, in the order the ends receive them.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import select
 import threading
 import time
 import tty
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from types import TracebackType
@@ -51,6 +56,9 @@ class NullModem:
 
     `links`, if given, are two symlink paths made to point at the ends (e.g. /tmp/ttyV0, /tmp/ttyV1)
     and removed on close. `dropped` counts bytes lost because nobody read them, `relayed` the others.
+    `tap`, if given, is called from the relay thread with (source, bytes, arrives) for each chunk
+    travelling from end `source` (0 or 1) to the other: what that end wrote (`arrives` False while
+    cut), and the noise injected into the other end, as if the source had sent it.
     """
 
     def __init__(
@@ -59,6 +67,7 @@ class NullModem:
         *,
         max_backlog: int = 65536,
         stall_s: float = 1.0,
+        tap: Callable[[int, bytes, bool], None] | None = None,
     ) -> None:
         if max_backlog <= 0:
             raise ValueError(f"max_backlog must be a positive number of bytes, got {max_backlog}")
@@ -71,6 +80,11 @@ class NullModem:
         self._links: tuple[Path, ...] = ()
         self._thread: threading.Thread | None = None
         self._stop = False
+        self._tap = tap
+        self._noise: list[tuple[int, bytes]] = []
+        self._noise_lock = threading.Lock()
+        self.cut = False
+        self.cut_bytes = 0
         self.dropped = 0
         self.relayed = 0
         if links is not None:
@@ -104,6 +118,13 @@ class NullModem:
         """Block until the relay stops (it runs until `close`)."""
         if self._thread is not None:
             self._thread.join()
+
+    def inject(self, end: int, data: bytes) -> None:
+        """Line noise: `data` reaches end `end` (0 or 1) as if the other end had sent it (not while cut)."""
+        with self._noise_lock:
+            self._noise.append((end, data))
+        with contextlib.suppress(OSError):
+            os.write(self._wake_w, b"n")
 
     def close(self) -> None:
         """Stop the relay and close both pseudo-terminals (idempotent); the device nodes disappear."""
@@ -140,7 +161,10 @@ class NullModem:
             timeout = self._stall_s / 4 if writers else None
             readable, writable, _ = select.select([*readers, self._wake_r], writers, [], timeout)
             if self._wake_r in readable:
-                return
+                os.read(self._wake_r, _CHUNK)
+                if self._stop:
+                    return
+                self._take_noise()
             now = time.monotonic()
             for source, sink in ((a, b), (b, a)):
                 if source.master in readable:
@@ -149,11 +173,30 @@ class NullModem:
                 if end.backlog:
                     self._give(end, now)
 
+    def _take_noise(self) -> None:
+        with self._noise_lock:
+            noise, self._noise = self._noise, []
+        for end, data in noise:
+            if not self.cut:
+                sink = self._ends[end]
+                if not sink.backlog:
+                    sink.drained_at = time.monotonic()
+                sink.backlog += data
+                if self._tap is not None:
+                    self._tap(1 - end, data, True)
+
     def _take(self, source: _End, sink: _End, now: float) -> None:
-        """Read what a program wrote into `source` and queue it for `sink`."""
+        """Read what a program wrote into `source` and queue it for `sink` (or lose it while cut)."""
         try:
             data = os.read(source.master, min(_CHUNK, self._max_backlog - len(sink.backlog)))
         except OSError:  # EAGAIN, or EIO (cannot happen while we hold the slave): never let the relay die
+            return
+        cut = self.cut
+        if self._tap is not None:
+            self._tap(self._ends.index(source), data, not cut)
+        if cut:
+            self.cut_bytes += len(data) + len(sink.backlog)
+            sink.backlog.clear()
             return
         if not sink.backlog:
             sink.drained_at = now
