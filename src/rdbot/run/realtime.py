@@ -8,7 +8,8 @@ heartbeat: a loop that hangs is a panic reset (rdbot.run.supervisor).
 `run_virtual_base` is the Arduino's role played by the simulator: the base controller and the
 simulated robot in real time (or `speed` times faster) on a serial device, the phone camera
 posting its detections to the brain's `GET /aruco` as the real phone does, and the ward's hands
-putting trays on at the kitchen and taking them out at the room.
+putting trays on at the kitchen and taking them out at the room. Each collision of the simulated
+robot is printed as it happens (`COLLISION_LINE`), for whoever watches the base (the soak does).
 """
 
 from __future__ import annotations
@@ -46,6 +47,9 @@ from rdbot.store import Store
 from rdbot.vision.camera import CameraModel
 from rdbot.web.certs import tls_config
 from rdbot.web.serving import LOCAL, Exposure, server_config
+
+COLLISION_LINE = "collision at {time_s:.2f} s simulated: the robot at ({x:.2f}, {y:.2f}) m touched a {what}"
+"""What `run_virtual_base` says of each collision (its simulated time, where, what was touched)."""
 
 
 class _Line:
@@ -286,11 +290,13 @@ def run_virtual_base(
     duration_s: float | None = None,
     firmware: Path | None = None,
     on_ready: Callable[[str], None] = print,
+    on_collision: Callable[[str], None] | None = None,
 ) -> World:
     """Drive the simulated robot with the base on `link`, paced to the wall clock.
 
     The base is the Python base controller, or with `firmware` (an AVR ELF) that firmware running
-    in simavr (`rdbot.base.simavr.SimavrBase`), its own clock paced like the world's.
+    in simavr (`rdbot.base.simavr.SimavrBase`), its own clock paced like the world's. `on_ready`
+    is told the base is ready; `on_collision` (by default `on_ready` too) each collision (`COLLISION_LINE`).
     """
     home = site.markers[site.kitchen_marker].pose
     world = World(Floor(site.walls(), site.meters_per_pixel), home, markers=site.markers.values(),
@@ -303,6 +309,7 @@ def run_virtual_base(
     which = "" if firmware is None else f", firmware {firmware} in simavr"
     on_ready(f"virtual base ready on {link.name} (seed {seed}, {people} people, speed {speed}x{which})")
     start = time.monotonic()
+    told, say = 0, on_collision or on_ready  # collisions said so far
     try:
         while duration_s is None or world.now < duration_s:
             target = (time.monotonic() - start) * speed
@@ -313,6 +320,10 @@ def run_virtual_base(
                 for detection in world.take_detections():
                     if camera is not None:
                         camera.send(detection)
+                while told < len(world.collisions):
+                    c = world.collisions[told]
+                    say(COLLISION_LINE.format(time_s=c.time_s, x=c.x, y=c.y, what=c.what.value))
+                    told += 1
             time.sleep(max(0.0, start + world.now / speed - time.monotonic()))  # until the next step is due
     finally:
         if isinstance(base, SimavrBase):
