@@ -154,6 +154,29 @@ def _register_scenario(subparsers: Any) -> None:
     record_options(run, live=False, report=True)
     _add_camera_mode(run)
     run.set_defaults(run=_run)
+    soak = verbs.add_parser(
+        "soak", help="the real-time stack under seeded faults for M minutes; check its invariants",
+        description="Run rdbot brain, rdbot base and a null-modem in real time with a ward ordering and "
+        "typing codes, inject faults on a seeded schedule, and exit 0 only if every invariant held "
+        "(docs/soak.md).",
+    )
+    _add_site(soak)
+    soak.add_argument("--minutes", type=float, default=3.0, help="minutes of faults (default %(default)s)")
+    soak.add_argument("--kill-every", type=float, default=60.0, metavar="S",
+                      help="mean seconds between two kill -9 of the brain worker (default %(default)s)")
+    soak.add_argument("--seed", type=int, default=0, help="seed of the fault schedule (default 0)")
+    soak.add_argument("--speed", type=float, default=2.0, help="the base's simulated speed (default 2)")
+    soak.add_argument("--data", type=Path, default=None, metavar="DIR",
+                      help="keep the store and the logs in this new folder (default: a temporary one)")
+    soak.add_argument("--json", type=Path, default=None, metavar="PATH",
+                      help="also write the summary as JSON here")
+    soak.set_defaults(run=_soak)
+
+
+def _soak(args: argparse.Namespace) -> int:
+    from rdbot.run.soak import soak_command
+
+    return soak_command(args)
 
 
 def _run(args: argparse.Namespace) -> int:
