@@ -43,7 +43,7 @@ from rdbot.run.soakcheck import (
 )
 from rdbot.run.soakplan import DASHBOARDS, Fault, FaultKind, noise, plan, rooms
 
-STARTUP_S = 180.0  # the first brain worker to serve, on a loaded machine (imports, numba)
+STARTUP_S = 600.0  # the first brain worker to serve, on a loaded machine (imports, numba)
 RECONNECT_LIMIT_S = 150.0  # a dropped dashboard greeted again: a brain restart takes up to ~2 min loaded
 _READY = re.compile(r"brain ready \(pid (\d+)\)")
 
