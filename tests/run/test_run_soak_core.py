@@ -147,3 +147,23 @@ def test_collisions_memory_and_reconnects():
 def test_a_fault_describes_itself():
     assert "5.5 s" in Fault(1.0, FaultKind.CUT, duration_s=5.5).describe()
     assert "base" in Fault(1.0, FaultKind.NOISE, size=30, end=1).describe()
+
+
+def test_the_summary_names_the_first_violation_or_says_all_held():
+    from rdbot.run.soak import format_summary
+    from rdbot.run.soakcheck import Violation
+
+    figures = {"took_s": 240.0, "minutes": 3, "kill_every_s": 60, "seed": 4, "speed": 2.0,
+               "faults": {str(k): 1 for k in FaultKind}, "dashboards_dropped": 3, "audit_rows": 40,
+               "orders": {"placed": 5, "refused": 1, "codes_typed": 2, "delivered": 2, "cancelled": 3,
+                          "failed": 0, "open": 0},
+               "line": {"silences": 4, "limit_s": 3.0, "latest_stop_s": 3.05},
+               "brain": {"workers": 3, "sampled": 3, "rss_peak_mb": 290.0, "rss_limit_mb": 512},
+               "reconnects": {"made": 3, "tried": 3, "slowest_s": 9.5}, "collisions": 0}
+    held = format_summary(figures, [])
+    assert "faults injected: 5 (kill 1, cut 1, noise 1, clients 1, flood 1)" in held
+    assert "2 delivered" in held and held.endswith(")") and "invariants: all held" in held
+    late = Violation(90.0, Invariant.COLLISION, "collision at 180.00 s simulated: ... touched a wall")
+    early = Violation(12.5, Invariant.STOP, "the base reported motion more than 3.00 s after ...")
+    broken = format_summary(figures, [late, early])
+    assert "2 violation(s); the first:    12.5 s  the base still within 3 s" in broken

@@ -44,7 +44,7 @@ from rdbot.run.soakcheck import (
 from rdbot.run.soakplan import DASHBOARDS, Fault, FaultKind, noise, plan, rooms
 
 STARTUP_S = 600.0  # the first brain worker to serve, on a loaded machine (imports, numba)
-RECONNECT_LIMIT_S = 150.0  # a dropped dashboard greeted again: a brain restart takes up to ~2 min loaded
+RECONNECT_LIMIT_S = 300.0  # a dropped dashboard greeted again: a restart may take its 120 s start-up, twice
 _READY = re.compile(r"brain ready \(pid (\d+)\)")
 
 

@@ -189,7 +189,7 @@ class Ward(threading.Thread):
         self._stopping.wait(self._rng.uniform(*bounds))
 
     def _type(self, order: dict[str, Any]) -> None:
-        """The patient reads the code on their dashboard and types it, then `*`."""
+        """The patient reads the code on their dashboard and types it: `#`, the digits, `*`."""
         patient = self._patients[str(order["room"])]
         self._wait(self._delays.start_typing)
         status, answer = patient.as_me("GET", "/orders")
@@ -197,7 +197,7 @@ class Ward(threading.Thread):
         code = mine.get(order["id"], {}).get("code")
         if not code:
             return
-        keys = [*code, "*"]
+        keys = ["#", *code, "*"]  # clear first: a socket lost mid-code leaves digits typed
         with contextlib.closing(patient.socket()) as ws:
             for key in keys:
                 ws.send(json.dumps({"action": "keypad", "key": key}))
