@@ -7,6 +7,7 @@ import pytest
 from rdbot.run.soakcheck import (
     Invariant,
     LineWatch,
+    Violation,
     check_audit,
     check_collisions,
     check_memory,
@@ -14,6 +15,7 @@ from rdbot.run.soakcheck import (
     check_reconnects,
 )
 from rdbot.run.soakplan import DASHBOARDS, Fault, FaultKind, Rates, noise, plan, rooms
+from rdbot.run.soakreport import format_summary
 
 
 def test_the_plan_is_the_seeds_and_differs_between_seeds():
@@ -150,9 +152,6 @@ def test_a_fault_describes_itself():
 
 
 def test_the_summary_names_the_first_violation_or_says_all_held():
-    from rdbot.run.soak import format_summary
-    from rdbot.run.soakcheck import Violation
-
     figures = {"took_s": 240.0, "minutes": 3, "kill_every_s": 60, "seed": 4, "speed": 2.0,
                "faults": {str(k): 1 for k in FaultKind}, "dashboards_dropped": 3, "audit_rows": 40,
                "orders": {"placed": 5, "refused": 1, "codes_typed": 2, "delivered": 2, "cancelled": 3,

@@ -4,7 +4,8 @@ The stack is the one of docs/running.md, processes and all: `rdbot brain` (the s
 worker, `--virtual-base`), `rdbot base` at `speed`, and between them a null-modem relayed in this
 process (`rdbot.run.nullmodem`), which is where the line is pulled, noise injected, and the wire
 watched. The ward (`rdbot.run.soakward`) orders, loads and types codes through the brain's API and
-socket. The faults come from `rdbot.run.soakplan`, the invariants are `rdbot.run.soakcheck`'s;
+socket. The faults come from `rdbot.run.soakplan`, the invariants are `rdbot.run.soakcheck`'s, the
+summary is `rdbot.run.soakreport`'s;
 this module only runs processes, applies each fault when due, samples the worker's memory, and,
 once the faults are over and the open orders have ended, reads the store and prints the summary.
 Everything (the store, each process's output) is kept in the soak's folder.
@@ -42,6 +43,7 @@ from rdbot.run.soakcheck import (
     check_reconnects,
 )
 from rdbot.run.soakplan import DASHBOARDS, Fault, FaultKind, noise, plan, rooms
+from rdbot.run.soakreport import format_summary
 
 STARTUP_S = 600.0  # the first brain worker to serve, on a loaded machine (imports, numba)
 RECONNECT_LIMIT_S = 300.0  # a dropped dashboard greeted again: a restart may take its 120 s start-up, twice
@@ -166,19 +168,8 @@ class Stack:
         """Both processes run (the supervisor restarts the worker; these two must never stop)."""
         return self.brain.poll() is None and self.base.poll() is None
 
-    def kill_worker(self) -> bool:
-        """kill -9 the serving brain worker; False when none serves now (it is starting)."""
-        pid, self.worker = self.worker, None
-        if pid is None:
-            return False
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            return False
-        return True
-
-    def worker_rss_mb(self) -> tuple[int, float] | None:
-        """The serving worker's pid and resident memory (MB), from /proc."""
+    def _serving(self) -> tuple[int, str] | None:
+        """The serving worker's pid and /proc status, if it is still the supervisor's child."""
         pid = self.worker
         if pid is None:
             return None
@@ -186,8 +177,25 @@ class Stack:
             status = Path(f"/proc/{pid}/status").read_text()
         except OSError:
             return None
-        found = re.search(r"^VmRSS:\s+(\d+) kB", status, re.MULTILINE)
-        return (pid, int(found[1]) / 1024) if found else None
+        parent = re.search(r"^PPid:\s+(\d+)", status, re.MULTILINE)
+        return (pid, status) if parent and int(parent[1]) == self.brain.pid else None
+
+    def kill_worker(self) -> bool:
+        """kill -9 the serving brain worker; False when none serves now (it is starting)."""
+        serving, self.worker = self._serving(), None
+        if serving is None:
+            return False
+        try:
+            os.kill(serving[0], signal.SIGKILL)
+        except ProcessLookupError:
+            return False
+        return True
+
+    def worker_rss_mb(self) -> tuple[int, float] | None:
+        """The serving worker's pid and resident memory (MB), from /proc."""
+        serving = self._serving()
+        found = re.search(r"^VmRSS:\s+(\d+) kB", serving[1], re.MULTILINE) if serving else None
+        return (serving[0], int(found[1]) / 1024) if serving and found else None
 
     def logs(self) -> str:
         """The tail of each process's output."""
@@ -386,36 +394,6 @@ def _read_store(path: Path, wall_start: float) -> tuple[list[dict[str, Any]], li
     for row in audit:
         row["at_s"] = datetime.fromisoformat(row["recorded_at"]).timestamp() - wall_start
     return orders, audit
-
-
-def format_summary(figures: dict[str, Any], violations: list[Violation]) -> str:
-    """The summary's lines: the faults, the orders, each watch's figures, then the invariants."""
-    f = figures
-    orders, line, brain, again = (f[k] for k in ("orders", "line", "brain", "reconnects"))
-    kinds = ", ".join(f"{kind} {count}" for kind, count in f["faults"].items())
-    lines = [
-        f"soak summary: {f['took_s'] / 60:.1f} min ({f['minutes']:g} min of faults, a kill -9 every "
-        f"~{f['kill_every_s']:g} s), seed {f['seed']}, speed {f['speed']:g}x",
-        f"faults injected: {sum(f['faults'].values())} ({kinds}); "
-        f"{f['dashboards_dropped']} dashboard(s) dropped",
-        f"orders: {orders['placed']} placed ({orders['refused']} refused), {orders['delivered']} delivered "
-        f"({orders['codes_typed']} codes typed), {orders['cancelled']} cancelled, {orders['failed']} failed, "
-        f"{orders['open']} still open; {f['audit_rows']} audit rows",
-        f"line: {line['silences']} silence(s) over {line['limit_s']:g} s seen by the base; it stopped within "
-        f"{line['latest_stop_s']:.2f} s of its last command at the latest (to the 50 ms of a packet)",
-        f"brain: {brain['workers']} worker(s) served, {brain['sampled']} sampled; resident memory peak "
-        f"{brain['rss_peak_mb']:.0f} MB (limit {brain['rss_limit_mb']:g} MB)",
-        f"dashboards: {again['made']} of {again['tried']} reconnects greeted, the slowest after "
-        f"{again['slowest_s']:.1f} s",
-        f"collisions: {f['collisions']}",
-    ]
-    if violations:
-        ordered = sorted(violations, key=lambda v: v.at_s)
-        lines.append(f"invariants: {len(violations)} violation(s); the first: {ordered[0].describe()}")
-        lines += [f"  {v.describe()}" for v in ordered[:20]]
-    else:
-        lines.append(f"invariants: all held ({'; '.join(Invariant)})")
-    return "\n".join(lines)
 
 
 def soak_command(args: argparse.Namespace) -> int:

@@ -142,6 +142,8 @@ class Ward(threading.Thread):
                 self._step()
             except DOWN:
                 self._stopping.wait(1.0)
+            except (KeyError, TypeError) as exc:  # an answer not as documented: say so, and carry on
+                self._log(f"the ward could not read the brain's answer: {exc!r}")
 
     def _step(self) -> None:
         status, answer = self._nurse.as_me("GET", "/status")
