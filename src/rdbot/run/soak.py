@@ -4,10 +4,10 @@ The stack is the one of docs/running.md, processes and all: `rdbot brain` (the s
 worker, `--virtual-base`), `rdbot base` at `speed`, and between them a null-modem relayed in this
 process (`rdbot.run.nullmodem`), which is where the line is pulled, noise injected, and the wire
 watched. The ward (`rdbot.run.soakward`) orders, loads and types codes through the brain's API and
-socket. The faults come from `rdbot.run.soakplan`, the invariants are `rdbot.run.soakcheck`'s, the
-summary is `rdbot.run.soakreport`'s;
-this module only runs processes, applies each fault when due, samples the worker's memory, and,
-once the faults are over and the open orders have ended, reads the store and prints the summary.
+socket. The faults come from `rdbot.run.soakplan`, the invariants from `rdbot.run.soakcheck`, the
+summary's lines from `rdbot.run.soakreport`; this module only runs processes, applies each fault
+when due, samples the worker's memory, and, once the faults are over and the open orders have
+ended, reads the store and prints the summary.
 Everything (the store, each process's output) is kept in the soak's folder.
 """
 
