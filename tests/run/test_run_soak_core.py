@@ -166,3 +166,24 @@ def test_the_summary_names_the_first_violation_or_says_all_held():
     early = Violation(12.5, Invariant.STOP, "the base reported motion more than 3.00 s after ...")
     broken = format_summary(figures, [late, early])
     assert "2 violation(s); the first:    12.5 s  the base still within 3 s" in broken
+
+
+def test_the_wire_tap_reads_real_packets_into_the_watch():
+    from rdbot.protocol import Command, Telemetry
+    from rdbot.protocol.packets import Action
+    from rdbot.run.soak import WireTap
+
+    tap = WireTap(clock=lambda: 42.0)
+    moving = Telemetry(200, 200, 200, 200, 0, 0, 0, 2, 90).to_bytes()
+    still = Telemetry(200, 200, 200, 200, 0, 0, 0, 0, 90).to_bytes()
+    tap.tap(0, Command(Action.FWD, 0).to_bytes(), True)
+    for _ in range(61):
+        tap.tap(1, moving, True)
+    tap.tap(0, Command(Action.FWD, 0).to_bytes(), False)  # lost on a pulled line: re-arms nothing
+    tap.tap(1, still * 5, False)
+    assert tap.watch.violations == []
+    tap.tap(1, moving, False)
+    assert [(v.at_s, v.invariant) for v in tap.watch.violations] == [(42.0, Invariant.STOP)]
+    tap.tap(0, b"\x00\xff" + Command(Action.HEARTBEAT, 0).to_bytes(), True)  # noise, then a command
+    tap.tap(1, moving * 10, True)
+    assert len(tap.watch.violations) == 1

@@ -80,7 +80,7 @@ class _Output(threading.Thread):
                 self._on_line(line.rstrip("\n"))
 
 
-class _Wire:
+class WireTap:
     """The null-modem's tap: commands reaching the base and its telemetry, for the `LineWatch`."""
 
     def __init__(self, clock: Callable[[], float]) -> None:
@@ -113,7 +113,7 @@ class Stack:
         made = subprocess.run([sys.executable, "-m", "rdbot", "users", "--data", str(data), "camera-token"],
                               capture_output=True, text=True, check=True)
         token = made.stdout.strip().split()[-1]
-        self.wire = _Wire(clock)
+        self.wire = WireTap(clock)
         self.modem = NullModem(tap=self.wire.tap).start()
         self.port = _free_port()
         self.url = f"http://127.0.0.1:{self.port}"
