@@ -231,12 +231,13 @@ class _Faults:
     """Applies each fault when due; one that cannot be applied yet (no worker serving) waits."""
 
     def __init__(self, options: SoakOptions, stack: Stack, ward: Any, dashboards: Any,
-                 say: Callable[[str], None]) -> None:
+                 say: Callable[[str], None], room_names: list[str]) -> None:
         from rdbot.run.soakward import Api, staff_login
 
         self._options, self._stack, self._ward = options, stack, ward
         self._dashboards, self._say = dashboards, say
         self._charge_nurse = Api(stack.url, staff_login)
+        self._rooms = rooms(options.seed, room_names, "charge nurse")
         self._cut_until: float | None = None
         self.injected: Counter[str] = Counter()
         self.dropped = 0
@@ -277,7 +278,7 @@ class _Faults:
 
     def _flood(self, cancels: int) -> None:
         """Order until the brain refuses (queue full), then cancel `cancels` of the queued orders."""
-        nurse, room = self._charge_nurse, next(self._ward.rooms)
+        nurse, room = self._charge_nurse, next(self._rooms)
         for _ in range(20):
             if not self._ward.order(room, nurse):
                 break
@@ -321,7 +322,7 @@ def _soak(site: Any, options: SoakOptions, faults: list[Fault], folder: Path,
                     lambda text: say(f"{clock():7.1f} s  {text}"))
         ward.start()
         dashboards = Dashboards(stack.url, DASHBOARDS, clock)
-        applier = _Faults(options, stack, ward, dashboards, say)
+        applier = _Faults(options, stack, ward, dashboards, say, list(site.rooms))
         waiting: list[Fault] = []
         while (now := clock()) < options.minutes * 60.0 and stack.alive():
             while faults and faults[0].at_s <= now:

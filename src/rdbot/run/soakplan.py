@@ -6,7 +6,7 @@ recurs at intervals drawn uniformly between half and one and a half times its me
 (`Rates`; the brain worker's kill-9 at `kill_every_s`), the first one period after the start.
 Every fault is over before the end (a pulled line is plugged back in, dropped dashboards
 reconnect), so the soak then only waits for the open orders to finish. `rooms` is the endless,
-seeded choice of rooms the nurse orders to.
+seeded choice of rooms a nurse orders to.
 """
 
 from __future__ import annotations
@@ -104,11 +104,11 @@ def _draw(rng: random.Random, kind: FaultKind, at_s: float, rates: Rates) -> Fau
     return Fault(at_s, kind)
 
 
-def rooms(seed: int, names: Sequence[str]) -> Iterator[str]:
-    """The rooms the nurse orders to, one after another, drawn from `names` (seeded, endless)."""
+def rooms(seed: int, names: Sequence[str], who: str = "nurse") -> Iterator[str]:
+    """The rooms `who` orders to, one after another, drawn from `names` (seeded, endless)."""
     if not names:
         raise ValueError("names must hold at least one room")
-    rng = random.Random(f"rooms-{seed}")
+    rng = random.Random(f"rooms-{who}-{seed}")
     while True:
         yield rng.choice(names)
 

@@ -114,7 +114,7 @@ class Ward(threading.Thread):
     def __init__(self, url: str, site: Site, rooms: Iterator[str], seed: int,
                  log: Callable[[str], None]) -> None:
         super().__init__(name="soak-ward", daemon=True)
-        self.rooms = rooms
+        self._rooms = rooms
         self._rng = random.Random(f"ward-{seed}")
         self._delays = Delays()
         self._log = log
@@ -153,7 +153,7 @@ class Ward(threading.Thread):
         state, order = answer.get("state"), answer.get("order") or {}
         open_orders = (1 if order else 0) + len(answer.get("queue") or ())
         if not self.draining and open_orders < BUSY:
-            self.order(next(self.rooms))
+            self.order(next(self._rooms))
         if self.draining:  # the shift ends: what waits is cancelled, the current delivery goes on
             for queued in answer.get("queue") or ():
                 if self._due("cancel", queued, 20.0):
