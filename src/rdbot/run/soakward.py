@@ -13,7 +13,7 @@ everyone logs in again on a 401, and retries while it is down.
 from __future__ import annotations
 
 import contextlib
-import itertools
+import http.client
 import json
 import random
 import socket
@@ -32,7 +32,8 @@ from rdbot.run.actors import Delays
 from rdbot.sites import Site
 
 STAFF = {"user": "infirmier", "pass": "soins123"}
-DOWN = (OSError, WebSocketException, TimeoutError, ValueError)  # the brain is restarting, or the line is
+# the brain is down or restarting (a kill -9 mid-answer is an IncompleteRead), or the line is
+DOWN = (OSError, http.client.HTTPException, WebSocketException, TimeoutError, ValueError)
 BUSY = 2  # open orders (current and queued) the nurse keeps
 
 
@@ -120,7 +121,7 @@ class Ward(threading.Thread):
         self._log = log
         self._nurse = Api(url, staff_login)
         self._patients = {name: Api(url, _patient_login(name, room.pin)) for name, room in site.rooms.items()}
-        self._numbers = itertools.count(1)
+        self._number = 1  # of the next order; used up only once the brain has answered
         self._lock = threading.Lock()  # the flood's nurse orders from another thread
         self._done: dict[tuple[str, str], float] = {}  # (what, order id) -> when it may be done again
         self._stopping = threading.Event()
@@ -142,8 +143,8 @@ class Ward(threading.Thread):
                 self._step()
             except DOWN:
                 self._stopping.wait(1.0)
-            except (KeyError, TypeError) as exc:  # an answer not as documented: say so, and carry on
-                self._log(f"the ward could not read the brain's answer: {exc!r}")
+            except Exception as exc:  # noqa: BLE001 - an answer not as documented: say so, carry on
+                self._log(f"the ward could not act on the brain's answer: {exc!r}")
 
     def _step(self) -> None:
         status, answer = self._nurse.as_me("GET", "/status")
@@ -169,9 +170,11 @@ class Ward(threading.Thread):
 
     def order(self, room: str, nurse: Api | None = None) -> bool:
         """Order a delivery to `room`; whether the brain accepted it (False: refused, e.g. queue full)."""
-        order_id = f"soak-{next(self._numbers):04d}"
-        status, answer = (nurse or self._nurse).as_me("POST", "/orders", body={"room": room, "id": order_id})
         with self._lock:
+            order_id = f"soak-{self._number:04d}"
+            body = {"room": room, "id": order_id}
+            status, answer = (nurse or self._nurse).as_me("POST", "/orders", body=body)
+            self._number += 1
             if status == 201:
                 self.placed.append(order_id)
             else:
