@@ -206,7 +206,7 @@ class Ward(threading.Thread):
         with contextlib.closing(patient.socket()) as ws:
             for key in keys:
                 ws.send(json.dumps({"action": "keypad", "key": key}))
-                self._stopping.wait(self._rng.uniform(*self._delays.between_keys) / 3)
+                self._wait(self._delays.between_keys)
             if _next(ws, {"delivery_confirmed"}, 20.0) is not None:
                 self.typed += 1
 
