@@ -118,6 +118,7 @@ class Stack:
         self.port = _free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.worker: int | None = None
+        self.ready_at = 0.0  # when the serving worker said ready (seconds into the soak)
         self.readies = 0
         self.collisions: list[tuple[float, str]] = []
         self.memory: list[tuple[float, int, float]] = []  # (seconds into the soak, worker pid, RSS MB)
@@ -149,7 +150,7 @@ class Stack:
     def _brain_said(self, line: str) -> None:
         ready = _READY.search(line)
         if ready:
-            self.worker = int(ready[1])
+            self.worker, self.ready_at = int(ready[1]), self._clock()
             self.readies += 1
 
     def _base_said(self, line: str) -> None:
@@ -180,11 +181,12 @@ class Stack:
         parent = re.search(r"^PPid:\s+(\d+)", status, re.MULTILINE)
         return (pid, status) if parent and int(parent[1]) == self.brain.pid else None
 
-    def kill_worker(self) -> bool:
-        """kill -9 the serving brain worker; False when none serves now (it is starting)."""
-        serving, self.worker = self._serving(), None
-        if serving is None:
+    def kill_worker(self, served_s: float) -> bool:
+        """kill -9 the brain worker if it has served `served_s`; False if none has (one is starting)."""
+        serving = self._serving()
+        if serving is None or self._clock() - self.ready_at < served_s:
             return False
+        self.worker = None
         try:
             os.kill(serving[0], signal.SIGKILL)
         except ProcessLookupError:
@@ -228,7 +230,11 @@ def _free_port() -> int:
 
 
 class _Faults:
-    """Applies each fault when due; one that cannot be applied yet (no worker serving) waits."""
+    """Applies each fault when due; one that cannot be applied yet waits.
+
+    A kill waits for a worker that has served a third of `kill_every_s` (on a loaded machine a
+    restart can take as long as the period: the successor must get some work done).
+    """
 
     def __init__(self, options: SoakOptions, stack: Stack, ward: Any, dashboards: Any,
                  say: Callable[[str], None], room_names: list[str]) -> None:
@@ -247,7 +253,7 @@ class _Faults:
         from rdbot.run.soakward import DOWN
 
         kind = fault.kind
-        if kind is FaultKind.KILL and not self._stack.kill_worker():
+        if kind is FaultKind.KILL and not self._stack.kill_worker(self._options.kill_every_s / 3):
             return False
         if kind is FaultKind.CUT:
             if self._cut_until is not None:
