@@ -232,7 +232,7 @@ def test_brain_and_base_processes_complete_a_delivery(idle):
     status = idle.status()
     assert status["telemetry"]["crc_failures"] == 0
     # on a loaded machine a stalled process may leave a second without telemetry (alerted, then resumed)
-    assert {a["kind"] for a in status["alerts"]} <= {"telemetry_lost"}, status["alerts"]
+    assert all(a["msg"].startswith("no valid telemetry") for a in status["alerts"]), status["alerts"]
     print(f"one delivery to {NEAR_ROOM} over the null-modem: {took:.0f} s wall")
 
 
