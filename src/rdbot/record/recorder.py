@@ -10,6 +10,12 @@ requests in; the command bytes out: all a replay needs) and listens to the brain
 messages (mission states, alerts, navigation events). Nothing of the brain changes. If
 recording fails (a full disk, anything), it stops, tells staff with an alert, and the robot
 goes on.
+
+What it takes at a seam is kept as plain values (the tick's bytes, the brain's snapshot, the
+world's numbers) and turned into messages later, `batch` at a time, in the order taken: a
+simulation runs the recorder's code in one warm loop every few hundred ticks instead of a little
+of it cold at every tick, which costs it a third as much. A robot (`for_brain`) and a live viewer
+(`serve`) get every message at once (`batch` 1). `close` writes what is still held.
 """
 
 from __future__ import annotations
@@ -28,7 +34,7 @@ from rdbot.brain.core import BrainCore, BrainOutput
 from rdbot.geometry import Detection
 from rdbot.locate.localiser import LocaliserConfig
 from rdbot.record import picture
-from rdbot.record.sinks import Sink
+from rdbot.record.sinks import DiskFull, Sink
 from rdbot.record.topics import METADATA, SIM_METADATA, Channels, identity
 from rdbot.run.service import BrainService
 from rdbot.sites import Site
@@ -39,6 +45,8 @@ _STATIC_S = 10.0  # how often the map is sent again while a live viewer may have
 _CHECK_NS = 1_000_000_000  # how often (log time) the sinks check their size, age and the disk
 SIM_PICTURE_S = 0.5  # a simulation's status channels: twice a simulated second (the cost of --record)
 SIM_SCENE_S = 1.0  # and its 3D pictures once
+SIM_BATCH = 512  # messages a simulation's recorder holds before it writes them (a few simulated seconds)
+Deferred = tuple[Callable[..., None], int, tuple[Any, ...]]  # (write, log time, its values)
 
 
 def _stderr(text: str) -> None:
@@ -91,14 +99,17 @@ class Recorder:
     """Logs one brain (and, in simulation, its world) to Foxglove sinks; see the module docstring."""
 
     def __init__(self, site: Site, *, simulation: bool, clock_ns: Clock, clock_name: str,
-                 picture_s: float = 0.2, scene_s: float = 0.2, log: Callable[[str], None] = _stderr) -> None:
+                 picture_s: float = 0.2, scene_s: float = 0.2, batch: int = 1,
+                 log: Callable[[str], None] = _stderr) -> None:
         self.site = site
         self.context = foxglove.Context()
         self.ch = Channels(self.context, simulation=simulation)
         self._clock = clock_ns
         self._clock_name = clock_name
-        self._picture_s = picture_s  # the status channels (JSON: the plots' and the report's numbers)
-        self._scene_s = scene_s  # the 3D pictures (Foxglove's messages: dearer to build)
+        self._picture_ns = round(picture_s * 1e9)  # the status channels (the plots' and the report's numbers)
+        self._scene_ns = round(scene_s * 1e9)  # the 3D pictures (Foxglove's messages: dearer to build)
+        self._batch = batch
+        self._pending: list[Deferred] = []  # what was taken, in order, not yet written
         self._log = log
         self._sinks: list[Sink] = []
         self._server: foxglove.WebSocketServer | None = None
@@ -106,9 +117,9 @@ class Recorder:
         self._truth: Callable[[int, bool], None] | None = None
         self.active = True
         self.failure: str | None = None
-        self._next_picture = -math.inf
-        self._next_scene = -math.inf
-        self._next_static = -math.inf
+        self._next_picture: float = -math.inf
+        self._next_scene: float = -math.inf
+        self._next_static: float = -math.inf
         self._statics_due = True
         self._path: list[Any] | None = None
         self._queue: Any = None
@@ -121,16 +132,18 @@ class Recorder:
         """A recorder of a lock-step `Simulation` (rdbot.run.lockstep), its clock the simulated one.
 
         A simulation runs many times faster than real time, so unless told otherwise its status
-        channels come twice a simulated second (`picture_s`) and its 3D pictures once (`scene_s`).
+        channels come twice a simulated second (`picture_s`), its 3D pictures once (`scene_s`), and
+        its messages are written `SIM_BATCH` at a time.
         """
         from rdbot.record.truth import TruthTap
 
         kwargs.setdefault("picture_s", SIM_PICTURE_S)
         kwargs.setdefault("scene_s", SIM_SCENE_S)
+        kwargs.setdefault("batch", SIM_BATCH)
         recorder = cls(sim.site, simulation=True, clock_ns=lambda: round(sim.now * 1e9),
                        clock_name="simulated", **kwargs)
         recorder.attach(sim.service)
-        tap = TruthTap(sim, recorder.ch)
+        tap = TruthTap(sim, recorder.ch, recorder.defer)
         recorder._truth = tap.log
         recorder.metadata[SIM_METADATA] = tap.metadata()
         return recorder
@@ -162,6 +175,7 @@ class Recorder:
 
         self._server = foxglove.start_server(name=f"R.D {self.site.name}", host=host, port=port,
                                              context=self.context, server_listener=Joined())
+        self._batch = 1  # a viewer sees each message as it happens
         return int(self._server.port)
 
     # -- the seams -------------------------------------------------------------------------------
@@ -176,17 +190,32 @@ class Recorder:
                  requests: Sequence[Request] = ()) -> BrainOutput:
             out = inner(now, telemetry, detections, requests)
             if self.active:
-                self._guarded(lambda: self._on_tick(core, now, bytes(telemetry), detections, requests, out))
+                try:
+                    self._on_tick(core, now, bytes(telemetry), detections, requests, out)
+                except Exception as exc:  # recording must never stop the robot: stop recording instead
+                    self.stop(f"recording stopped: {exc}")
             return out
 
-        core.tick = tick  # type: ignore[method-assign]
-        service.subscribe(lambda message: self.active and self._guarded(lambda: self._on_message(message)))
+        def hear(message: Message) -> None:
+            if self.active:
+                try:
+                    self._on_message(message)
+                except Exception as exc:
+                    self.stop(f"recording stopped: {exc}")
 
-    def _guarded(self, action: Callable[[], None]) -> None:
-        try:
-            action()
-        except Exception as exc:  # recording must never stop the robot: stop recording instead
-            self.stop(f"recording stopped: {exc}")
+        core.tick = tick  # type: ignore[method-assign]
+        service.subscribe(hear)
+
+    def defer(self, write: Callable[..., None], ns: int, *values: Any) -> None:
+        """Have `write(ns, *values)` called when the batch is written (at once if `batch` is 1)."""
+        self._pending.append((write, ns, values))
+        if len(self._pending) >= self._batch:
+            self._flush()
+
+    def _flush(self) -> None:
+        pending, self._pending = self._pending, []
+        for write, ns, values in pending:
+            write(ns, *values)
 
     def stop(self, why: str) -> None:
         """Stop recording (the brain goes on), telling staff why with an alert."""
@@ -194,6 +223,7 @@ class Recorder:
             return
         self.active = False
         self.failure = why
+        self._pending.clear()  # what failed to be written is not tried again
         self._log(why)
         self.close()
         if self._service is not None:
@@ -202,7 +232,13 @@ class Recorder:
                 listener(alert)
 
     def close(self) -> None:
-        """Finish every file and stop the live server."""
+        """Write what is held, finish every file and stop the live server."""
+        if self.active and self._pending:
+            try:
+                self._flush()
+            except Exception as exc:
+                self.stop(f"recording stopped: {exc}")  # which closes again, with nothing held
+                return
         for sink in self._sinks:
             sink.close()
         self._sinks.clear()
@@ -215,46 +251,59 @@ class Recorder:
     def _on_tick(self, core: BrainCore, now: float, telemetry: bytes, detections: Sequence[Detection],
                  requests: Sequence[Request], out: BrainOutput) -> None:
         ns = self._clock()
-        ch = self.ch
-        if telemetry:  # the SDK's channel under Channel.log: these are bytes already
-            ch.wire_telemetry.base.log(b'{"data":"' + base64.b64encode(telemetry) + b'"}', ns, None)
-        if out.command:
-            ch.wire_command.base.log(b'{"data":"' + base64.b64encode(out.command) + b'"}', ns, None)
-        codes = [str(m.data["code"]) for m in out.messages if m.action == "order_code"]
-        tick = tick_json(now, len(telemetry), len(out.command), detections, requests, codes)
-        ch.tick.base.log(tick, ns, None)
-        if detections:
-            ch.sightings.log(self._sightings(ns, detections), log_time=ns)
-        self._housekeeping(ns)
+        messages = out.messages
+        codes = [str(m.data["code"]) for m in messages if m.action == "order_code"] if messages else ()
+        self._pending.append((self._write_tick, ns, (now, telemetry, out.command, detections, requests,
+                                                     codes)))
+        if self._statics_due or ns >= self._next_check:
+            self._housekeeping(ns)
         if ns >= self._next_picture:
-            self._next_picture = ns + round(self._picture_s * 1e9)
+            self._next_picture = ns + self._picture_ns
             scene = ns >= self._next_scene
             if scene:
-                self._next_scene = ns + round(self._scene_s * 1e9)
+                self._next_scene = ns + self._scene_ns
             self._picture(ns, core.snapshot(), scene)
             if self._truth is not None:
                 self._truth(ns, scene)
+        if len(self._pending) >= self._batch:
+            self._flush()
+
+    def _write_tick(self, ns: int, now: float, telemetry: bytes, command: bytes,
+                    detections: Sequence[Detection], requests: Sequence[Request],
+                    codes: Sequence[str]) -> None:
+        ch = self.ch
+        if telemetry:  # the SDK's channel under Channel.log: these are bytes already
+            ch.wire_telemetry.base.log(b'{"data":"' + base64.b64encode(telemetry) + b'"}', ns, None)
+        if command:
+            ch.wire_command.base.log(b'{"data":"' + base64.b64encode(command) + b'"}', ns, None)
+        ch.tick.base.log(tick_json(now, len(telemetry), len(command), detections, requests, codes), ns, None)
+        if detections:
+            ch.sightings.log(self._sightings(ns, detections), log_time=ns)
 
     def _housekeeping(self, ns: int) -> None:
         if ns >= self._next_check:
             self._next_check = ns + _CHECK_NS
-            for sink in self._sinks:
-                self._statics_due |= sink.check()
-        if self._server is not None and ns >= self._next_static:
-            self._next_static = ns + round(_STATIC_S * 1e9)
-            self._statics_due = True
+            try:
+                for sink in self._sinks:
+                    self._statics_due |= sink.check()
+            except DiskFull:
+                self._flush()  # what was taken before the disk ran short still goes in (the reserve)
+                raise
+            if self._server is not None and ns >= self._next_static:
+                self._next_static = ns + round(_STATIC_S * 1e9)
+                self._statics_due = True
         if self._statics_due:
             self._statics_due = False
-            self._statics(ns)
+            self.defer(self._write_statics, ns)
+            self._path = None  # the next picture sends the path again
+            self._queue = None
 
-    def _statics(self, ns: int) -> None:
+    def _write_statics(self, ns: int) -> None:
         site, ch = self.site, self.ch
         grid = site.grid()
         ch.walls.log(picture.grid(ns, grid.walls, grid.cell_size_m), log_time=ns)
         ch.inflated.log(picture.grid(ns, grid.blocked, grid.cell_size_m), log_time=ns)
         ch.markers.log(picture.markers(ns, self._registry()), log_time=ns)
-        self._path = None  # the next picture sends the path again
-        self._queue = None
 
     def _registry(self) -> list[tuple[int, float, float, float, str]]:
         return [(m.id, m.x, m.y, m.facing, m.label or "") for m in self.site.markers.values()]
@@ -265,6 +314,18 @@ class Recorder:
         return picture.markers(ns, registry, seen)
 
     def _picture(self, ns: int, snap: Mapping[str, Any], scene: bool) -> None:
+        """Take the brain's picture: what changed of the path and the queue is told now."""
+        path = snap["path"]
+        if path != self._path:
+            self._path = path
+            self.defer(self._write_path, ns, path)
+        queue = {"order": snap["order"], "queue": snap["queue"]}
+        if queue != self._queue:
+            self._queue = queue
+            self.defer(self._write_queue, ns, queue)
+        self.defer(self._write_picture, ns, snap, scene)
+
+    def _write_picture(self, ns: int, snap: Mapping[str, Any], scene: bool) -> None:
         ch = self.ch
         x, y, theta = float(snap["x"]), float(snap["y"]), math.radians(float(snap["angle"]))
         if scene:
@@ -280,13 +341,12 @@ class Recorder:
             "order_id": order["id"] if order else None, "eta_s": snap["eta_s"], "pilot": snap["pilot"],
             "sensors": snap["sensors"], "telemetry_ok": snap["telemetry"]["ok"],
         }, log_time=ns)
-        if snap["path"] != self._path:
-            self._path = snap["path"]
-            ch.path.log(picture.path(ns, snap["path"]), log_time=ns)
-        queue = {"order": order, "queue": snap["queue"]}
-        if queue != self._queue:
-            self._queue = queue
-            ch.queue.log(queue, log_time=ns)
+
+    def _write_path(self, ns: int, path: Sequence[Sequence[float]]) -> None:
+        self.ch.path.log(picture.path(ns, path), log_time=ns)
+
+    def _write_queue(self, ns: int, queue: dict[str, Any]) -> None:
+        self.ch.queue.log(queue, log_time=ns)
 
     def _on_message(self, message: Message) -> None:
         ns, data = self._clock(), message.data
@@ -294,8 +354,10 @@ class Recorder:
         if message.action == "robot_status":
             self._state = str(data.get("state"))
         if line is not None:
-            level, name, text = line
-            self.ch.log.log(picture.log(ns, level, name, text), log_time=ns)
+            self.defer(self._write_log, ns, *line)
+
+    def _write_log(self, ns: int, level: str, name: str, text: str) -> None:
+        self.ch.log.log(picture.log(ns, level, name, text), log_time=ns)
 
 
 def _log_line(message: Message, state: str | None) -> tuple[str, str, str] | None:

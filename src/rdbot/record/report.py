@@ -4,7 +4,8 @@
 
 The page shows the floor plan with the true and estimated paths, people, near-misses and
 collisions; each delivery's timeline; localisation error, speed, battery and clearance over
-time; and the scenario's JSON summary. It needs no network and no other file.
+time; and the scenario's JSON summary. It needs no network and no other file. A suite's index
+(`write_index`) links its runs' pages.
 """
 
 from __future__ import annotations
@@ -121,4 +122,43 @@ def write_report(folder: Path, site: Site, recording: Recording, summary: dict[s
     (folder / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
     index = folder / "index.html"
     index.write_text(page(site, recording, summary))
+    return index
+
+
+def index_page(merged: dict[str, Any]) -> str:
+    """The HTML text of a suite's index: one row per run, linking its page, then the merged JSON."""
+    rows = []
+    for run in merged["runs"]:
+        s = run["summary"]
+        name = html.escape(run["name"])
+        link = f'<a href="{html.escape(run["report"])}">{name}</a>' if run.get("report") else name
+        verdict = "passed" if run["passed"] else "failed: " + "; ".join(run["failures"])
+        cells = (f"{s['delivered']} delivered, {s['failed']} failed, {s['unfinished']} unfinished",
+                 str(s["collisions"]), f"{s['loc_error_mean_m']:.2f} / {s['loc_error_max_m']:.2f} m",
+                 f"{s['sim_s']:.0f} s")
+        row = f"<td>{link}</td>" + "".join(f"<td>{html.escape(c)}</td>" for c in (verdict, *cells))
+        rows.append(f"<tr class=\"{'ok' if run['passed'] else 'bad'}\">{row}</tr>")
+    good = merged["failed"] == 0
+    title = f"R.D scenario suite {html.escape(merged['suite'])}"
+    verdict = (f"{merged['passed']} passed, {merged['failed']} failed; {merged['sim_s'] / 3600:.2f} "
+               f"simulated hours in {merged['wall_s']:.0f} s with {merged['jobs']} job(s)")
+    head = ("<tr><th>run</th><th>checks</th><th>deliveries</th><th>collisions</th>"
+            "<th>localisation error mean / max</th><th>simulated</th></tr>")
+    return f"""<!doctype html>
+<html lang="en"><head><meta charset="utf-8"><title>{title}</title>
+<style>{_STYLE}</style></head><body>
+<h1>{title}</h1>
+<p class="verdict {'ok' if good else 'bad'}">{html.escape(verdict)}</p>
+<table>{head}{''.join(rows)}</table>
+<h2>Merged result</h2><pre>{html.escape(json.dumps(merged, indent=2))}</pre>
+</body></html>
+"""
+
+
+def write_index(folder: Path, merged: dict[str, Any]) -> Path:
+    """Write a suite's folder/index.html and folder/summary.json (the runs' pages are beside); the page."""
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / "summary.json").write_text(json.dumps(merged, indent=2) + "\n")
+    index = folder / "index.html"
+    index.write_text(index_page(merged))
     return index

@@ -18,6 +18,8 @@ from rdbot.record.hooks import check as check_record
 from rdbot.record.hooks import recording_path
 from rdbot.record.hooks import report as write_report
 from rdbot.record.hooks import start as start_recording
+from rdbot.run.suite_cli import add_options as suite_options
+from rdbot.run.suite_cli import command as suite_command
 from rdbot.vision.cli import add_camera_file_option, load_camera_file
 from rdbot.web.accounts import AccountError, default_data_dir, open_accounts
 from rdbot.web.certs import add_tls_option, check_tls
@@ -154,6 +156,11 @@ def _register_scenario(subparsers: Any) -> None:
     record_options(run, live=False, report=True)
     _add_camera_mode(run)
     run.set_defaults(run=_run)
+    suite = verbs.add_parser("suite", help="run a named set of scenarios, several at once, one merged report",
+                             description="Run every scenario of a suite (a shipped one or a TOML file) in "
+                             "--jobs processes; print the merged result in order; exit 1 if any run fails.")
+    suite_options(suite)
+    suite.set_defaults(run=suite_command)
 
 
 def _run(args: argparse.Namespace) -> int:
