@@ -9,8 +9,8 @@ from pathlib import Path
 
 import jsonschema
 import pytest
-from google.protobuf import descriptor_pb2, descriptor_pool, message_factory
 from mcap.reader import make_reader
+from record_proto import decoder
 
 from rdbot.record import topics as t
 from rdbot.record.reader import RecordingError, read
@@ -48,7 +48,7 @@ def test_the_message_counts_match_the_run(recorded):
     assert sum(len(m["requests"]) for m in ticks) == tally.requests
     heard = [message for _, message in recorded.sim.messages]
     alerts = sum(message.action == "alert" for message in heard)
-    log = _decoder(rec.topics[t.LOG].schema_name, rec.topics[t.LOG].schema)
+    log = decoder(rec.topics[t.LOG].schema_name, rec.topics[t.LOG].schema)
     logged = [(m.name, m.message) for m in (log(e.data) for e in rec.entries if e.topic == t.LOG)]
     assert sum(name == "alert" for name, _ in logged) == alerts == recorded.summary["alerts"]
     states = [m.data["state"] for m in heard if m.action == "robot_status"]
@@ -81,19 +81,6 @@ def test_the_metadata_names_the_site_and_the_wire(recorded):
     assert meta["start"]["localiser"] == "start" and meta["start"]["mission"] == "fresh"
 
 
-_POOLS: dict[str, object] = {}
-
-
-def _decoder(name: str, schema: bytes):
-    """The protobuf parser of message `name` from a recording's FileDescriptorSet."""
-    if name not in _POOLS:
-        pool = descriptor_pool.DescriptorPool()
-        for file in descriptor_pb2.FileDescriptorSet.FromString(schema).file:
-            pool.Add(file)
-        _POOLS[name] = message_factory.GetMessageClass(pool.FindMessageTypeByName(name))
-    return _POOLS[name].FromString
-
-
 def test_every_message_validates_against_its_schema(recorded):
     """Protobuf messages decode with the recording's own descriptors, re-encode to the same bytes and
     carry no unknown fields; JSON messages satisfy their channel's JSON Schema."""
@@ -104,12 +91,12 @@ def test_every_message_validates_against_its_schema(recorded):
     for entry in rec.entries:
         info = rec.topics[entry.topic]
         if info.schema_encoding == "protobuf":
-            message = _decoder(info.schema_name, info.schema)(entry.data)
+            message = decoder(info.schema_name, info.schema)(entry.data)
             assert message.SerializeToString() == entry.data, entry.topic
             message.DiscardUnknownFields()
             assert message.SerializeToString() == entry.data, f"{entry.topic}: fields its schema lacks"
             if hasattr(message, "frame_id"):
-                assert message.frame_id in ("map", "base_link"), entry.topic
+                assert message.frame_id in ("map", "base_link", "camera"), entry.topic
         else:
             validators[entry.topic].validate(json.loads(entry.data))
         checked[entry.topic] = checked.get(entry.topic, 0) + 1
@@ -119,12 +106,12 @@ def test_every_message_validates_against_its_schema(recorded):
 def test_the_estimate_and_the_truth_are_in_place_on_the_plan(recorded):
     rec = read(recorded.path)
     site = demo_site()
-    pose = _decoder("foxglove.PoseInFrame", rec.topics[t.SIM_POSE].schema)
+    pose = decoder("foxglove.PoseInFrame", rec.topics[t.SIM_POSE].schema)
     for entry in rec.entries[:: max(1, len(rec.entries) // 200)]:
         if entry.topic == t.SIM_POSE:
             p = pose(entry.data).pose.position
             assert 0 <= p.x <= site.width_m and 0 <= p.y <= site.height_m
-    grid = _decoder("foxglove.Grid", rec.topics[t.WALLS].schema)(
+    grid = decoder("foxglove.Grid", rec.topics[t.WALLS].schema)(
         next(e.data for e in rec.entries if e.topic == t.WALLS))
     rows = len(grid.data) // grid.row_stride
     assert (rows, grid.column_count) == site.grid().shape

@@ -4,7 +4,8 @@
 
 A 3D panel in the map frame (plan, inflated grid, markers, the estimate and its error disc,
 the planned path, the four ranges and, in simulation, the truth), plots of the localisation
-error, battery and speed, the mission's state over time, the log and the queue.
+error, battery and speed, the mission's state over time, the camera's pictures with the markers
+found in them (when the vision path runs on pictures), the log and the queue.
 """
 
 from __future__ import annotations
@@ -40,7 +41,11 @@ def layout() -> fl.Layout:
     ])
     log = fl.LogPanel(title="log", config=fl.LogConfig(topic_to_render=t.LOG))
     queue = fl.RawMessagesPanel(title="queue", config=fl.RawMessagesConfig(topic_path=t.QUEUE))
-    side = fl.SplitContainer(direction="column", items=[fl.SplitItem(proportion=2, content=log),
+    outlines = {t.CAMERA_ANNOTATIONS: fl.ImageAnnotationSettings(visible=True)}
+    camera = fl.ImagePanel(title="camera (frames mode)", config=fl.ImageConfig(
+        image_mode=fl.ImageModeConfig(image_topic=t.CAMERA_IMAGE, annotations=outlines)))
+    side = fl.SplitContainer(direction="column", items=[fl.SplitItem(proportion=2, content=camera),
+                                                        fl.SplitItem(proportion=2, content=log),
                                                         fl.SplitItem(content=queue)])
     return fl.Layout(content=fl.SplitContainer(direction="row", items=[
         fl.SplitItem(proportion=3, content=three_d),

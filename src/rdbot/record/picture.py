@@ -16,6 +16,7 @@ from foxglove import messages as fm
 
 MAP = "map"
 BASE = "base_link"
+CAMERA = "camera"  # the phone's lens, looking forward: x right, y down, z forward (the optical frame)
 SONAR_ORDER = ("front", "right", "back", "left")  # LaserScan beams, 90° apart from the heading
 NO_ECHO_CM = 200  # what a ranger reads with nothing in reach
 
@@ -25,6 +26,7 @@ _GREEN = fm.Color(r=0.1, g=0.7, b=0.2, a=0.9)
 _ORANGE = fm.Color(r=1.0, g=0.55, b=0.0, a=0.9)
 _GREY = fm.Color(r=0.45, g=0.45, b=0.45, a=0.9)
 _WHITE = fm.Color(r=1.0, g=1.0, b=1.0, a=1.0)
+_OPTICAL = fm.Quaternion(x=-0.5, y=0.5, z=-0.5, w=0.5)  # base_link (x forward, z up) → the optical frame
 
 
 def stamp(ns: int) -> fm.Timestamp:
@@ -41,11 +43,15 @@ def pose(x: float, y: float, theta: float, z: float = 0.0) -> fm.Pose:
     return fm.Pose(position=fm.Vector3(x=x, y=y, z=z), orientation=_quat(theta))
 
 
-def transform(ns: int, x: float, y: float, theta: float) -> fm.FrameTransforms:
-    """map → base_link at the brain's estimate."""
+def transform(ns: int, x: float, y: float, theta: float, lens_m: float | None = None) -> fm.FrameTransforms:
+    """map → base_link at the brain's estimate; with `lens_m`, base_link → camera too (a lens that high)."""
     tf = fm.FrameTransform(timestamp=stamp(ns), parent_frame_id=MAP, child_frame_id=BASE,
                            translation=fm.Vector3(x=x, y=y, z=0.0), rotation=_quat(theta))
-    return fm.FrameTransforms(transforms=[tf])
+    if lens_m is None:
+        return fm.FrameTransforms(transforms=[tf])
+    lens = fm.FrameTransform(timestamp=stamp(ns), parent_frame_id=BASE, child_frame_id=CAMERA,
+                             translation=fm.Vector3(x=0.0, y=0.0, z=lens_m), rotation=_OPTICAL)
+    return fm.FrameTransforms(transforms=[tf, lens])
 
 
 def pose_in_frame(ns: int, x: float, y: float, theta: float) -> fm.PoseInFrame:

@@ -45,6 +45,7 @@ _STATIC_S = 10.0  # how often the map is sent again while a live viewer may have
 _CHECK_NS = 1_000_000_000  # how often (log time) the sinks check their size, age and the disk
 SIM_PICTURE_S = 0.5  # a simulation's status channels: twice a simulated second (the cost of --record)
 SIM_SCENE_S = 1.0  # and its 3D pictures once
+SIM_IMAGE_S = 0.5  # and, when its camera renders frames, two pictures (~25 kB of JPEG each)
 SIM_BATCH = 512  # messages a simulation's recorder holds before it writes them (a few simulated seconds)
 Deferred = tuple[Callable[..., None], int, tuple[Any, ...]]  # (write, log time, its values)
 
@@ -99,11 +100,11 @@ class Recorder:
     """Logs one brain (and, in simulation, its world) to Foxglove sinks; see the module docstring."""
 
     def __init__(self, site: Site, *, simulation: bool, clock_ns: Clock, clock_name: str,
-                 picture_s: float = 0.2, scene_s: float = 0.2, batch: int = 1,
+                 picture_s: float = 0.2, scene_s: float = 0.2, batch: int = 1, camera: bool = False,
                  log: Callable[[str], None] = _stderr) -> None:
         self.site = site
         self.context = foxglove.Context()
-        self.ch = Channels(self.context, simulation=simulation)
+        self.ch = Channels(self.context, simulation=simulation, camera=camera)
         self._clock = clock_ns
         self._clock_name = clock_name
         self._picture_ns = round(picture_s * 1e9)  # the status channels (the plots' and the report's numbers)
@@ -115,6 +116,7 @@ class Recorder:
         self._server: foxglove.WebSocketServer | None = None
         self._service: BrainService | None = None
         self._truth: Callable[[int, bool], None] | None = None
+        self._camera: Any = None  # a CameraTap, when the vision path runs on pictures
         self.active = True
         self.failure: str | None = None
         self._next_picture: float = -math.inf
@@ -128,20 +130,25 @@ class Recorder:
         self.metadata: dict[str, dict[str, str]] = {}  # more metadata for every file
 
     @classmethod
-    def for_simulation(cls, sim: Any, **kwargs: Any) -> Recorder:
+    def for_simulation(cls, sim: Any, *, image_s: float = SIM_IMAGE_S, **kwargs: Any) -> Recorder:
         """A recorder of a lock-step `Simulation` (rdbot.run.lockstep), its clock the simulated one.
 
         A simulation runs many times faster than real time, so unless told otherwise its status
         channels come twice a simulated second (`picture_s`), its 3D pictures once (`scene_s`), and
-        its messages are written `SIM_BATCH` at a time.
+        its messages are written `SIM_BATCH` at a time. A simulation whose camera renders frames
+        records them (`rdbot.record.camera`), one every `image_s` seconds at most.
         """
+        from rdbot.record.camera import CameraTap
         from rdbot.record.truth import TruthTap
 
         kwargs.setdefault("picture_s", SIM_PICTURE_S)
         kwargs.setdefault("scene_s", SIM_SCENE_S)
         kwargs.setdefault("batch", SIM_BATCH)
+        frames = hasattr(sim.world.camera, "last_frame")
         recorder = cls(sim.site, simulation=True, clock_ns=lambda: round(sim.now * 1e9),
-                       clock_name="simulated", **kwargs)
+                       clock_name="simulated", camera=frames, **kwargs)
+        if frames:
+            recorder._camera = CameraTap(sim.world.camera, recorder.ch, recorder.defer, image_s)
         recorder.attach(sim.service)
         tap = TruthTap(sim, recorder.ch, recorder.defer)
         recorder._truth = tap.log
@@ -265,6 +272,8 @@ class Recorder:
             self._picture(ns, core.snapshot(), scene)
             if self._truth is not None:
                 self._truth(ns, scene)
+        if self._camera is not None and ns >= self._camera.next_ns:
+            self._camera.poll(ns)
         if len(self._pending) >= self._batch:
             self._flush()
 
@@ -329,7 +338,8 @@ class Recorder:
         ch = self.ch
         x, y, theta = float(snap["x"]), float(snap["y"]), math.radians(float(snap["angle"]))
         if scene:
-            ch.tf.log(picture.transform(ns, x, y, theta), log_time=ns)
+            lens = None if self._camera is None else self._camera.lens_m
+            ch.tf.log(picture.transform(ns, x, y, theta, lens), log_time=ns)
             ch.pose.log(picture.pose_in_frame(ns, x, y, theta), log_time=ns)
             ch.estimate.log(picture.estimate(ns, snap), log_time=ns)
             ch.ranges.log(picture.ranges(ns, snap["sensors"]), log_time=ns)

@@ -37,6 +37,8 @@ MARKERS = "/map/markers"
 SIM_TRUTH = "/sim/truth"
 SIM_POSE = "/sim/pose"
 SIM_STATUS = "/sim/status"
+CAMERA_IMAGE = "/camera/image"  # when the vision path runs on pictures: the frames (JPEG)
+CAMERA_ANNOTATIONS = "/camera/annotations"  # and the outlines of the markers found in them
 
 METADATA = "rdbot"
 SIM_METADATA = "sim"  # a simulated run's seed, people and trolleys
@@ -99,7 +101,7 @@ JSON_SCHEMAS = {WIRE_TELEMETRY: WIRE_SCHEMA, WIRE_COMMAND: WIRE_SCHEMA, TICK: TI
 class Channels:
     """Every channel of a recording, bound to one Foxglove context (its MCAP files and live server)."""
 
-    def __init__(self, context: foxglove.Context, *, simulation: bool) -> None:
+    def __init__(self, context: foxglove.Context, *, simulation: bool, camera: bool = False) -> None:
         def json_channel(topic: str) -> foxglove.Channel:
             return foxglove.Channel(topic, schema=JSON_SCHEMAS[topic], context=context)
 
@@ -123,13 +125,18 @@ class Channels:
             self.sim_truth = fc.SceneUpdateChannel(SIM_TRUTH, context=context)
             self.sim_pose = fc.PoseInFrameChannel(SIM_POSE, context=context)
             self.sim_status = json_channel(SIM_STATUS)
+        self.camera = camera
+        if camera:
+            self.camera_image = fc.CompressedImageChannel(CAMERA_IMAGE, context=context)
+            self.camera_annotations = fc.ImageAnnotationsChannel(CAMERA_ANNOTATIONS, context=context)
 
 
-def topics(simulation: bool) -> tuple[str, ...]:
-    """Every topic a recording of a simulated (or a real) robot holds."""
+def topics(simulation: bool, camera: bool = False) -> tuple[str, ...]:
+    """Every topic a recording of a simulated (or a real) robot holds (`camera`: its vision on pictures)."""
     real = (WIRE_TELEMETRY, WIRE_COMMAND, TICK, STATUS, QUEUE, POSE, ESTIMATE, PATH, RANGES, SIGHTINGS, TF,
             LOG, WALLS, INFLATED, MARKERS)
-    return real + ((SIM_TRUTH, SIM_POSE, SIM_STATUS) if simulation else ())
+    return (real + ((SIM_TRUTH, SIM_POSE, SIM_STATUS) if simulation else ())
+            + ((CAMERA_IMAGE, CAMERA_ANNOTATIONS) if camera else ()))
 
 
 def protocol_id() -> str:

@@ -19,7 +19,7 @@ from rdbot.geometry import Detection
 from rdbot.sim.floor import Floor
 from rdbot.sim.noise import NoiseStream
 from rdbot.sim.sensors import Camera, CameraParams, MarkerLike
-from rdbot.vision.aruco import detect
+from rdbot.vision.aruco import MarkerSighting, detect
 from rdbot.vision.camera import CameraModel
 from rdbot.vision.render import QUIET_ZONE, Look, marker_texture, render_planes, wall_marker
 from rdbot.vision.sighting import to_detections
@@ -34,20 +34,22 @@ _MAX_DEPTH_M = 20.0
 class FrameCamera(Camera):
     """`Camera` that renders each frame and detects the markers in it (see the module docstring)."""
 
-    __slots__ = ("model", "_pixels", "_textures", "last_frame")
+    __slots__ = ("model", "_pixels", "_textures", "last_frame", "last_sightings")
 
     def __init__(self, params: CameraParams, markers: Iterable[MarkerLike], noise: NoiseStream) -> None:
         super().__init__(params, markers, noise)
         self.model = CameraModel.pinhole(*FRAME_SIZE, hfov_deg=params.fov_deg)
         self._pixels = np.random.default_rng(int(noise.uniform() * 2**32))  # the sensor's pixel noise
         self._textures = {marker_id: marker_texture(marker_id) for marker_id in self._ids}
-        self.last_frame: np.ndarray | None = None
+        self.last_frame: np.ndarray | None = None  # the newest frame and what `detect` found in it
+        self.last_sightings: list[MarkerSighting] = []
 
     def see(self, floor: Floor, x: float, y: float, theta: float, people: np.ndarray) -> list[Detection]:
         """The registry markers `detect` finds in the frame taken from (x, y, θ), nearest first."""
         sight = self.in_sight(floor, x, y, theta, people)
         self.last_frame = frame = self.render(floor, x, y, theta, people, [k for k, _, _ in sight])
-        applied, _unknown = to_detections(detect(frame, self.model, self.params.marker_side_m), self._ids)
+        self.last_sightings = sightings = detect(frame, self.model, self.params.marker_side_m)
+        applied, _unknown = to_detections(sightings, self._ids)
         seen = [detection for _, detection in applied]
         self.stats.record({self._ids[k]: (r, b) for k, r, b in sight}, seen)
         return seen

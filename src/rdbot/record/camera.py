@@ -1,0 +1,79 @@
+"""The camera's pictures for a recording: frames as JPEG `CompressedImage`s, the markers found in
+them as `ImageAnnotations`, at a bounded rate.
+
+When the vision path runs on pictures (`--camera frames`: the simulator renders each frame and
+`rdbot.vision.detect` reads it), `CameraTap.poll` takes the camera's newest frame and its
+sightings at most once per `image_s` of log time, and hands their encoding to the recorder's
+`defer`. Both messages are in the `camera` frame (the lens: x right, y down, z forward), which
+`/tf` places on `base_link`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from foxglove import messages as fm
+
+from rdbot.record.picture import CAMERA, stamp
+from rdbot.record.topics import Channels
+from rdbot.sim.frames import LENS_HEIGHT_M
+
+JPEG_QUALITY = 80
+_OUTLINE = fm.Color(r=0.1, g=0.9, b=0.2, a=1.0)
+_LABEL = fm.Color(r=1.0, g=1.0, b=1.0, a=1.0)
+_LABEL_BACK = fm.Color(r=0.0, g=0.0, b=0.0, a=0.6)
+
+
+def image(ns: int, frame: Any, quality: int = JPEG_QUALITY) -> fm.CompressedImage:
+    """A grey or BGR frame as a JPEG picture in the camera frame."""
+    import cv2
+
+    ok, jpeg = cv2.imencode(".jpg", frame, [cv2.IMWRITE_JPEG_QUALITY, quality])
+    if not ok:
+        raise ValueError(f"OpenCV could not encode a {frame.shape} frame as JPEG")
+    return fm.CompressedImage(timestamp=stamp(ns), frame_id=CAMERA, data=jpeg.tobytes(), format="jpeg")
+
+
+def annotations(ns: int, sightings: Sequence[Any]) -> fm.ImageAnnotations:
+    """Each sighted marker's outline (its four corners, a closed line) and its id, in pixels."""
+    outlines, labels = [], []
+    for s in sightings:
+        corners = [fm.Point2(x=float(x), y=float(y)) for x, y in s.corners]
+        outlines.append(fm.PointsAnnotation(timestamp=stamp(ns), type=fm.PointsAnnotationType.LineLoop,
+                                            points=corners, outline_color=_OUTLINE, thickness=2.0))
+        top = min(s.corners, key=lambda c: c[1])
+        labels.append(fm.TextAnnotation(timestamp=stamp(ns), position=fm.Point2(x=float(top[0]),
+                                                                                  y=float(top[1]) - 6.0),
+                                        text=f"{s.marker_id}  {s.range_m:.2f} m", font_size=14.0,
+                                        text_color=_LABEL, background_color=_LABEL_BACK))
+    return fm.ImageAnnotations(points=outlines, texts=labels)
+
+
+class CameraTap:
+    """Takes a frame camera's newest picture (its `last_frame` and `last_sightings`) for the recording."""
+
+    lens_m = LENS_HEIGHT_M  # where the lens is on the robot: `camera` is that high above base_link
+
+    def __init__(self, camera: Any, channels: Channels, defer: Callable[..., None], image_s: float) -> None:
+        if not image_s > 0:
+            raise ValueError(f"image_s must be above 0 seconds, got {image_s}")
+        self._camera = camera
+        self._ch = channels
+        self._defer = defer
+        self._image_ns = round(image_s * 1e9)
+        self.next_ns = 0  # log time of the next picture due
+        self._taken: Any = None
+
+    def poll(self, ns: int) -> None:
+        """Take the newest frame if it is new and a picture is due (the caller checks `next_ns`)."""
+        frame = self._camera.last_frame
+        if frame is None or frame is self._taken:
+            return
+        self._taken = frame
+        self.next_ns = ns + self._image_ns
+        self._defer(self._write, ns, frame, list(self._camera.last_sightings))
+
+    def _write(self, ns: int, frame: Any, sightings: list[Any]) -> None:
+        self._ch.camera_image.log(image(ns, frame), log_time=ns)
+        self._ch.camera_annotations.log(annotations(ns, sightings), log_time=ns)
