@@ -122,6 +122,7 @@ class Recorder:
         self._next_picture: float = -math.inf
         self._next_scene: float = -math.inf
         self._next_static: float = -math.inf
+        self._due: float = -math.inf  # the log time from which _on_tick has something to do
         self._statics_due = True
         self._path: list[Any] | None = None
         self._queue: Any = None
@@ -198,7 +199,15 @@ class Recorder:
             out = inner(now, telemetry, detections, requests)
             if self.active:
                 try:
-                    self._on_tick(core, now, bytes(telemetry), detections, requests, out)
+                    messages, ns = out.messages, self._clock()
+                    codes = [str(m.data["code"]) for m in messages if m.action == "order_code"] \
+                        if messages else ()
+                    values = (now, bytes(telemetry), out.command, detections, requests, codes)
+                    self._pending.append((self._write_tick, ns, values))
+                    if ns >= self._due or self._statics_due:
+                        self._on_tick(core, ns)
+                    if len(self._pending) >= self._batch:
+                        self._flush()
                 except Exception as exc:  # recording must never stop the robot: stop recording instead
                     self.stop(f"recording stopped: {exc}")
             return out
@@ -255,13 +264,8 @@ class Recorder:
 
     # -- what is logged --------------------------------------------------------------------------
 
-    def _on_tick(self, core: BrainCore, now: float, telemetry: bytes, detections: Sequence[Detection],
-                 requests: Sequence[Request], out: BrainOutput) -> None:
-        ns = self._clock()
-        messages = out.messages
-        codes = [str(m.data["code"]) for m in messages if m.action == "order_code"] if messages else ()
-        self._pending.append((self._write_tick, ns, (now, telemetry, out.command, detections, requests,
-                                                     codes)))
+    def _on_tick(self, core: BrainCore, ns: int) -> None:
+        """What is due besides the tick itself: the disk checks, the map, the pictures."""
         if self._statics_due or ns >= self._next_check:
             self._housekeeping(ns)
         if ns >= self._next_picture:
@@ -272,10 +276,10 @@ class Recorder:
             self._picture(ns, core.snapshot(), scene)
             if self._truth is not None:
                 self._truth(ns, scene)
-        if self._camera is not None and ns >= self._camera.next_ns:
-            self._camera.poll(ns)
-        if len(self._pending) >= self._batch:
-            self._flush()
+        camera = self._camera
+        if camera is not None and ns >= camera.next_ns:
+            camera.poll(ns)
+        self._due = min(self._next_picture, self._next_check, math.inf if camera is None else camera.next_ns)
 
     def _write_tick(self, ns: int, now: float, telemetry: bytes, command: bytes,
                     detections: Sequence[Detection], requests: Sequence[Request],

@@ -20,6 +20,7 @@ from typing import Protocol
 import foxglove
 
 MB = 1_000_000
+ZSTD_LEVEL = 1  # as small as the default level on a recording's messages, and cheaper to write
 ROTATION = "rotation"  # metadata of a rotating recording's file: its number, 1 for the brain's first
 
 
@@ -44,7 +45,8 @@ def _free(folder: Path) -> int:
 
 
 def _start(path: Path, context: foxglove.Context, metadata: dict[str, dict[str, str]]) -> foxglove.MCAPWriter:
-    writer = foxglove.open_mcap(path, allow_overwrite=True, context=context)
+    options = foxglove.mcap.MCAPWriteOptions(compression_level=ZSTD_LEVEL)
+    writer = foxglove.open_mcap(path, allow_overwrite=True, context=context, writer_options=options)
     for name, values in metadata.items():
         writer.write_metadata(name, values)
     return writer
