@@ -231,8 +231,9 @@ def run_suite(suite: Suite, *, jobs: int = 1, report: Path | None = None,
 
 
 def comparable(merged: Mapping[str, Any]) -> list[dict[str, Any]]:
-    """The merged runs without what depends on the machine (wall and CPU time): equal for any `jobs`."""
-    return [{**{k: v for k, v in run.items() if k != "cpu_s"},
+    """The merged runs without what depends on the machine (wall and CPU time) or on --report: equal
+    for any `jobs`."""
+    return [{**{k: v for k, v in run.items() if k not in ("cpu_s", "report")},
              "summary": {k: v for k, v in run["summary"].items() if k not in WALL_KEYS}}
             for run in merged["runs"]]
 
