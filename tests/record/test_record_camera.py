@@ -10,6 +10,7 @@ import pytest
 from mcap.reader import make_reader
 from record_proto import decoder
 
+from rdbot.cli import main
 from rdbot.record import topics as t
 from rdbot.record.reader import read
 from rdbot.record.recorder import SIM_IMAGE_S, Recorder
@@ -111,3 +112,12 @@ def test_the_camera_hangs_under_the_robot_in_tf(pictured):
 
 def test_a_recording_without_frames_has_no_camera_channels(recorded, tmp_path: Path):
     assert t.CAMERA_IMAGE not in read(recorded.path).topics
+
+
+def test_the_cli_records_pictures_at_the_rate_it_is_given(tmp_path: Path, capsys):
+    path = tmp_path / "run.mcap"
+    main(["scenario", "run", "--camera", "frames", "--orders", "F-032", "--max-sim-s", "8",
+          "--record", str(path), "--record-camera-hz", "1"])
+    assert 7 <= read(path).count(t.CAMERA_IMAGE) <= 9
+    assert main(["scenario", "run", "--record", str(path), "--record-camera-hz", "0"]) == 2
+    assert "--record-camera-hz must be a positive number" in capsys.readouterr().err

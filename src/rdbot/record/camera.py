@@ -61,7 +61,7 @@ class CameraTap:
         self._camera = camera
         self._ch = channels
         self._defer = defer
-        self._image_ns = round(image_s * 1e9)
+        self.image_ns = round(image_s * 1e9)  # the shortest time between two pictures
         self.next_ns = 0  # log time of the next picture due
         self._taken: Any = None
 
@@ -71,7 +71,7 @@ class CameraTap:
         if frame is None or frame is self._taken:
             return
         self._taken = frame
-        self.next_ns = ns + self._image_ns
+        self.next_ns = ns + self.image_ns
         self._defer(self._write, ns, frame, list(self._camera.last_sightings))
 
     def _write(self, ns: int, frame: Any, sightings: list[Any]) -> None:

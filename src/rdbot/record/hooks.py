@@ -7,6 +7,7 @@ and `start` once their brain exists; everything else about recording lives in th
 from __future__ import annotations
 
 import argparse
+import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -31,6 +32,9 @@ def add_options(parser: argparse.ArgumentParser, *, folder: bool = False, live: 
     else:
         parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
                             help="record the run to an MCAP file (Foxglove opens it: docs/recording.md)")
+        parser.add_argument("--record-camera-hz", type=float, default=2.0, metavar="HZ",
+                            help="with --camera frames, record at most HZ pictures a simulated second "
+                            "(default %(default)s)")
     if report:
         parser.add_argument("--report", type=Path, default=None, metavar="DIR",
                             help="write DIR/index.html, one page with the run in pictures (and its summary)")
@@ -57,6 +61,9 @@ def check(args: argparse.Namespace) -> None:
     report: Path | None = getattr(args, "report", None)
     if report is not None and report.exists() and not report.is_dir():
         raise CliError(f"--report {report} is a file: give a folder (it is created if missing)")
+    hz = getattr(args, "record_camera_hz", None)
+    if hz is not None and not (math.isfinite(hz) and hz > 0):
+        raise CliError(f"--record-camera-hz must be a positive number of pictures a second, got {hz}")
     port = getattr(args, "foxglove", None)
     if port is not None and not 0 <= port < 65536:
         raise CliError(f"--foxglove must be a port 0-65535, got {port}")
@@ -90,6 +97,8 @@ def start(recorder: Any, args: argparse.Namespace, say: Callable[[str], None],
     from rdbot.record.sinks import FileSink, RotatingSink
 
     record = record or args.record
+    if getattr(args, "record_camera_hz", None) is not None:
+        recorder.camera_rate(args.record_camera_hz)
     if record is not None:
         folder = hasattr(args, "record_limits")
         sink = RotatingSink(record, limits(args.record_limits)) if folder else FileSink(record)

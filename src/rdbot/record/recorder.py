@@ -161,6 +161,11 @@ class Recorder:
         """A recorder of a real-time brain: log time is the wall clock."""
         return cls(site, simulation=False, clock_ns=time.time_ns, clock_name="wall", **kwargs)
 
+    def camera_rate(self, hz: float) -> None:
+        """Record at most `hz` camera pictures a second of log time (when the camera renders frames)."""
+        if self._camera is not None:
+            self._camera.image_ns = round(1e9 / hz)
+
     # -- where it goes ---------------------------------------------------------------------------
 
     def record_to(self, sink: Sink) -> None:
