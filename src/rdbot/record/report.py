@@ -133,9 +133,10 @@ def index_page(merged: dict[str, Any]) -> str:
         name = html.escape(run["name"])
         link = f'<a href="{html.escape(run["report"])}">{name}</a>' if run.get("report") else name
         verdict = "passed" if run["passed"] else "failed: " + "; ".join(run["failures"])
-        cells = (f"{s['delivered']} delivered, {s['failed']} failed, {s['unfinished']} unfinished",
-                 str(s["collisions"]), f"{s['loc_error_mean_m']:.2f} / {s['loc_error_max_m']:.2f} m",
-                 f"{s['sim_s']:.0f} s")
+        cells = ("-", "-", "-", "-") if s is None else (
+            f"{s['delivered']} delivered, {s['failed']} failed, {s['unfinished']} unfinished",
+            str(s["collisions"]), f"{s['loc_error_mean_m']:.2f} / {s['loc_error_max_m']:.2f} m",
+            f"{s['sim_s']:.0f} s")
         row = f"<td>{link}</td>" + "".join(f"<td>{html.escape(c)}</td>" for c in (verdict, *cells))
         rows.append(f"<tr class=\"{'ok' if run['passed'] else 'bad'}\">{row}</tr>")
     good = merged["failed"] == 0

@@ -211,15 +211,20 @@ def run_suite(suite: Suite, *, jobs: int = 1, report: Path | None = None,
         futures = {pool.submit(run_entry, entry, report and report_folder(report, i, entry)): i
                    for i, entry in enumerate(suite.runs)}
         for future in as_completed(futures):
-            outcome = future.result()
-            if report is not None:
-                page = report_folder(report, futures[future], suite.runs[futures[future]]) / "index.html"
+            entry = suite.runs[futures[future]]
+            try:
+                outcome = future.result()
+            except Exception as exc:  # one run's crash is that run's failure, not the suite's end
+                outcome = {"name": entry.name, "options": entry_data(entry), "passed": False, "summary": None,
+                           "failures": [f"the run stopped with an error: {exc!r}"], "cpu_s": 0.0}
+            if report is not None and outcome["summary"] is not None:
+                page = report_folder(report, futures[future], entry) / "index.html"
                 outcome["report"] = page.relative_to(report).as_posix()
             outcomes[futures[future]] = outcome
             if on_done is not None:
                 on_done(outcome)
     done = [o for o in outcomes if o is not None]
-    sim_s = sum(o["summary"]["sim_s"] for o in done)
+    sim_s = sum(o["summary"]["sim_s"] for o in done if o["summary"] is not None)
     wall_s = time.perf_counter() - wall
     return {
         "suite": suite.name, "jobs": jobs, "runs": done,
@@ -234,7 +239,7 @@ def comparable(merged: Mapping[str, Any]) -> list[dict[str, Any]]:
     """The merged runs without what depends on the machine (wall and CPU time) or on --report: equal
     for any `jobs`."""
     return [{**{k: v for k, v in run.items() if k not in ("cpu_s", "report")},
-             "summary": {k: v for k, v in run["summary"].items() if k not in WALL_KEYS}}
+             "summary": {k: v for k, v in (run["summary"] or {}).items() if k not in WALL_KEYS}}
             for run in merged["runs"]]
 
 
@@ -245,8 +250,10 @@ def format_merged(merged: Mapping[str, Any]) -> str:
         s = run["summary"]
         verdict = "ok  " if run["passed"] else "FAIL"
         why = f"  ({'; '.join(run['failures'])})" if run["failures"] else ""
-        lines.append(f"{verdict} {run['name']:32} {s['delivered']} delivered, {s['failed']} failed, "
-                     f"{s['unfinished']} unfinished, {s['collisions']} collisions, {s['sim_s']:.0f} s{why}")
+        said = "no summary" if s is None else (
+            f"{s['delivered']} delivered, {s['failed']} failed, {s['unfinished']} unfinished, "
+            f"{s['collisions']} collisions, {s['sim_s']:.0f} s")
+        lines.append(f"{verdict} {run['name']:32} {said}{why}")
     lines.append(f"suite {merged['suite']}: {merged['passed']} passed, {merged['failed']} failed; "
                  f"{merged['sim_s'] / 3600:.2f} simulated hours in {merged['wall_s']:.1f} s wall with "
                  f"{merged['jobs']} job(s): {merged['sim_s_per_wall_s']}x real time")

@@ -85,7 +85,7 @@ class _Progress:
         """One run finished."""
         self._count += 1
         self._failed += not outcome["passed"]
-        self._sim_s += outcome["summary"]["sim_s"]
+        self._sim_s += outcome["summary"]["sim_s"] if outcome["summary"] is not None else 0.0
         self._bar.update(self._task, advance=1, hours=self._sim_s / 3600, failed=self._failed)
         if not self._live:
             verdict = "ok" if outcome["passed"] else "FAILED: " + "; ".join(outcome["failures"])
