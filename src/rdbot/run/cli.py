@@ -75,7 +75,6 @@ def _add_camera_mode(parser: argparse.ArgumentParser) -> None:
 def _sim(args: argparse.Namespace) -> int:
     import asyncio
 
-    from rdbot.record.recorder import Recorder
     from rdbot.run.simserve import serve_sim
 
     _check_speed(args.speed)
@@ -89,14 +88,18 @@ def _sim(args: argparse.Namespace) -> int:
     check_record(args)
     tls, camera = check_tls(args.tls), load_camera_file(args.camera_file)
     recorders: list[Any] = []
+    recording = args.record is not None or args.foxglove is not None
 
     def record(sim: Any) -> None:
+        from rdbot.record.recorder import Recorder
+
         recorders.append(start_recording(Recorder.for_simulation(sim), args, say))
 
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
                               people=args.people, demo_orders=demo, exposure=exposure, on_ready=say,
-                              started=record, tls=tls, camera=camera, camera_frames=args.camera == "frames"))
+                              started=record if recording else None, tls=tls, camera=camera,
+                              camera_frames=args.camera == "frames"))
     except OSError as exc:
         raise CliError(f"cannot serve on {args.host}:{args.port}: {exc.strerror or exc}") from None
     finally:
@@ -477,7 +480,7 @@ def _check_counts(args: argparse.Namespace, *names: str) -> None:
 def _base(args: argparse.Namespace) -> int:
     from rdbot.base.simavr import FirmwareError
     from rdbot.protocol import LinkError
-    from rdbot.run.realtime import run_virtual_base
+    from rdbot.run.virtual_base import run_virtual_base
 
     _check_speed(args.speed)
     _check_counts(args, "people", "seed")

@@ -69,31 +69,22 @@ class Simulation:
         store_path: str | Path,
         options: SimOptions | None = None,
         world_path: Path | None = None,
+        *,
+        build_world: bool = True,
     ) -> None:
         """`world_path`, when given, is where the world is saved once a simulated second; a world
         saved there before is restored (robot pose, tray, battery, people's seed) and the brain
-        resumes from the store's pose rather than the kitchen's (`rdbot sim` after a restart)."""
+        resumes from the store's pose rather than the kitchen's (`rdbot sim` after a restart).
+
+        With `build_world=False` the world (its distance field, its compiled kernels) is built by
+        `build_world()` or the first step, not here: `rdbot sim` serves its dashboard first."""
         self.site = site
         self.options = opts = options or SimOptions()
         self.now = 0.0
         home = site.markers[site.kitchen_marker].pose
-        floor = Floor(site.walls(), site.meters_per_pixel, opts.obstacles)
-        params = opts.world or WorldParams()
-        saved = SavedWorld.load(world_path) if world_path is not None else None
-        battery_pct = saved.battery_pct if saved is not None else opts.battery_pct
-        if battery_pct is not None:
-            params = replace(params, battery=replace(params.battery, start_pct=battery_pct))
+        self._saved = saved = SavedWorld.load(world_path) if world_path is not None else None
         self.seed = saved.seed if saved is not None else opts.seed
-        start = Pose(saved.x, saved.y, saved.theta) if saved is not None else home
-        if opts.camera_frames:
-            camera = replace(params.camera, frames=True, marker_side_m=site.marker_side_m)
-            params = replace(params, camera=camera)
-        self.world = World(
-            floor, start, markers=site.markers.values(), params=params, seed=self.seed, people=opts.people,
-            dock=home,
-        )
-        if saved is not None and saved.tray:
-            self.world.load_tray()
+        self._start = Pose(saved.x, saved.y, saved.theta) if saved is not None else home
         self._world_path = world_path
         self._next_world_save = 0.0
         self.base: BaseController | SimavrBase = (
@@ -108,15 +99,39 @@ class Simulation:
         self._next_brain = 0.0
         self.brain_restarts = 0
         self.messages: deque[tuple[float, Message]] = deque(maxlen=100_000)  # the newest, for tests
-        rng = np.random.default_rng(np.random.SeedSequence(self.seed).spawn(2)[1])
         self.people: People | None = None
+        self._hands: Callable[[float], None] | None = None
+        self.service.subscribe(self._hear)
+        if build_world:
+            self.build_world()
+
+    def build_world(self) -> None:
+        """Build the world, the people and the ward's hands, if not yet done (`build_world=False`)."""
+        if self._hands is not None:
+            return
+        site, opts, saved = self.site, self.options, self._saved
+        home = site.markers[site.kitchen_marker].pose
+        params = opts.world or WorldParams()
+        battery_pct = saved.battery_pct if saved is not None else opts.battery_pct
+        if battery_pct is not None:
+            params = replace(params, battery=replace(params.battery, start_pct=battery_pct))
+        if opts.camera_frames:
+            camera = replace(params.camera, frames=True, marker_side_m=site.marker_side_m)
+            params = replace(params, camera=camera)
+        floor = Floor(site.walls(), site.meters_per_pixel, opts.obstacles)
+        self.world = World(
+            floor, self._start, markers=site.markers.values(), params=params, seed=self.seed,
+            people=opts.people, dock=home,
+        )
+        if saved is not None and saved.tray:
+            self.world.load_tray()
+        rng = np.random.default_rng(np.random.SeedSequence(self.seed).spawn(2)[1])
         if opts.scripted:
             self.people = People(self.world, self._pending.append, rng, opts.orders, delays=opts.delays)
-            self._hands: Callable[[float], None] = self.people.watch
+            self._hands = self.people.watch
         else:
             hands = WardHands(self.world, home)
             self._hands = lambda _now: hands.step()
-        self.service.subscribe(self._hear)
 
     def _brain(self, start: Pose | None) -> BrainService:
         store = self.store
@@ -148,6 +163,7 @@ class Simulation:
         stopped reader leaves unread), as are the camera's detections. Requests wait for the new
         brain, as a dashboard retries.
         """
+        self.build_world()
         end = self.now + seconds
         while self.now < end:
             self._step_world()
@@ -163,7 +179,9 @@ class Simulation:
     # -- running ---------------------------------------------------------------------------------
 
     def step(self) -> None:
-        """Advance everything by one step."""
+        """Advance everything by one step (the first one builds the world if it was not)."""
+        if self._hands is None:
+            self.build_world()
         self._step_world()
         telemetry = self.brain_link.read()
         detections = self.world.take_detections()
@@ -176,7 +194,7 @@ class Simulation:
         """The base, the world and the ward's hands, one step on; the world saved once a second."""
         step_base(self.base, self.world, self.base_link, self.options.step_s)
         self.now = self.world.now
-        self._hands(self.now)
+        self._hands(self.now)  # type: ignore[misc]  # built by build_world() before any step
         if self._world_path is not None and self.now >= self._next_world_save:
             self._next_world_save = self.now + _WORLD_SAVE_S
             self.saved_world().save(self._world_path)
@@ -212,11 +230,12 @@ class Simulation:
         return str(self.service.core.snapshot()["state"])
 
     def truth(self) -> dict[str, Any]:
-        """Ground truth for the dashboard: the true pose and the people."""
-        pose = self.world.truth
+        """Ground truth for the dashboard: the true pose and the people (none before the world is built)."""
+        built = self._hands is not None
+        pose = self.world.truth if built else self._start
         return {
             "truth": {"x": pose.x, "y": pose.y, "angle": math.degrees(pose.theta)},
-            "people": [{"x": p.x, "y": p.y} for p in self.world.people],
+            "people": [{"x": p.x, "y": p.y} for p in self.world.people] if built else [],
         }
 
     def localisation_error(self) -> float:

@@ -1,50 +1,34 @@
-"""The real-time shells: the brain on a serial port (with its web app), and a virtual base on another.
+"""The brain's real-time shell: the brain on a serial port, with its web app, in one asyncio loop.
 
 `serve_brain` runs the BrainCore in an asyncio loop: telemetry is handled the moment its bytes are
 readable (no polling latency), a timer ticks the core between packets so commands keep flowing,
 and the dashboard's web app is served from the same loop. Each tick beats the supervisor's
 heartbeat: a loop that hangs is a panic reset (rdbot.run.supervisor).
 
-`run_virtual_base` is the Arduino's role played by the simulator: the base controller and the
-simulated robot in real time (or `speed` times faster) on a serial device, the phone camera
-posting its detections to the brain's `GET /aruco` as the real phone does, and the ward's hands
-putting trays on at the kitchen and taking them out at the room.
+(`rdbot.run.virtual_base` is the other end of the line: the simulated robot, for `rdbot base`.)
 """
 
 from __future__ import annotations
 
 import asyncio
 import gc
-import json
-import math
 import os
-import queue
 import sys
-import threading
 import time
-import urllib.parse
-import urllib.request
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from rdbot.base.controller import BaseConfig, BaseController
-from rdbot.base.hal import Controller, run_once
-from rdbot.base.simavr import SimavrBase
 from rdbot.brain.core import BrainCore
-from rdbot.geometry import Detection
 from rdbot.protocol import LinkError, SerialLink
-from rdbot.run.actors import WardHands
 from rdbot.run.gpio_keypad import key_request
 from rdbot.run.service import BrainService
 from rdbot.run.supervisor import Heartbeat
-from rdbot.sim.floor import Floor
-from rdbot.sim.hardware import sim_hardware
-from rdbot.sim.world import World
 from rdbot.sites import Site
 from rdbot.store import Store
 from rdbot.vision.camera import CameraModel
 from rdbot.web.certs import tls_config
+from rdbot.web.ready import until_serving
 from rdbot.web.serving import LOCAL, Exposure, server_config
 
 
@@ -215,14 +199,14 @@ async def serve_brain(
     pad = keypad(lambda key: loop.call_soon_threadsafe(submit_key, key)) if keypad is not None else None
     if pad is not None:
         pad.start()
+    warming: asyncio.Task[None] | None = None
     try:
-        while not server.started and not any(t.done() for t in tasks):
-            await asyncio.sleep(0.05)
-        if server.started:
-            bound = server.servers[0].sockets[0].getsockname()[1] if server.servers else port
+        bound = await until_serving(server, tasks, https=tls is not None)
+        if bound is not None:
             scheme = "https" if tls else "http"
             on_ready(f"brain ready (pid {os.getpid()}): dashboard on {scheme}://{host}:{bound}/, "
                      f"base on {line.name}")
+            warming = asyncio.create_task(_warm_up(log))
         done, _ = await asyncio.wait(tasks, return_when=asyncio.FIRST_COMPLETED)
         for task in done:
             task.result()  # a broken tick or server raises here
@@ -231,90 +215,16 @@ async def serve_brain(
     finally:
         if pad is not None:
             pad.close()
-        for task in tasks:
+        for task in (*tasks, warming) if warming is not None else tasks:
             task.cancel()
         line.close()
         store.close()
 
 
-class CameraUplink:
-    """Posts detections to the brain's GET /aruco from a background thread, as the phone does."""
+async def _warm_up(log: Callable[[str], None]) -> None:
+    """On a first start (numba's cache cold), compile the planner and the localiser in the background."""
+    from rdbot.run.warmup import BRAIN_KERNELS, compiled, first_start_line, run_warm_up
 
-    def __init__(self, url: str, token: str | None) -> None:
-        self._url = url
-        self._token = token
-        self._queue: queue.Queue[Detection] = queue.Queue(maxsize=100)
-        self.sent = 0
-        self.failed = 0
-        threading.Thread(target=self._run, name="camera-uplink", daemon=True).start()
-
-    def send(self, detection: Detection) -> None:
-        """Queue one detection (dropped if the brain is far behind)."""
-        try:
-            self._queue.put_nowait(detection)
-        except queue.Full:
-            self.failed += 1
-
-    def _run(self) -> None:
-        while True:
-            d = self._queue.get()
-            params = {"id": d.marker_id}
-            if d.range_m is not None and d.bearing is not None:
-                params |= {"range": round(d.range_m, 4), "bearing": round(math.degrees(d.bearing), 3)}
-                if d.yaw is not None:
-                    params["yaw"] = round(math.degrees(d.yaw), 3)
-            if self._token:
-                params["token"] = self._token
-            try:
-                with urllib.request.urlopen(f"{self._url}?{urllib.parse.urlencode(params)}", timeout=2) as r:
-                    json.loads(r.read() or b"{}")
-                self.sent += 1
-            except (OSError, ValueError):
-                self.failed += 1
-
-
-def run_virtual_base(
-    site: Site,
-    link: SerialLink,
-    *,
-    camera_url: str | None,
-    camera_token: str | None = None,
-    seed: int = 0,
-    people: int = 0,
-    speed: float = 1.0,
-    step_s: float = 0.005,
-    duration_s: float | None = None,
-    firmware: Path | None = None,
-    on_ready: Callable[[str], None] = print,
-) -> World:
-    """Drive the simulated robot with the base on `link`, paced to the wall clock.
-
-    The base is the Python base controller, or with `firmware` (an AVR ELF) that firmware running
-    in simavr (`rdbot.base.simavr.SimavrBase`), its own clock paced like the world's.
-    """
-    home = site.markers[site.kitchen_marker].pose
-    world = World(Floor(site.walls(), site.meters_per_pixel), home, markers=site.markers.values(),
-                  seed=seed, people=people)
-    base: Controller = (BaseController(BaseConfig.from_settings(site.base_settings)) if firmware is None
-                        else SimavrBase(firmware))
-    hardware = sim_hardware(world)
-    hands = WardHands(world, home)
-    camera = CameraUplink(camera_url, camera_token) if camera_url else None
-    which = "" if firmware is None else f", firmware {firmware} in simavr"
-    on_ready(f"virtual base ready on {link.name} (seed {seed}, {people} people, speed {speed}x{which})")
-    start = time.monotonic()
-    try:
-        while duration_s is None or world.now < duration_s:
-            target = (time.monotonic() - start) * speed
-            while world.now < target:
-                run_once(base, hardware, link, world.now)
-                world.step(step_s)
-                hands.step()
-                for detection in world.take_detections():
-                    if camera is not None:
-                        camera.send(detection)
-            time.sleep(max(0.0, start + world.now / speed - time.monotonic()))  # until the next step is due
-    finally:
-        if isinstance(base, SimavrBase):
-            base.close()
-    return world
+    if not await asyncio.to_thread(compiled, BRAIN_KERNELS):
+        log(first_start_line("the planner and the localiser"))
+        await run_warm_up()

@@ -13,6 +13,7 @@ from rdbot.sites import Site
 from rdbot.vision.camera import CameraModel
 from rdbot.web.accounts import DEMO_STAFF, Accounts, default_pin, open_accounts
 from rdbot.web.certs import tls_config
+from rdbot.web.ready import until_serving
 from rdbot.web.serving import LOCAL, Exposure, server_config
 
 SIM_STORE = "sim.sqlite"
@@ -75,25 +76,37 @@ async def serve_sim(
     data_dir.mkdir(parents=True, exist_ok=True)
     options = SimOptions(seed=seed, people=people, orders=demo_orders, scripted=bool(demo_orders),
                          delays=Delays(), camera_frames=camera_frames)
-    sim = Simulation(site, data_dir / SIM_STORE, options, world_path=data_dir / SIM_WORLD)
+    sim = Simulation(site, data_dir / SIM_STORE, options, world_path=data_dir / SIM_WORLD, build_world=False)
     accounts = open_accounts(data_dir, site.rooms)
     exposure = exposure.with_certificate(tls)
     app = create_app(sim.service, accounts, allowed_hosts=exposure.hosts(host), camera=camera)
     server = uvicorn.Server(server_config(app, host, port, exposure, **tls_config(tls)))
-    if started is not None:
-        started(sim)
     serving = asyncio.create_task(server.serve())
-    while not server.started and not serving.done():
-        await asyncio.sleep(0.05)
-    stepping = asyncio.create_task(pace(sim, speed))
-    if server.started:
-        bound = server.servers[0].sockets[0].getsockname()[1] if server.servers else port
-        on_ready(banner(site.name, host, bound, accounts, speed, demo_orders, https=tls is not None))
+    stepping: asyncio.Task[None] | None = None
     try:
+        bound = await until_serving(server, [serving], https=tls is not None)
+        if bound is not None:
+            on_ready(banner(site.name, host, bound, accounts, speed, demo_orders, https=tls is not None))
+            stepping = asyncio.create_task(_run_world(sim, speed, started, on_ready))
         await serving
     finally:
-        stepping.cancel()
+        if stepping is not None:
+            stepping.cancel()
         sim.close()
+
+
+async def _run_world(sim: Simulation, speed: float, started: Callable[[Simulation], None] | None,
+                     say: Callable[[str], None]) -> None:
+    """Build the world (first compiling the simulator, on a first start) off the loop, then pace it."""
+    from rdbot.run.warmup import SIM_KERNELS, compiled, first_start_line, run_warm_up
+
+    if not await asyncio.to_thread(compiled, SIM_KERNELS):
+        say(first_start_line("the simulator"))
+        await run_warm_up()
+    await asyncio.to_thread(sim.build_world)
+    if started is not None:
+        started(sim)
+    await pace(sim, speed)
 
 
 def banner(

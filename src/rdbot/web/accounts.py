@@ -64,6 +64,15 @@ def _scrypt(secret: str, salt: bytes, params: ScryptParams) -> bytes:
     )
 
 
+def _unmatchable(params: ScryptParams) -> dict[str, Any]:
+    """A record no secret matches, checked at the cost of a real one (for unknown users and rooms).
+
+    Random bytes stand for its hash: nothing needs to be hashed to make it (an open costs no scrypt).
+    """
+    return {"salt": secrets.token_hex(16), "hash": secrets.token_hex(32),
+            "n": params.n, "r": params.r, "p": params.p}
+
+
 def _matches(secret: str, record: Mapping[str, Any]) -> bool:
     params = ScryptParams(int(record["n"]), int(record["r"]), int(record["p"]))
     digest = _scrypt(secret, bytes.fromhex(record["salt"]), params)
@@ -84,7 +93,7 @@ class Accounts:
         self._pins: dict[str, dict[str, Any]] = {k: dict(v) for k, v in data.get("pins", {}).items()}
         self._camera: dict[str, Any] | None = data.get("camera")
         self._rooms = tuple(rooms)
-        self._dummy = _hash(secrets.token_urlsafe(16), params)
+        self._dummy = _unmatchable(params)
         self._changed = not path.exists()
         for room in self._rooms:
             if room not in self._pins:

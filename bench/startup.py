@@ -1,0 +1,246 @@
+"""Start-up benchmark: `rdbot sim` and `rdbot brain` to a served dashboard, cold and warm; the brain's RSS.
+
+Run: python bench/startup.py [--runs 3] [--baseline /work/baseline-2179e89] [--only sim|brain].
+Each start is a real process (`python -m rdbot ...` of the tree under test, PYTHONPATH=TREE/src),
+timed in wall seconds from its launch to the first `200` from `GET /health`, and to the moment it
+printed its dashboard URL. "cold" gives it an empty numba cache (NUMBA_CACHE_DIR pointing at a new
+folder; Python's own .pyc files are kept), "warm" gives it the folder the cold run filled. The
+brain is `rdbot brain --virtual-base` on one end of a null modem (with its supervisor, as a user
+runs it); once it serves, `rdbot base` is started on the other end, the brain worker's resident
+memory (VmRSS, and VmHWM: its peak) is read idle (telemetry flowing, 5 s) and while driving (an
+order sent, the robot on its way to the kitchen, 8 s). With `--baseline TREE` the same is measured
+for that tree in the same run, interleaved, and the warm ratio printed. Times are wall time and
+feel the machine's load: compare ratios within one run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import re
+import socket
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+import urllib.error
+import urllib.parse
+import urllib.request
+from dataclasses import dataclass, field
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent.parent
+STAFF = {"user": "infirmier", "pass": "soins123"}
+URL = re.compile(r"https?://127\.0\.0\.1:\d+/")
+LIMIT_S = 180.0
+
+
+@dataclass
+class Start:
+    """One start: seconds to a served /health and to the printed URL (None: never printed)."""
+
+    served_s: float
+    url_s: float | None
+    rss_mb: dict[str, float] = field(default_factory=dict)
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return probe.getsockname()[1]
+
+
+def _get(url: str, token: str | None = None, body: dict | None = None, form: dict | None = None) -> dict:
+    headers = {"Authorization": f"Bearer {token}"} if token else {}
+    data = None
+    if form is not None:
+        data = urllib.parse.urlencode(form).encode()
+        headers["Content-Type"] = "application/x-www-form-urlencoded"
+    if body is not None:
+        data, headers["Content-Type"] = json.dumps(body).encode(), "application/json"
+    with urllib.request.urlopen(urllib.request.Request(url, data=data, headers=headers), timeout=5) as answer:
+        return json.loads(answer.read())
+
+
+def _env(tree: Path, cache: Path) -> dict[str, str]:
+    return {**os.environ, "PYTHONPATH": str(tree / "src"), "NUMBA_CACHE_DIR": str(cache)}
+
+
+def _time_start(proc: subprocess.Popen, port: int, out: Path, began: float) -> Start:
+    """Poll /health and the process's output until it serves; the two times from `began`."""
+    url_s = None
+    deadline = began + LIMIT_S
+    while time.monotonic() < deadline:
+        if url_s is None and URL.search(out.read_text()):
+            url_s = time.monotonic() - began
+        try:
+            _get(f"http://127.0.0.1:{port}/health")
+            served = time.monotonic() - began
+            while url_s is None and time.monotonic() < began + served + 10 and proc.poll() is None:
+                if URL.search(out.read_text()):
+                    url_s = time.monotonic() - began  # printed after it served (or between two looks)
+                time.sleep(0.02)
+            return Start(served, url_s)
+        except (urllib.error.URLError, ConnectionError, TimeoutError, OSError):
+            pass
+        if proc.poll() is not None:
+            raise RuntimeError(f"exited with {proc.returncode}:\n{out.read_text()[-2000:]}")
+        time.sleep(0.02)
+    raise RuntimeError(f"no /health within {LIMIT_S:.0f} s:\n{out.read_text()[-2000:]}")
+
+
+def _stop(*procs: subprocess.Popen) -> None:
+    for proc in procs:
+        proc.terminate()
+    for proc in procs:
+        try:
+            proc.wait(timeout=15)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+
+
+def _memory(pid: int) -> tuple[float, float]:
+    """VmRSS and VmHWM of `pid` in MB."""
+    lines = Path(f"/proc/{pid}/status").read_text().splitlines()
+    fields = dict(line.split(":", 1) for line in lines if ":" in line)
+    return int(fields["VmRSS"].split()[0]) / 1024, int(fields["VmHWM"].split()[0]) / 1024
+
+
+def start_sim(tree: Path, cache: Path, work: Path, data: Path) -> Start:
+    """`rdbot sim` on a free port and the data folder `data`, until /health answers; then stopped."""
+    port, out = _free_port(), work / "sim.out"
+    began = time.monotonic()
+    proc = subprocess.Popen([sys.executable, "-m", "rdbot", "sim", "--port", str(port), "--data", str(data)],
+                            stdout=out.open("w"), stderr=subprocess.STDOUT, env=_env(tree, cache))
+    try:
+        start = _time_start(proc, port, out, began)
+        start.rss_mb["served"] = _memory(proc.pid)[0]
+        return start
+    finally:
+        _stop(proc)
+
+
+def _worker(brain_out: Path) -> int:
+    pids = re.findall(r"brain ready \(pid (\d+)\)", brain_out.read_text())
+    if not pids:
+        raise RuntimeError(f"no worker announced itself:\n{brain_out.read_text()[-2000:]}")
+    return int(pids[0])
+
+
+def start_brain(tree: Path, cache: Path, work: Path, data: Path, token: str, *, memory: bool) -> Start:
+    """`rdbot brain` on a null modem until /health answers; with `memory`, then the base, idle and driving."""
+    from rdbot.run.nullmodem import NullModem
+
+    port, out = _free_port(), work / "brain.out"
+    env = _env(tree, cache)
+    with NullModem() as cable:
+        a, b = cable.paths
+        began = time.monotonic()
+        brain = subprocess.Popen([sys.executable, "-m", "rdbot", "brain", "--serial", a, "--port", str(port),
+                                  "--data", str(data), "--virtual-base"],
+                                 stdout=out.open("w"), stderr=subprocess.STDOUT, env=env)
+        procs = [brain]
+        try:
+            start = _time_start(brain, port, out, began)
+            if memory:
+                _drive(start, tree, env, port, b, token, work, out, procs)
+            return start
+        finally:
+            _stop(*reversed(procs))
+
+
+def _drive(start: Start, tree: Path, env: dict[str, str], port: int, serial: str, token: str, work: Path,
+           brain_out: Path, procs: list[subprocess.Popen]) -> None:
+    """Start the base, read the worker's RSS idle, order a delivery, read it again while it drives."""
+    url = f"http://127.0.0.1:{port}"
+    time.sleep(0.5)  # the worker prints its line just after it serves
+    pid = _worker(brain_out)
+    start.rss_mb["served"] = _memory(pid)[0]
+    base = [sys.executable, "-m", "rdbot", "base", "--serial", serial, "--brain-url", url,
+            "--camera-token", token]
+    log = (work / "base.out").open("w")
+    procs.append(subprocess.Popen(base, stdout=log, stderr=subprocess.STDOUT, env=env))
+    time.sleep(5.0)
+    start.rss_mb["idle"] = _memory(pid)[0]
+    staff = _get(f"{url}/auth?role=staff", form=STAFF)["token"]
+    answer = _get(f"{url}/orders", staff, body={"room": "F-032", "id": "bench-1"})
+    assert answer["ok"], answer
+    time.sleep(8.0)
+    state = _get(f"{url}/status", staff)["state"]
+    start.rss_mb["driving"], start.rss_mb["peak"] = _memory(pid)
+    start.rss_mb[f"state {state}"] = 0.0
+
+
+def measure(tree: Path, what: str, *, memory: bool) -> tuple[Start, Start]:
+    """A first start of `what` ("sim" or "brain") from `tree` (an empty numba cache, a new data folder),
+    then a second one (the cache and the folder the first one left): cold and warm."""
+    with tempfile.TemporaryDirectory(prefix="rdbot-startup-") as tmp:
+        cache, data = Path(tmp) / "numba", Path(tmp) / "data"
+        cache.mkdir()
+        token = ""
+        if what == "brain":  # the base's camera token, drawn as docs/running.md says, before the first start
+            users = [sys.executable, "-m", "rdbot", "users", "--data", str(data), "camera-token"]
+            token = subprocess.run(users, capture_output=True, text=True, check=True,
+                                   env=_env(tree, Path(tmp) / "unused")).stdout.split()[-1]
+        runs = []
+        for index in range(2):
+            work = Path(tmp) / f"run{index}"
+            work.mkdir()
+            runs.append(start_sim(tree, cache, work, data) if what == "sim"
+                        else start_brain(tree, cache, work, data, token, memory=memory and index == 1))
+        return runs[0], runs[1]
+
+
+def _row(name: str, starts: list[Start]) -> str:
+    served = [s.served_s for s in starts]
+    early = [s.served_s - s.url_s for s in starts if s.url_s is not None]
+    printed = f"URL printed {statistics.median(early):+5.2f} s before serving" if early else "no URL printed"
+    runs = ", ".join(f"{x:.2f}" for x in served)
+    return f"  {name:<28} {statistics.median(served):6.2f} s  (runs {runs}); {printed}"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--runs", type=int, default=3, help="cold+warm pairs each (default 3)")
+    parser.add_argument("--baseline", type=Path, default=None, metavar="TREE",
+                        help="also measure this source tree (a checkout of the old commit) in the same run")
+    parser.add_argument("--only", choices=("sim", "brain"), default=None, help="measure one command")
+    args = parser.parse_args()
+    trees = {"this tree": HERE} | ({"baseline": args.baseline.resolve()} if args.baseline else {})
+    commands = [args.only] if args.only else ["sim", "brain"]
+    results: dict[tuple[str, str, str], list[Start]] = {}
+    for index in range(args.runs):
+        for what in commands:
+            for name, tree in trees.items():
+                cold, warm = measure(tree, what, memory=what == "brain" and index == 0)
+                results.setdefault((name, what, "cold"), []).append(cold)
+                results.setdefault((name, what, "warm"), []).append(warm)
+                print(f"run {index + 1}: {name} {what}: cold {cold.served_s:.2f} s, "
+                      f"warm {warm.served_s:.2f} s", file=sys.stderr, flush=True)
+    load = os.getloadavg()[0]
+    print(f"start to a served /health (wall seconds, median of {args.runs}; load average {load:.1f})")
+    for (name, what, temp), starts in results.items():
+        print(_row(f"{name}: rdbot {what} {temp}", starts))
+    for what in commands:
+        for name in trees:
+            cold = statistics.median(s.served_s for s in results[(name, what, "cold")])
+            warm = statistics.median(s.served_s for s in results[(name, what, "warm")])
+            print(f"  {name}: rdbot {what} cold / warm = {cold / warm:.2f}")
+        if args.baseline:
+            ours = statistics.median(s.served_s for s in results[("this tree", what, "warm")])
+            theirs = statistics.median(s.served_s for s in results[("baseline", what, "warm")])
+            print(f"  rdbot {what} warm: baseline / this tree = {theirs / ours:.2f}x sooner")
+    print("resident memory (MB)")
+    for (name, what, temp), starts in results.items():
+        for start in starts:
+            if start.rss_mb:
+                shown = ", ".join(f"{k} {v:.0f}" if v else k for k, v in start.rss_mb.items())
+                print(f"  {name}: rdbot {what} ({temp}): {shown}")
+                break
+
+
+if __name__ == "__main__":
+    main()
