@@ -22,6 +22,8 @@ import numpy as np
 
 from rdbot.protocol import Action, CheckedTelemetry, Command, Decoder, Event, Form, ProtocolError, Telemetry
 from rdbot.protocol.damage import accepted, damage
+from rdbot.protocol.packets import CRC8_TABLE, TELEMETRY_SIZE
+from rdbot.unchecked import unchecked
 
 LINE_RATE = 115200 / 10 / 12  # telemetry packets per second the UART can carry
 CHUNK = 65536
@@ -70,6 +72,44 @@ def _naive_decode(data: bytes) -> int:
                 index -= 11
             buf.clear()
     return count
+
+
+_NEW_TELEMETRY = unchecked(Telemetry)
+_EVENTS = tuple(Event)
+_FIELDS = struct.Struct("<xBBBBhBBbBx")
+
+
+def _table_decode(data: bytes) -> int:
+    """Per byte with a table CRC: wait for 0xBB, fold each byte into the CRC as it comes, and at 12
+    bytes check CRC and fields and build the packet (the unchecked constructor ours uses); on a
+    failure rescan after that header. The plain fast decoder: the peer of issue 17's 4x target."""
+    table, new, events, unpack = CRC8_TABLE, _NEW_TELEMETRY, _EVENTS, _FIELDS.unpack_from
+    packets: list[Telemetry] = []
+    index, end, size = 0, len(data), TELEMETRY_SIZE
+    start, crc = -1, 0
+    while index < end:
+        byte = data[index]
+        index += 1
+        if start < 0:
+            if byte == 0xBB:
+                start, crc = index - 1, table[byte]
+            continue
+        crc = table[crc ^ byte]
+        if index - start == size:
+            left, right, front, back, imu, button, event, delta, battery = unpack(data, start)
+            if crc == 0 and button <= 1 and event <= 2 and (battery <= 100 or battery == 255):
+                packets.append(new(left, right, front, back, imu, button, events[event], delta, battery))
+            else:
+                index = start + 1
+            start = -1
+    return len(packets)
+
+
+def _columns(data: bytes) -> list[list]:
+    """The fields of clean telemetry, split into columns (the event as its enum), ready to build."""
+    columns = [list(c) for c in zip(*_FIELDS.iter_unpack(data), strict=True)]
+    columns[6] = [_EVENTS[e] for e in columns[6]]
+    return columns
 
 
 def _struct_upper_bound(data: bytes) -> int:
@@ -136,9 +176,13 @@ def main() -> None:
     measure("decode  ours, clean, 12-byte chunks", lambda: _ours(12)(clean))
     measure("decode  ours, 10 % garbage, 64 KiB chunks", lambda: _ours(CHUNK)(dirty))
     measure("decode  ours, 10 % garbage, 12-byte chunks", lambda: _ours(12)(dirty))
+    measure("decode  peer: per byte, table CRC, clean", lambda: _table_decode(clean))
+    measure("decode  peer: per byte, table CRC, 10 % garbage", lambda: _table_decode(dirty))
     measure("decode  peer: naive state machine, clean", lambda: _naive_decode(clean_few))
     measure("decode  peer: naive state machine, 10 % garbage", lambda: _naive_decode(dirty_few))
     measure("decode  peer: struct.iter_unpack, clean (bound)", lambda: _struct_upper_bound(clean))
+    columns = _columns(clean)  # building the packets alone: what any decoder returning them must spend
+    measure("bound: only building the packets (clean)", lambda: len(list(map(_NEW_TELEMETRY, *columns))))
 
     ours = {row[0]: row[1] for row in rows}["decode  ours, clean, 64 KiB chunks"]
     print(f"rdbot.protocol wire benchmark: {args.packets:,} telemetry packets, best of {args.repeats}")

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Generic, TypeVar
+from typing import Any, Generic, TypeVar
 
 from rdbot.protocol._fast import FRAMES, Frame, Reject
 from rdbot.protocol.packets import Command, Form, Telemetry
 
 P = TypeVar("P", Command, Telemetry)
 _RUN = 256  # candidates checked per run of back-to-back headers
+_BULK_BYTES = 512  # a buffer this long or longer is scanned by the bulk path (`_bulk`), with numpy
 
 
 @dataclass(frozen=True, slots=True)
@@ -139,6 +140,10 @@ class Decoder(Generic[P]):
             chunk = bytes(memoryview(chunk))
         buf = self._pending + chunk if self._pending else chunk
         self._bytes += len(chunk)
+        if len(buf) >= _BULK_BYTES:
+            found = _bulk().scan(buf, self._frames)
+            if found is not None:
+                return self._took(buf, found, offsets)
         end = len(buf)
         find, by_header = buf.find, self._by_header
         # The next offset of each header at or after `pos` (end: none left), found again once passed.
@@ -192,3 +197,24 @@ class Decoder(Generic[P]):
         self._offset += pos
         self._pending = buf[pos:]
         return packets
+
+    def _took(self, buf: bytes, found: Any, offsets: list[int] | None) -> list[P]:
+        """Account for what the bulk path found in `buf` (a `_bulk.Scan`), as the loop does."""
+        if offsets is not None:
+            offsets.extend(self._offset + start for start in found.starts)
+        for reason, count in found.rejects.items():
+            self._rejects[reason] += count
+        if found.last is not None:
+            self._form = found.last
+        self._packets += len(found.packets)
+        self._dropped += found.dropped
+        self._offset += found.pos
+        self._pending = buf[found.pos:]
+        return found.packets
+
+
+def _bulk() -> Any:
+    """The bulk path's module, imported on the first large chunk (it needs numpy; a live line never does)."""
+    from rdbot.protocol import _bulk
+
+    return _bulk
