@@ -68,7 +68,8 @@ def _crc(rows: np.ndarray) -> np.ndarray:
 
 
 def _telemetry_codes(rows: np.ndarray) -> np.ndarray:
-    bad_fields = (rows[:, 7] > 1) | (rows[:, 8] > 2) | ((rows[:, 10] > 100) & (rows[:, 10] != BATTERY_UNKNOWN))
+    button, event, battery = rows[:, 7], rows[:, 8], rows[:, 10]
+    bad_fields = (button > 1) | (event > 2) | ((battery > 100) & (battery != BATTERY_UNKNOWN))
     return np.where(_crc(rows) != 0, _CRC, np.where(bad_fields, _FIELD, _OK))
 
 

@@ -10,7 +10,6 @@ import io
 import warnings
 
 import numpy as np
-from PIL import Image
 
 MAX_BYTES = 5 * 1024 * 1024
 MAX_SIDE_PX = 4096
@@ -42,6 +41,8 @@ def decode_frame(body: bytes, kind: str) -> np.ndarray:
         raise FrameError(413, f"the frame is {len(body) / 2**20:.1f} MB: at most {MAX_BYTES // 2**20} MB")
     if not body.startswith(_MAGIC[kind]):
         raise FrameError(400, f"the body is not a {kind} image (it does not start as one)")
+    from PIL import Image  # on the first frame: a brain no phone sends frames to never loads it
+
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("error", Image.DecompressionBombWarning)
@@ -60,6 +61,8 @@ def decode_frame(body: bytes, kind: str) -> np.ndarray:
 
 def encode_frame(image: np.ndarray, kind: str = "JPEG", quality: int = 85) -> bytes:
     """A grey or BGR image as JPEG or PNG bytes (what the phone page and `rdbot camera` send)."""
+    from PIL import Image
+
     rgb = image if image.ndim == 2 else image[:, :, ::-1]
     out = io.BytesIO()
     Image.fromarray(np.ascontiguousarray(rgb)).save(out, format=kind, quality=quality)

@@ -7,10 +7,12 @@ the site's registry are reported (as `unknown`) and ignored.
 from __future__ import annotations
 
 from collections.abc import Collection, Iterable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from rdbot.geometry import Detection
-from rdbot.vision.aruco import MarkerSighting
+
+if TYPE_CHECKING:  # OpenCV loads with the detector, not with the web app that imports this
+    from rdbot.vision.aruco import MarkerSighting
 
 
 def to_detection(sighting: MarkerSighting) -> Detection:

@@ -19,8 +19,7 @@ from fastapi import Request as HttpRequest
 from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import FileResponse, JSONResponse
 
-from rdbot.vision import CameraModel, detect
-from rdbot.vision.camera import CameraError
+from rdbot.vision.camera import CameraError, CameraModel
 from rdbot.vision.frames import MAX_BYTES, FrameError, decode_frame, media_kind
 from rdbot.vision.sighting import sighting_json, to_detections
 from rdbot.vocab import Actor
@@ -69,6 +68,8 @@ def camera_routes(authorise: Authorise, service: RobotService, camera: CameraMod
             kind = media_kind(request.headers.get("content-type"))
             body = await _read_body(request)
             grey = await run_in_threadpool(decode_frame, body, kind)
+            from rdbot.vision.aruco import detect  # OpenCV loads with the first frame, not at start-up
+
             sightings = await run_in_threadpool(detect, grey, camera, side)
         except FrameError as exc:
             return JSONResponse({"ok": False, "msg": exc.msg}, status_code=exc.status)

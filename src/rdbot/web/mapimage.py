@@ -5,7 +5,6 @@ from __future__ import annotations
 import io
 
 import numpy as np
-from PIL import Image
 
 MAX_SIDE_PX = 2000
 _WALL = 40
@@ -19,6 +18,8 @@ def map_scale(walls: np.ndarray, max_side: int = MAX_SIDE_PX) -> int:
 
 def render_map_png(walls: np.ndarray, max_side: int = MAX_SIDE_PX) -> bytes:
     """`walls` (True = wall, row 0 at the top) as PNG bytes; a block with any wall pixel stays a wall."""
+    from PIL import Image  # on the first request for the map, not at start-up
+
     if walls.ndim != 2 or walls.size == 0:
         raise ValueError(f"walls: expected a non-empty 2-D array, got shape {walls.shape}")
     k = map_scale(walls, max_side)
