@@ -3,13 +3,16 @@
 Run: python bench/startup.py [--runs 3] [--baseline /work/baseline-2179e89] [--only sim|brain].
 Each start is a real process (`python -m rdbot ...` of the tree under test, PYTHONPATH=TREE/src),
 timed in wall seconds from its launch to the first `200` from `GET /health`, and to the moment it
-printed its dashboard URL. "cold" gives it an empty numba cache (NUMBA_CACHE_DIR pointing at a new
-folder; Python's own .pyc files are kept), "warm" gives it the folder the cold run filled. The
+printed its dashboard URL, and the CPU seconds it (and its children) had used by then: the
+figure to compare across machines and loads. "cold" gives it an empty numba cache
+(NUMBA_CACHE_DIR pointing at a new folder; Python's own .pyc files are kept), "warm" gives it the
+folder the cold run filled. The
 brain is `rdbot brain --virtual-base` on one end of a null modem (with its supervisor, as a user
 runs it); once it serves, `rdbot base` is started on the other end, the brain worker's resident
 memory (VmRSS, and VmHWM: its peak) is read idle (telemetry flowing, 5 s) and while driving (an
 order sent, the robot on its way to the kitchen, 8 s). With `--baseline TREE` the same is measured
-for that tree in the same run, interleaved, and the warm ratio printed. Times are wall time and
+for that tree in the same run, interleaved, and the warm ratio printed. `rdbot sim`'s RSS is read as it
+serves and 10 s later (its world built and stepping). Times are wall time and
 feel the machine's load: compare ratios within one run.
 """
 
@@ -35,15 +38,29 @@ HERE = Path(__file__).resolve().parent.parent
 STAFF = {"user": "infirmier", "pass": "soins123"}
 URL = re.compile(r"https?://127\.0\.0\.1:\d+/")
 LIMIT_S = 180.0
+SIM_RUNNING_S = 10.0
 
 
 @dataclass
 class Start:
-    """One start: seconds to a served /health and to the printed URL (None: never printed)."""
+    """One start: seconds to a served /health and to the printed URL (None: never printed), and the
+    CPU seconds the started process and its children had used by then."""
 
     served_s: float
     url_s: float | None
+    cpu_s: float = 0.0
     rss_mb: dict[str, float] = field(default_factory=dict)
+
+
+def _cpu_s(pid: int) -> float:
+    """User + system CPU seconds of `pid`, its finished children and its live descendants."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        children = Path(f"/proc/{pid}/task/{pid}/children").read_text().split()
+    except OSError:
+        return 0.0
+    own = sum(int(x) for x in fields[11:15]) / os.sysconf("SC_CLK_TCK")
+    return own + sum(_cpu_s(int(child)) for child in children)
 
 
 def _free_port() -> int:
@@ -77,12 +94,12 @@ def _time_start(proc: subprocess.Popen, port: int, out: Path, began: float) -> S
             url_s = time.monotonic() - began
         try:
             _get(f"http://127.0.0.1:{port}/health")
-            served = time.monotonic() - began
+            served, cpu = time.monotonic() - began, _cpu_s(proc.pid)
             while url_s is None and time.monotonic() < began + served + 10 and proc.poll() is None:
                 if URL.search(out.read_text()):
                     url_s = time.monotonic() - began  # printed after it served (or between two looks)
                 time.sleep(0.02)
-            return Start(served, url_s)
+            return Start(served, url_s, cpu)
         except (urllib.error.URLError, ConnectionError, TimeoutError, OSError):
             pass
         if proc.poll() is not None:
@@ -118,6 +135,8 @@ def start_sim(tree: Path, cache: Path, work: Path, data: Path) -> Start:
     try:
         start = _time_start(proc, port, out, began)
         start.rss_mb["served"] = _memory(proc.pid)[0]
+        time.sleep(SIM_RUNNING_S)  # the world built and stepping (after the first start's warm-up)
+        start.rss_mb[f"{SIM_RUNNING_S:.0f} s later"] = _memory(proc.pid)[0]
         return start
     finally:
         _stop(proc)
@@ -199,7 +218,8 @@ def _row(name: str, starts: list[Start]) -> str:
     early = [s.served_s - s.url_s for s in starts if s.url_s is not None]
     printed = f"URL printed {statistics.median(early):+5.2f} s before serving" if early else "no URL printed"
     runs = ", ".join(f"{x:.2f}" for x in served)
-    return f"  {name:<28} {statistics.median(served):6.2f} s  (runs {runs}); {printed}"
+    cpu = statistics.median(s.cpu_s for s in starts)
+    return f"  {name:<28} {statistics.median(served):6.2f} s  (runs {runs}), CPU {cpu:5.2f} s; {printed}"
 
 
 def main() -> None:
@@ -230,9 +250,11 @@ def main() -> None:
             warm = statistics.median(s.served_s for s in results[(name, what, "warm")])
             print(f"  {name}: rdbot {what} cold / warm = {cold / warm:.2f}")
         if args.baseline:
-            ours = statistics.median(s.served_s for s in results[("this tree", what, "warm")])
-            theirs = statistics.median(s.served_s for s in results[("baseline", what, "warm")])
-            print(f"  rdbot {what} warm: baseline / this tree = {theirs / ours:.2f}x sooner")
+            for unit in ("served_s", "cpu_s"):
+                ours = statistics.median(getattr(s, unit) for s in results[("this tree", what, "warm")])
+                theirs = statistics.median(getattr(s, unit) for s in results[("baseline", what, "warm")])
+                print(f"  rdbot {what} warm ({'wall' if unit == 'served_s' else 'CPU'}): "
+                      f"baseline / this tree = {theirs / ours:.2f}x")
     print("resident memory (MB)")
     for (name, what, temp), starts in results.items():
         for start in starts:
