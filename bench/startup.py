@@ -2,18 +2,19 @@
 
 Run: python bench/startup.py [--runs 3] [--baseline /work/baseline-2179e89] [--only sim|brain].
 Each start is a real process (`python -m rdbot ...` of the tree under test, PYTHONPATH=TREE/src),
-timed in wall seconds from its launch to the first `200` from `GET /health`, and to the moment it
-printed its dashboard URL, and the CPU seconds it (and its children) had used by then: the
-figure to compare across machines and loads. "cold" gives it an empty numba cache
-(NUMBA_CACHE_DIR pointing at a new folder; Python's own .pyc files are kept), "warm" gives it the
-folder the cold run filled. The
-brain is `rdbot brain --virtual-base` on one end of a null modem (with its supervisor, as a user
-runs it); once it serves, `rdbot base` is started on the other end, the brain worker's resident
-memory (VmRSS, and VmHWM: its peak) is read idle (telemetry flowing, 5 s) and while driving (an
-order sent, the robot on its way to the kitchen, 8 s). With `--baseline TREE` the same is measured
-for that tree in the same run, interleaved, and the warm ratio printed. `rdbot sim`'s RSS is read as it
-serves and 10 s later (its world built and stepping). Times are wall time and
-feel the machine's load: compare ratios within one run.
+timed in wall seconds from its launch to the first `200` from `GET /health` and to the moment it
+printed its dashboard URL, and the CPU seconds it and its children had used when it served (the
+figure to compare across machines and loads). "cold" is a first start: an empty numba cache
+(NUMBA_CACHE_DIR pointing at a new folder; Python's own .pyc files are kept) and a new data
+folder. "warm" is the next start on the same folders, the cache completed in between by a short
+lock-step delivery with the tree's own code, so that every kernel is cached for both trees alike.
+
+The brain is `rdbot brain --virtual-base` on one end of a null modem, with its supervisor, as a
+user runs it; once it serves, `rdbot base` is started on the other end and the brain worker's
+resident memory (VmRSS; VmHWM, its peak) is read idle (telemetry flowing, 5 s) and while driving
+(an order sent, the robot on its way, 8 s). `rdbot sim`'s is read as it serves and 10 s later.
+With `--baseline TREE` the same is measured for that tree in the same run, interleaved, and the
+warm ratios printed. Wall times feel the machine's load: compare ratios within one run.
 """
 
 from __future__ import annotations
@@ -193,6 +194,26 @@ def _drive(start: Start, tree: Path, env: dict[str, str], port: int, serial: str
     start.rss_mb[f"state {state}"] = 0.0
 
 
+_FILL = """
+import sys, tempfile
+from pathlib import Path
+from rdbot.run.lockstep import SimOptions, Simulation
+from rdbot.sites import demo_site
+site = demo_site()
+with tempfile.TemporaryDirectory() as folder:
+    options = SimOptions(seed=0, people=2, orders=(sorted(site.rooms)[0],))
+    sim = Simulation(site, Path(folder) / "fill.sqlite", options)
+    sim.run_for(60.0)
+"""
+
+
+def _fill_cache(tree: Path, cache: Path) -> None:
+    """Compile every kernel a served robot calls into `cache`, with `tree`'s own code (any revision):
+    a short lock-step delivery, so that "warm" means every kernel cached, for both trees alike."""
+    subprocess.run([sys.executable, "-c", _FILL], check=True, env=_env(tree, cache),
+                   stdout=subprocess.DEVNULL)
+
+
 def measure(tree: Path, what: str, *, memory: bool) -> tuple[Start, Start]:
     """A first start of `what` ("sim" or "brain") from `tree` (an empty numba cache, a new data folder),
     then a second one (the cache and the folder the first one left): cold and warm."""
@@ -206,6 +227,8 @@ def measure(tree: Path, what: str, *, memory: bool) -> tuple[Start, Start]:
                                    env=_env(tree, Path(tmp) / "unused")).stdout.split()[-1]
         runs = []
         for index in range(2):
+            if index == 1:
+                _fill_cache(tree, cache)
             work = Path(tmp) / f"run{index}"
             work.mkdir()
             runs.append(start_sim(tree, cache, work, data) if what == "sim"
