@@ -135,9 +135,9 @@ def _ours(chunk: int, kind: type = Telemetry) -> Callable[[bytes], int]:
 def _best_rate(work: Callable[[], int], repeats: int) -> tuple[float, int]:
     best, done = float("inf"), 0
     for _ in range(repeats):
-        start = time.perf_counter()
+        start = time.process_time()  # CPU seconds of this process: the shared machine's load cancels out
         done = work()
-        best = min(best, time.perf_counter() - start)
+        best = min(best, time.process_time() - start)
     return done / best, done
 
 
