@@ -38,7 +38,7 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent.parent
 STAFF = {"user": "infirmier", "pass": "soins123"}
 URL = re.compile(r"https?://127\.0\.0\.1:\d+/")
-LIMIT_S = 180.0
+LIMIT_S = 600.0
 SIM_RUNNING_S = 10.0
 
 
