@@ -177,7 +177,7 @@ class LineWatch:
 
 
 def check_collisions(lines: Iterable[tuple[float, str]]) -> list[Violation]:
-    """Each line the base printed about a collision (`rdbot.run.realtime.COLLISION_LINE`) is one."""
+    """Each line the base printed about a collision (`rdbot.run.virtual_base.COLLISION_LINE`) is one."""
     return [Violation(at_s, Invariant.COLLISION, text) for at_s, text in lines
             if text.startswith("collision at")]
 
