@@ -87,6 +87,11 @@ class WallCentering:
         self._steer = 0
         self._integral_m = 0  # milli-PWM: learns the steady pull of mismatched wheels, kept across rules
 
+    @property
+    def next_update_us(self) -> int | None:
+        """When the law next computes afresh, whole µs (None: at the next `update`)."""
+        return self._next_us
+
     def update(self, now_us: int, left_cm: int, right_cm: int, turn: int, speed_pwm: int) -> int:
         """Steering differential in PWM for a forward speed `speed_pwm`: the inner wheel runs this much
         slower (positive: the left wheel, turning left). `now_us` is the time in whole µs; `turn` the

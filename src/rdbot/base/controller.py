@@ -263,6 +263,24 @@ class BaseController:
             return self._output(self._telemetry(readings, front, back))
         return self._output(_NO_TX)
 
+    def next_tick_s(self, fine_s: float) -> float:
+        """The latest time the next tick may come without changing what the base does, if no bytes arrive
+        and no sensor changes before: its next ramp step, telemetry packet, centering update or watchdog
+        deadline; `fine_s` after this tick while it calibrates (every sample counts) or pivots toward a
+        goal (it stops on the integrated yaw). For event-stepped simulation (`rdbot.run.lockstep`)."""
+        if self._t0_us is None or self._pivot_goal is not None or not self.calibrated:
+            return self._t_last + fine_s
+        fx = self._fx
+        due = self._t0_us + (self._telemetry_index + 1) * fx.telemetry_period_us
+        if self._ramping and self._next_step_us is not None:
+            due = min(due, self._next_step_us)
+        if not self._watchdog_tripped:
+            due = min(due, self._last_packet_us + fx.watchdog_us)
+        centering = self._centering.next_update_us
+        if self._motion is BaseMode.FORWARD and centering is not None:
+            due = min(due, centering)
+        return due / 1_000_000
+
     # -- commands ----------------------------------------------------------------------------------
 
     def _accept(self) -> None:

@@ -130,6 +130,11 @@ class _Line:
         if keep.any():
             self._queue.append(((sent_at + byte_time)[keep].tolist(), payload[keep].tobytes()))
 
+    @property
+    def next_arrival_s(self) -> float:
+        """When the oldest chunk still in flight has arrived whole (inf if none is)."""
+        return self._queue[0][0][-1] if self._queue else math.inf
+
     def receive(self) -> bytes:
         if not self._queue:
             return b""
@@ -172,6 +177,12 @@ class MemoryLink(_Closing):
         if self._closed:  # `_check_open`, inline: read runs every step of a simulation
             self._check_open()
         return self._incoming.receive()
+
+    @property
+    def next_arrival_s(self) -> float:
+        """When the next bytes written to this end will have arrived (inf if none are on their way):
+        event-stepped simulation steps to that moment."""
+        return self._incoming.next_arrival_s
 
     def close(self) -> None:
         """Stop using this end (idempotent)."""

@@ -56,6 +56,11 @@ class Agenda:
     def __len__(self) -> int:
         return len(self._items)
 
+    @property
+    def next_s(self) -> float:
+        """When the next thing planned is due (inf if nothing is)."""
+        return self._items[0][0] if self._items else math.inf
+
 
 class People:
     """The ward: one nurse placing `orders` and loading trays, and the patients of those rooms."""

@@ -4,10 +4,21 @@
     sim.order("F-032")            # as the nurse's dashboard would
     sim.run_for(600.0)            # ten simulated minutes, as fast as the machine goes
 
-Each step (`step_s`, 5 ms by default) the base controller runs on the simulated hardware, the
-world advances, and the brain ticks whenever bytes, detections or requests have arrived, and at
-least every `brain_period_s`. Brain and base share nothing but the in-memory link, which models
-the line rate (and, on request, its faults), so every byte crosses the real codec.
+Each step the base controller runs on the simulated hardware, the world advances, and the brain
+ticks whenever bytes, detections or requests have arrived, and at least every `brain_period_s`.
+Brain and base share nothing but the in-memory link, which models the line rate (and, on request,
+its faults), so every byte crosses the real codec.
+
+How far a step goes (`SimOptions.stepping`):
+- "event" (the default): to the next moment anything happens - the base's next ramp step,
+  telemetry packet, centering update or watchdog deadline (`BaseController.next_tick_s`), bytes
+  arriving at either end of the line, the rangers' refresh, a camera frame, the people's next
+  look round, the brain's period, the ward's next planned action. Between two such moments the
+  motor drivers' targets are constant, and the world integrates the body's motion exactly over
+  the span and sweeps it for contact (`World.advance_to`). While the base calibrates or pivots
+  toward a goal it wants a tick every `step_s`.
+- "fixed": every `step_s` (5 ms by default), the reference event stepping is checked against.
+  The firmware base (`firmware`, simavr) always steps fixed: it runs its own clock cycles.
 """
 
 from __future__ import annotations
@@ -26,19 +37,20 @@ from rdbot.base.simavr import SimavrBase
 from rdbot.brain.core import BrainCore
 from rdbot.geometry import Pose
 from rdbot.protocol import LinkFaults, memory_pair
-from rdbot.run.actors import Delays, People, WardHands
+from rdbot.run.actors import Agenda, Delays, People, WardHands
 from rdbot.run.service import BrainService
 from rdbot.run.simworld import SavedWorld
 from rdbot.sim.floor import Floor
 from rdbot.sim.hardware import step_base
 from rdbot.sim.scenery.obstacles import Box
-from rdbot.sim.world import World, WorldParams
+from rdbot.sim.world import COINCIDE_S, MAX_SPAN_S, World, WorldParams
 from rdbot.sites import Site
 from rdbot.store import Store
 from rdbot.vocab import Actor, Message, Request, Role
 
 NURSE = Actor(Role.STAFF, "infirmier")
 _WORLD_SAVE_S = 1.0  # simulated seconds between two saves of the world (`world_path`)
+STEPPINGS = ("event", "fixed")
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +70,11 @@ class SimOptions:
     world: WorldParams | None = None
     firmware: Path | None = None  # an AVR ELF: the base is that firmware in simavr, not BaseController
     camera_frames: bool = False  # the camera renders frames read by rdbot.vision.detect (slow, real)
+    stepping: str = "event"  # "event": from one event to the next; "fixed": every step_s (see the module)
+
+    def __post_init__(self) -> None:
+        if self.stepping not in STEPPINGS:
+            raise ValueError(f"SimOptions.stepping must be one of {', '.join(STEPPINGS)}, got {self.stepping!r}")
 
 
 class Simulation:
@@ -110,12 +127,15 @@ class Simulation:
         self.messages: deque[tuple[float, Message]] = deque(maxlen=100_000)  # the newest, for tests
         rng = np.random.default_rng(np.random.SeedSequence(self.seed).spawn(2)[1])
         self.people: People | None = None
+        self._agenda: Agenda | None = None  # what the scripted people plan, for event stepping
         if opts.scripted:
             self.people = People(self.world, self._pending.append, rng, opts.orders, delays=opts.delays)
             self._hands: Callable[[float], None] = self.people.watch
+            self._agenda = self.people.agenda
         else:
             hands = WardHands(self.world, home)
             self._hands = lambda _now: hands.step()
+        self.events = opts.stepping == "event" and isinstance(self.base, BaseController)
         self.service.subscribe(self._hear)
 
     def _brain(self, start: Pose | None) -> BrainService:
@@ -174,12 +194,38 @@ class Simulation:
 
     def _step_world(self) -> None:
         """The base, the world and the ward's hands, one step on; the world saved once a second."""
-        step_base(self.base, self.world, self.base_link, self.options.step_s)
+        if self.events:
+            self._step_to_next_event()
+        else:
+            step_base(self.base, self.world, self.base_link, self.options.step_s)
         self.now = self.world.now
         self._hands(self.now)
         if self._world_path is not None and self.now >= self._next_world_save:
             self._next_world_save = self.now + _WORLD_SAVE_S
             self.saved_world().save(self._world_path)
+
+    def _step_to_next_event(self) -> None:
+        """The base ticks now, then the world goes on, in one span, to the next moment anything happens."""
+        base, world, link, now = self.base, self.world, self.base_link, self.now
+        assert isinstance(base, BaseController)
+        outputs = base.tick(now, link.read(), world.readings())
+        if outputs.tx:
+            link.write(outputs.tx)
+        agenda = self._agenda.next_s if self._agenda is not None else math.inf
+        dues = (base.next_tick_s(self.options.step_s), world.next_event_s, self._next_brain, agenda)
+        arrivals = (link.next_arrival_s, self.brain_link.next_arrival_s)
+        until = now + MAX_SPAN_S
+        for due in dues:  # what is due now, a rounding after or past (a hung brain's period) is met now
+            if now + COINCIDE_S < due < until:
+                until = due
+        for due in arrivals:
+            if now < due < until:
+                until = due
+        latest = until + COINCIDE_S  # events a rounding apart (µs times and float sums) are met at once
+        for due in dues + arrivals:
+            if until < due <= latest:
+                until = due
+        world.advance_to(until, outputs)
 
     def saved_world(self) -> SavedWorld:
         """What a restart restores of this world now."""

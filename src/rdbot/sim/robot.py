@@ -49,7 +49,8 @@ class BodyParams:
 class Wheels:
     """Both drive wheels: what their drivers are told, and the speeds that gives (in the body `state`).
 
-    `drive` and `prepare` set the inputs of `kernels.body.advance`, which integrates the wheels each step.
+    `drive` and `prepare` set the inputs of `kernels.body.advance`, which integrates the wheels each step
+    (and those of `kernels.glide.glide`, which integrates them over a span of any length).
     """
 
     __slots__ = ("params", "left_gain", "right_gain", "load", "_state", "_left", "_right", "_dt", "_run_a",
@@ -65,6 +66,8 @@ class Wheels:
         self._dt = -1.0
         self._run_a = self._brake_a = 0.0
         state[layout.WHEELBASE] = params.wheelbase_m
+        state[layout.SLIP_TIME], state[layout.SLIP_STD] = params.slip_time_s, params.slip_std
+        self._lags()
 
     def drive(self, left: WheelDrive, right: WheelDrive) -> bool:
         """Set what the motor drivers are told until the next call; True if that changed anything."""
@@ -98,8 +101,11 @@ class Wheels:
         self._lags()
 
     def _lags(self) -> None:
-        self._state[layout.LEFT_LAG] = self._brake_a if self._left.brake else self._run_a
-        self._state[layout.RIGHT_LAG] = self._brake_a if self._right.brake else self._run_a
+        state, p = self._state, self.params
+        state[layout.LEFT_LAG] = self._brake_a if self._left.brake else self._run_a
+        state[layout.RIGHT_LAG] = self._brake_a if self._right.brake else self._run_a
+        state[layout.LEFT_TAU] = p.brake_lag_s if self._left.brake else p.motor_lag_s
+        state[layout.RIGHT_TAU] = p.brake_lag_s if self._right.brake else p.motor_lag_s
 
     @property
     def speeds(self) -> tuple[float, float]:

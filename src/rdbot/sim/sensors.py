@@ -114,6 +114,7 @@ class Gyro:
         state[layout.BIAS] = bias
         state[layout.GYRO_NOISE] = params.noise_dps
         state[layout.LSB_PER_DPS] = params.lsb_per_dps
+        state[layout.BIAS_RATE] = params.bias_walk_dps
 
     def prepare(self, dt: float) -> None:
         """Steps of `dt` seconds from now on: how far the bias walks per step (per standard draw)."""

@@ -9,6 +9,9 @@
   the body, the people, the sensors and the battery by `dt` (0 < dt <= `max_step_s`, 10 ms):
   the people choose where to go (10 Hz), then `kernels.body.advance` moves everything in one
   compiled call; the rangers and the camera sample at their own rates.
+- `advance_to(t, outputs=None)`: the same over one span of any length up to `MAX_SPAN_S` (event
+  stepping, `rdbot.run.lockstep`): the body's motion integrated exactly and swept for contact
+  (`kernels.glide`); `next_event_s` is when the rangers, the camera or the people are next due.
 - `readings()`: the base's sensor sample now (`rdbot.base.hal.Readings`). Rangers and the
   battery gauge refresh at 20 Hz and hold their value between refreshes; the gyro is sampled
   every step.
@@ -39,6 +42,7 @@ from rdbot.base.hal import Outputs, Readings, WheelDrive, trusted_readings
 from rdbot.geometry import Detection, Pose
 from rdbot.sim.floor import Floor
 from rdbot.sim.kernels import body, layout
+from rdbot.sim.kernels.glide import glide
 from rdbot.sim.noise import streams
 from rdbot.sim.robot import Battery, BatteryParams, BodyParams, Wheels
 from rdbot.sim.scenery.people import Crowd, CrowdParams, Pedestrian, PersonView
@@ -46,6 +50,8 @@ from rdbot.sim.sensors import Camera, CameraParams, Gyro, GyroParams, MarkerLike
 
 SONAR_NAMES = ("left", "right", "front", "back")
 _BLANK_LCD = (" " * 16, " " * 16)
+MAX_SPAN_S = 0.25  # the longest span `advance_to` takes at once
+COINCIDE_S = 1e-6  # with `advance_to`, what is due this soon after now (float sums of periods) is due now
 _DRAW_STEPS = 512  # steps of noise drawn at a time (the same draws, in the same order, as one by one)
 
 
@@ -200,19 +206,42 @@ class World:
     # -- time ----------------------------------------------------------------------------------
 
     def step(self, dt: float, outputs: Outputs | None = None) -> None:
-        """Apply `outputs` if given, then advance everything by `dt` seconds."""
+        """Apply `outputs` if given, then advance everything by `dt` seconds (a fixed step)."""
         if not 0 < dt <= self.params.max_step_s:
             raise ValueError(f"dt must be in (0, {self.params.max_step_s}] s, got {dt!r}: use smaller steps")
+        if dt != self._dt:
+            self._dt = self._state[layout.STEP] = dt
+            self._wheels.prepare(dt)
+            self._gyro.prepare(dt)
+        self._advance(dt, self.now + dt, outputs, False)
+
+    def advance_to(self, until: float, outputs: Outputs | None = None) -> None:
+        """Apply `outputs` if given, then advance everything to the time `until`, in one span (event
+        stepping: no sensor, frame or person is due before it, see `next_event_s`). The body's motion
+        over the span is integrated exactly and swept for contact (`kernels.glide`)."""
+        span = until - self.now
+        if not 0 < span <= MAX_SPAN_S:
+            raise ValueError(f"advance_to: the span must be in (0, {MAX_SPAN_S}] s, got {span!r}")
+        self._dt = -1.0  # the fixed step's coefficients are stale now
+        self._advance(span, until, outputs, True)
+
+    @property
+    def next_event_s(self) -> float:
+        """When the world next does something of its own: the rangers' refresh, a camera frame, the
+        people's next look round (the events `advance_to` must not step over)."""
+        think = self._crowd.next_think_s
+        if think <= self.now + COINCIDE_S:  # due now: they look round as the next span begins
+            think = self.now + self.params.crowd.think_s
+        return min(self._next_sonar, self._next_frame, think)
+
+    def _advance(self, dt: float, until: float, outputs: Outputs | None, exact: bool) -> None:
         if outputs is not None and outputs is not self._applied:
             self.apply(outputs)
             self._applied = outputs
         state = self._state
-        if dt != self._dt:
-            self._dt = state[layout.STEP] = dt
-            self._wheels.prepare(dt)
-            self._gyro.prepare(dt)
         crowd, floor, now = self._crowd, self.floor, self.now
-        if now >= crowd.next_think_s:
+        slack = COINCIDE_S if exact else 0.0
+        if now + slack >= crowd.next_think_s:
             crowd.think(now, (*self._pose(), self._speed))
         if self.plugged_in and not self.at_dock:
             self.unplug()  # driven out of the cable's reach: the plug comes out
@@ -220,15 +249,17 @@ class World:
         if row == len(self._draws):
             self._draws, row = self._next_draws(), 0
         self._draw_row = row + 1
-        contact, self._gyro_raw, self._speed = body.advance(
-            state, self._draws, row, *self._scene, crowd.walkers
-        )
+        if exact:
+            contact, self._gyro_raw, self._speed = glide(state, self._draws, row, *self._scene, crowd.walkers, dt)
+        else:
+            contact, self._gyro_raw, self._speed = body.advance(state, self._draws, row, *self._scene, crowd.walkers)
         if contact >= 0:
             self.collisions.append(Collision(now, float(state[layout.X]), float(state[layout.Y]),
                                              _KINDS[contact]))
         if self.servo_deg != self._servo_target:
             self._move_servo(dt)
-        self.now = now = now + dt
+        self.now = now = until
+        now += slack
         if now >= self._next_sonar:
             self._next_sonar += self.params.sonar.period_s
             self._ranges = self._sonars.sample(floor, *self._pose(), crowd.walkers)

@@ -58,7 +58,11 @@ GYRO_NOISE, LSB_PER_DPS, CAPACITY = 23, 24, 25
 STEP = 26  # the step's length, s
 CELL = 27  # the floor's distance-field cell, m
 ACCEL = 28  # the walkers' bounded acceleration, m/s²
-STATE_SIZE = 29
+# What event stepping (`kernels.glide`) integrates over spans of any length, in seconds, not per step:
+LEFT_TAU, RIGHT_TAU = 29, 30  # each wheel's motor lag now (the braking lag while its brake is on), s
+SLIP_TIME, SLIP_STD = 31, 32  # the slip's time constant, s, and its standard deviation
+BIAS_RATE = 33  # the gyro bias's random walk, °/s per √s
+STATE_SIZE = 34
 
 # Columns of the per-step draws (one row a step): the body's stream, then the gyro's.
 SLIP_L_DRAW, SLIP_R_DRAW, BIAS_DRAW, GYRO_DRAW = 0, 1, 2, 3

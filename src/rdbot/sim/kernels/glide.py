@@ -1,0 +1,221 @@
+"""Event stepping's physics, compiled: the body over a span of any length, integrated exactly, and swept.
+
+Between two events the motor drivers' targets are constant, so each wheel's speed is a known
+exponential toward its target (`robot.Wheels`: the motor lag, or the braking lag while the brake
+is on), and with the slip held over the span the heading is closed-form. The position is the
+integral of speed · (cos θ, sin θ) along it, taken by 5-point Gauss-Legendre quadrature: exact to
+rounding on a line or an arc (the wheels at their targets), and within 1e-12 m over 0.1 s while
+they are still closing on them.
+
+Contact is found by sweeping the robot's disc along that path against the scene and the people
+(each extrapolated along their velocity): conservative advancement, each move no longer than the
+gap could close in the time (the bilinear wall field changes at most √2 per metre, a disc's
+distance at most 1 per metre of relative motion), so nothing thinner than a step is stepped over.
+The first time the gap falls to `_TOUCH` the body stops where it was the moment before and its
+wheels stall (as `body.advance` does on a touching step); a body already touching moves only away.
+
+Over the span the slip takes one exact Ornstein-Uhlenbeck transition, the gyro reads the mean turn
+rate (its white noise that of the mean of the samples the span holds, one every `SAMPLE_S` as the
+fixed step takes them, or of one sample if it holds fewer; its bias walking by √span), the walkers take one step of the span's length, and the battery spends its energy.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from rdbot.sim.kernels.body import gyro_reading
+from rdbot.sim.kernels.geometry import nearest
+from rdbot.sim.kernels.layout import (
+    BIAS_DRAW,
+    BIAS_RATE,
+    CAPACITY,
+    CELL,
+    DISC_R,
+    DISC_X,
+    DISC_Y,
+    DISTANCE,
+    ENERGY,
+    GYRO_DRAW,
+    HELD,
+    LEFT_MPS,
+    LEFT_TARGET,
+    LEFT_TAU,
+    MIN_GAP,
+    NO_CONTACT,
+    PERSON,
+    RADIUS,
+    RELEASE,
+    RIGHT_MPS,
+    RIGHT_TARGET,
+    RIGHT_TAU,
+    SLIP_L,
+    SLIP_L_DRAW,
+    SLIP_R,
+    SLIP_R_DRAW,
+    SLIP_STD,
+    SLIP_TIME,
+    STEP,
+    THETA,
+    TOUCHING,
+    VX,
+    VY,
+    WATTS,
+    WHEELBASE,
+    X,
+    Y,
+)
+from rdbot.sim.kernels.walkers import walk
+
+SAMPLE_S = 0.005  # the gyro's sample period the fixed step takes: a span's reading is their mean
+_TOUCH = 1e-9  # m: a gap this small is a contact
+_PROBE_S = 0.001  # how far a touching body looks ahead to tell whether it is moving away
+_LIPSCHITZ = math.sqrt(2.0)  # the bilinear wall field changes at most this much per metre moved
+_MAX_SWEEPS = 1_000_000  # a graze closer than _TOUCH would otherwise creep on forever
+# 5-point Gauss-Legendre on [-1, 1]
+_NODES = (-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640)
+_WEIGHTS = (0.2369268850561891, 0.4786286704993665, 0.5688888888888889, 0.4786286704993665,
+            0.2369268850561891)
+# The slots of a motion tuple (`_motion`): the start pose, each wheel's start speed, target, lag and
+# its share of the speed that reaches the floor (1 - slip), the wheelbase.
+_X0, _Y0, _TH0, _VL, _VR, _TL, _TR, _TAUL, _TAUR, _KL, _KR, _BASE = range(12)
+
+
+@numba.njit(cache=True)
+def _run(v0: float, target: float, tau: float, t: float) -> tuple[float, float]:
+    """A wheel's speed at t and the distance it has covered by then, from v0, closing on `target`."""
+    decay = math.exp(-t / tau)
+    return target + (v0 - target) * decay, target * t + (v0 - target) * tau * (1.0 - decay)
+
+
+@numba.njit(cache=True)
+def _at(m: tuple, t: float) -> tuple[float, float]:
+    """The body's ground speed and heading t seconds into the span."""
+    vl, dl = _run(m[_VL], m[_TL], m[_TAUL], t)
+    vr, dr = _run(m[_VR], m[_TR], m[_TAUR], t)
+    speed = 0.5 * (m[_KL] * vl + m[_KR] * vr)
+    return speed, m[_TH0] + (m[_KL] * dl - m[_KR] * dr) / m[_BASE]
+
+
+@numba.njit(cache=True)
+def _pose(m: tuple, t: float) -> tuple[float, float, float, float]:
+    """(x, y, θ, path length) t seconds into the span: the quadrature of the closed-form speed and heading."""
+    half = 0.5 * t
+    x, y, length = m[_X0], m[_Y0], 0.0
+    for i in range(5):
+        speed, heading = _at(m, half * (1.0 + _NODES[i]))
+        w = half * _WEIGHTS[i]
+        x += w * speed * math.cos(heading)
+        y += w * speed * math.sin(heading)
+        length += w * abs(speed)
+    return x, y, _at(m, t)[1], length
+
+
+@numba.njit(cache=True)
+def _gap(scene: tuple, walkers: np.ndarray, radius: float, x: float, y: float, t: float) -> tuple[float, int]:
+    """The gap between the body's disc at (x, y) and the nearest thing, the people t s along their way."""
+    gap, kind, _ = nearest(scene, walkers[:0], x, y)
+    for k in range(walkers.shape[0]):
+        d = math.hypot(x - walkers[k, DISC_X] - walkers[k, VX] * t,
+                       y - walkers[k, DISC_Y] - walkers[k, VY] * t) - walkers[k, DISC_R]
+        if d < gap:
+            gap, kind = d, PERSON
+    return gap - radius, kind
+
+
+@numba.njit(cache=True)
+def _closing_rate(m: tuple, walkers: np.ndarray) -> float:
+    """How fast, at most, the gap can close over the span, m/s (the body's speed bound, the people's)."""
+    fastest = 0.0
+    for k in range(walkers.shape[0]):
+        fastest = max(fastest, math.hypot(walkers[k, VX], walkers[k, VY]))
+    left = m[_KL] * max(abs(m[_VL]), abs(m[_TL]))
+    right = m[_KR] * max(abs(m[_VR]), abs(m[_TR]))
+    return _LIPSCHITZ * 0.5 * (left + right) + fastest
+
+
+@numba.njit(cache=True)
+def sweep(
+    m: tuple, span: float, scene: tuple, walkers: np.ndarray, radius: float
+) -> tuple[float, int, float, float]:
+    """Sweep the body's disc along the span's path: the first time in [0, span] it touches something (span
+    if never), what (its kind, else NO_CONTACT), the smallest gap on the way and the gap where it stops."""
+    x, y, _, _ = _pose(m, 0.0)
+    gap, kind = _gap(scene, walkers, radius, x, y, 0.0)
+    least = gap
+    t = 0.0
+    if gap <= _TOUCH:  # touching already: free only if the way leads out
+        probe = min(span, _PROBE_S)
+        x, y, _, _ = _pose(m, probe)
+        ahead, _ = _gap(scene, walkers, radius, x, y, probe)
+        if ahead <= gap:
+            return 0.0, kind, least, gap
+        t, gap = probe, ahead
+    rate = _closing_rate(m, walkers)
+    if rate <= 0.0:
+        return span, NO_CONTACT, least, gap
+    for _ in range(_MAX_SWEEPS):
+        if t >= span:
+            break
+        t = min(span, t + gap / rate)
+        x, y, _, _ = _pose(m, t)
+        gap, kind = _gap(scene, walkers, radius, x, y, t)
+        least = min(least, gap)
+        if gap <= _TOUCH:
+            return t, kind, least, gap
+    return span, NO_CONTACT, least, gap
+
+
+@numba.njit(cache=True)
+def _motion(state: np.ndarray) -> tuple:
+    return (state[X], state[Y], state[THETA], state[LEFT_MPS], state[RIGHT_MPS], state[LEFT_TARGET],
+            state[RIGHT_TARGET], state[LEFT_TAU], state[RIGHT_TAU], 1.0 - state[SLIP_L], 1.0 - state[SLIP_R],
+            state[WHEELBASE])
+
+
+@numba.njit(cache=True)
+def glide(
+    state: np.ndarray, draws: np.ndarray, row: int, field: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
+    walkers: np.ndarray, span: float,
+) -> tuple[int, int, float]:
+    """Advance everything `span` seconds (any length > 0). Returns what `body.advance` does: the kind of
+    a contact that begins (else HELD or NO_CONTACT), the gyro's raw reading, the body's ground speed."""
+    scene = (field, state[CELL], discs, boxes)
+    step = draws[row]
+    keep = math.exp(-span / state[SLIP_TIME])
+    noise = state[SLIP_STD] * math.sqrt(1.0 - keep * keep)
+    state[SLIP_L] = keep * state[SLIP_L] + noise * step[SLIP_L_DRAW]
+    state[SLIP_R] = keep * state[SLIP_R] + noise * step[SLIP_R_DRAW]
+    m = _motion(state)
+    theta0 = state[THETA]
+    radius = state[RADIUS]
+    until, kind, least, last = sweep(m, span, scene, walkers, radius)
+    state[MIN_GAP] = min(state[MIN_GAP], max(least, 0.0))
+    x, y, theta, length = _pose(m, until)
+    if kind != NO_CONTACT:  # stopped by a contact: the wheels stall there
+        if until == 0.0:  # held where it touches: only the heading turns (the disc is round)
+            theta = _pose(m, span)[2]
+        speed = 0.0
+        state[LEFT_MPS] = 0.0
+        state[RIGHT_MPS] = 0.0
+        contact = HELD if state[TOUCHING] != 0.0 else kind
+        state[TOUCHING] = 1.0
+    else:
+        speed, _ = _at(m, span)
+        state[LEFT_MPS] = _run(m[_VL], m[_TL], m[_TAUL], span)[0]
+        state[RIGHT_MPS] = _run(m[_VR], m[_TR], m[_TAUR], span)[0]
+        contact = NO_CONTACT
+        if last > state[RELEASE]:
+            state[TOUCHING] = 0.0
+    state[X], state[Y], state[THETA] = x, y, theta
+    state[DISTANCE] += length
+    state[STEP] = span
+    if walkers.shape[0]:
+        walk(walkers, scene, state)
+    turn = (theta - theta0) / span
+    raw = gyro_reading(state, turn, state[BIAS_RATE] * math.sqrt(span), step[BIAS_DRAW],
+                       step[GYRO_DRAW] * math.sqrt(SAMPLE_S / max(span, SAMPLE_S)))
+    state[ENERGY] = min(state[CAPACITY], max(0.0, state[ENERGY] - state[WATTS] * span / 3600.0))
+    return contact, raw, speed
