@@ -1,6 +1,6 @@
 """Full-stack benchmark: the lock-step real-time factor, and the real-time brain's latency and CPU.
 
-Run: `python bench/scenario.py [--seed 1] [--samples 200] [--skip-realtime]`.
+Run: `python bench/scenario.py [--seed 1] [--samples 200] [--skip-realtime] [--step event|fixed]`.
 
 (a) Lock-step, one core, simulated seconds per CPU second of this process (process_time, so
     other load on a shared machine does not count), on the standard scenario: floor-f, one
@@ -58,6 +58,7 @@ from rdbot.sites import demo_site
 from rdbot.store import Store
 
 ORDERS = ("F-032", "F-024", "F-041")
+_STEPPING = "event"  # --step
 PEOPLE = 6
 
 # ---- (a) lock-step ------------------------------------------------------------------------------
@@ -78,7 +79,7 @@ class _Sink:
 
 
 def _options(seed: int) -> SimOptions:
-    return SimOptions(seed=seed, people=PEOPLE, orders=ORDERS)
+    return SimOptions(seed=seed, people=PEOPLE, orders=ORDERS, stepping=_STEPPING)
 
 
 def full_stack(seed: int, folder: Path) -> tuple[dict[str, Any], float, list[tuple]]:
@@ -476,7 +477,11 @@ def main() -> None:
     parser.add_argument("--samples", type=int, default=200, help="latency samples (default 200)")
     parser.add_argument("--skip-lockstep", action="store_true", help="only the real-time part")
     parser.add_argument("--skip-realtime", action="store_true", help="only the lock-step part")
+    parser.add_argument("--step", choices=("event", "fixed"), default="event",
+                        help="the lock-step runner's stepping (default %(default)s)")
     args = parser.parse_args()
+    global _STEPPING
+    _STEPPING = args.step
     if not args.skip_lockstep:
         lockstep(args.seed)
     if not args.skip_realtime:

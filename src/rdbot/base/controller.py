@@ -265,9 +265,11 @@ class BaseController:
 
     def next_tick_s(self, fine_s: float) -> float:
         """The latest time the next tick may come without changing what the base does, if no bytes arrive
-        and no sensor changes before: its next ramp step, telemetry packet, centering update or watchdog
-        deadline; `fine_s` after this tick while it calibrates (every sample counts) or pivots toward a
-        goal (it stops on the integrated yaw). For event-stepped simulation (`rdbot.run.lockstep`)."""
+        and no sensor changes before: its next ramp step, telemetry packet or watchdog deadline, and
+        `fine_s` before its next centering update (whose damping reads the turn rate of the last
+        `fine_s`, as a loop ticking every `fine_s` would) then the update; `fine_s` after this tick while
+        it calibrates (every sample counts) or pivots toward a goal (it stops on the integrated yaw).
+        For event-stepped simulation (`rdbot.run.lockstep`)."""
         if self._t0_us is None or self._pivot_goal is not None or not self.calibrated:
             return self._t_last + fine_s
         fx = self._fx
@@ -278,7 +280,8 @@ class BaseController:
             due = min(due, self._last_packet_us + fx.watchdog_us)
         centering = self._centering.next_update_us
         if self._motion is BaseMode.FORWARD and centering is not None:
-            due = min(due, centering)
+            before = centering - round(fine_s * 1_000_000)
+            due = min(due, before if before > self._t_last_us else centering)
         return due / 1_000_000
 
     # -- commands ----------------------------------------------------------------------------------

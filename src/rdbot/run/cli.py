@@ -151,6 +151,9 @@ def _register_scenario(subparsers: Any) -> None:
                      help="the Python base controller or the firmware in simavr (default %(default)s)")
     run.add_argument("--firmware", type=Path, default=None, metavar="ELF",
                      help="the firmware for --base firmware (default firmware/base/build/base.elf)")
+    run.add_argument("--step", choices=("event", "fixed"), default="event",
+                     help="step from event to event, or every 5 ms (the reference; the firmware base always "
+                     "steps fixed) (default %(default)s)")
     record_options(run, live=False, report=True)
     _add_camera_mode(run)
     run.set_defaults(run=_run)
@@ -185,7 +188,7 @@ def _run(args: argparse.Namespace) -> int:
     options = SimOptions(
         seed=args.seed, people=args.people, obstacles=parked_trolleys(site, args.trolleys, rng, (home,)),
         faults=faults, orders=rooms, battery_pct=args.battery, firmware=_firmware(args),
-        camera_frames=args.camera == "frames",
+        camera_frames=args.camera == "frames", stepping=args.step,
     )
     try:
         with tempfile.TemporaryDirectory(prefix="rdbot-scenario-") as tmp:

@@ -43,7 +43,7 @@ from rdbot.run.simworld import SavedWorld
 from rdbot.sim.floor import Floor
 from rdbot.sim.hardware import step_base
 from rdbot.sim.scenery.obstacles import Box
-from rdbot.sim.world import COINCIDE_S, MAX_SPAN_S, World, WorldParams
+from rdbot.sim.world import MAX_SPAN_S, World, WorldParams
 from rdbot.sites import Site
 from rdbot.store import Store
 from rdbot.vocab import Actor, Message, Request, Role
@@ -51,6 +51,7 @@ from rdbot.vocab import Actor, Message, Request, Role
 NURSE = Actor(Role.STAFF, "infirmier")
 _WORLD_SAVE_S = 1.0  # simulated seconds between two saves of the world (`world_path`)
 STEPPINGS = ("event", "fixed")
+_ON_TICK_S = 1e-9  # what is due this soon after a tick of the fixed step's grid is met at that tick
 
 
 @dataclass(frozen=True, slots=True)
@@ -74,7 +75,8 @@ class SimOptions:
 
     def __post_init__(self) -> None:
         if self.stepping not in STEPPINGS:
-            raise ValueError(f"SimOptions.stepping must be one of {', '.join(STEPPINGS)}, got {self.stepping!r}")
+            raise ValueError(f"SimOptions.stepping must be one of {', '.join(STEPPINGS)}, "
+                             f"got {self.stepping!r}")
 
 
 class Simulation:
@@ -212,20 +214,16 @@ class Simulation:
         if outputs.tx:
             link.write(outputs.tx)
         agenda = self._agenda.next_s if self._agenda is not None else math.inf
-        dues = (base.next_tick_s(self.options.step_s), world.next_event_s, self._next_brain, agenda)
-        arrivals = (link.next_arrival_s, self.brain_link.next_arrival_s)
+        step = self.options.step_s
         until = now + MAX_SPAN_S
-        for due in dues:  # what is due now, a rounding after or past (a hung brain's period) is met now
-            if now + COINCIDE_S < due < until:
+        for due in (base.next_tick_s(step), world.next_event_s, link.next_arrival_s,
+                    self.brain_link.next_arrival_s, self._next_brain, agenda):
+            if now < due < until:  # what is due now or past (a hung brain's period) is met now
                 until = due
-        for due in arrivals:
-            if now < due < until:
-                until = due
-        latest = until + COINCIDE_S  # events a rounding apart (µs times and float sums) are met at once
-        for due in dues + arrivals:
-            if until < due <= latest:
-                until = due
-        world.advance_to(until, outputs)
+        tick = now + step  # met at the fixed step's first tick at or after it, as the reference meets it:
+        while tick < until - _ON_TICK_S:  # the same float sums of `step_s`
+            tick += step
+        world.advance_to(tick, outputs)
 
     def saved_world(self) -> SavedWorld:
         """What a restart restores of this world now."""

@@ -42,7 +42,7 @@ from rdbot.base.hal import Outputs, Readings, WheelDrive, trusted_readings
 from rdbot.geometry import Detection, Pose
 from rdbot.sim.floor import Floor
 from rdbot.sim.kernels import body, layout
-from rdbot.sim.kernels.glide import glide
+from rdbot.sim.kernels.glide import SAMPLE_S, glide
 from rdbot.sim.noise import streams
 from rdbot.sim.robot import Battery, BatteryParams, BodyParams, Wheels
 from rdbot.sim.scenery.people import Crowd, CrowdParams, Pedestrian, PersonView
@@ -51,7 +51,7 @@ from rdbot.sim.sensors import Camera, CameraParams, Gyro, GyroParams, MarkerLike
 SONAR_NAMES = ("left", "right", "front", "back")
 _BLANK_LCD = (" " * 16, " " * 16)
 MAX_SPAN_S = 0.25  # the longest span `advance_to` takes at once
-COINCIDE_S = 1e-6  # with `advance_to`, what is due this soon after now (float sums of periods) is due now
+_SPAN_CELLS = math.ceil(MAX_SPAN_S / SAMPLE_S) + 1  # the most cells of the noise grid a span begins
 _DRAW_STEPS = 512  # steps of noise drawn at a time (the same draws, in the same order, as one by one)
 
 
@@ -230,7 +230,7 @@ class World:
         """When the world next does something of its own: the rangers' refresh, a camera frame, the
         people's next look round (the events `advance_to` must not step over)."""
         think = self._crowd.next_think_s
-        if think <= self.now + COINCIDE_S:  # due now: they look round as the next span begins
+        if think <= self.now:  # due now: they look round as the next span begins
             think = self.now + self.params.crowd.think_s
         return min(self._next_sonar, self._next_frame, think)
 
@@ -240,26 +240,26 @@ class World:
             self._applied = outputs
         state = self._state
         crowd, floor, now = self._crowd, self.floor, self.now
-        slack = COINCIDE_S if exact else 0.0
-        if now + slack >= crowd.next_think_s:
+        if now >= crowd.next_think_s:
             crowd.think(now, (*self._pose(), self._speed))
         if self.plugged_in and not self.at_dock:
             self.unplug()  # driven out of the cable's reach: the plug comes out
         row = self._draw_row
-        if row == len(self._draws):
-            self._draws, row = self._next_draws(), 0
-        self._draw_row = row + 1
+        if row + (_SPAN_CELLS if exact else 1) > len(self._draws):  # the rest, then fresh: the same draws
+            self._draws, row = np.vstack((self._draws[row:], self._next_draws())), 0
         if exact:
-            contact, self._gyro_raw, self._speed = glide(state, self._draws, row, *self._scene, crowd.walkers, dt)
+            contact, self._gyro_raw, self._speed, self._draw_row = glide(
+                state, self._draws, row, *self._scene, crowd.walkers, now, until)
         else:
-            contact, self._gyro_raw, self._speed = body.advance(state, self._draws, row, *self._scene, crowd.walkers)
+            self._draw_row = row + 1
+            contact, self._gyro_raw, self._speed = body.advance(
+                state, self._draws, row, *self._scene, crowd.walkers)
         if contact >= 0:
             self.collisions.append(Collision(now, float(state[layout.X]), float(state[layout.Y]),
                                              _KINDS[contact]))
         if self.servo_deg != self._servo_target:
             self._move_servo(dt)
         self.now = now = until
-        now += slack
         if now >= self._next_sonar:
             self._next_sonar += self.params.sonar.period_s
             self._ranges = self._sonars.sample(floor, *self._pose(), crowd.walkers)

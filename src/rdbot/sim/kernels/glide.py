@@ -2,21 +2,24 @@
 
 Between two events the motor drivers' targets are constant, so each wheel's speed is a known
 exponential toward its target (`robot.Wheels`: the motor lag, or the braking lag while the brake
-is on), and with the slip held over the span the heading is closed-form. The position is the
-integral of speed · (cos θ, sin θ) along it, taken by 5-point Gauss-Legendre quadrature: exact to
-rounding on a line or an arc (the wheels at their targets), and within 1e-12 m over 0.1 s while
-they are still closing on them.
+is on), and with the slip held the heading is closed-form. The position is the integral of
+speed · (cos θ, sin θ) along it, taken by 5-point Gauss-Legendre quadrature: exact to rounding on
+a line or an arc (the wheels at their targets), and within 1e-12 m over 0.1 s while they are
+still closing on them.
 
-Contact is found by sweeping the robot's disc along that path against the scene and the people
-(each extrapolated along their velocity): conservative advancement, each move no longer than the
-gap could close in the time (the bilinear wall field changes at most √2 per metre, a disc's
-distance at most 1 per metre of relative motion), so nothing thinner than a step is stepped over.
-The first time the gap falls to `_TOUCH` the body stops where it was the moment before and its
-wheels stall (as `body.advance` does on a touching step); a body already touching moves only away.
+The noise and the people live on a grid of `SAMPLE_S` cells from time 0, the fixed step's: each cell
+takes the draws the fixed step of that time takes (the slip's Ornstein-Uhlenbeck update, the gyro
+bias's walk and its white noise, from the same rows of the same streams), and the people take their
+step at each cell's end. So an event-stepped run and a fixed-step one see the same noise. A span is
+cut where cells begin (the slip changes there); the gyro reads the span's mean turn rate plus the
+mean of its cells' bias and noise, what the fixed step's readings add up to over the same time.
 
-Over the span the slip takes one exact Ornstein-Uhlenbeck transition, the gyro reads the mean turn
-rate (its white noise that of the mean of the samples the span holds, one every `SAMPLE_S` as the
-fixed step takes them, or of one sample if it holds fewer; its bias walking by √span), the walkers take one step of the span's length, and the battery spends its energy.
+Contact is found by sweeping the robot's disc along each piece of the path against the scene and
+the people (each extrapolated along their velocity): conservative advancement, each move no longer
+than the gap could close in the time (the bilinear wall field changes at most √2 per metre, a
+disc's distance at most 1 per metre of relative motion), so nothing is stepped over. The first time
+the gap falls to `_TOUCH` the body stops there and its wheels stall (as `body.advance` does on a
+touching step); a body already touching moves only away.
 """
 
 from __future__ import annotations
@@ -26,9 +29,10 @@ import math
 import numba
 import numpy as np
 
-from rdbot.sim.kernels.body import gyro_reading
+from rdbot.sim.kernels.body import INT16_MAX, INT16_MIN
 from rdbot.sim.kernels.geometry import nearest
 from rdbot.sim.kernels.layout import (
+    BIAS,
     BIAS_DRAW,
     BIAS_RATE,
     CAPACITY,
@@ -38,11 +42,15 @@ from rdbot.sim.kernels.layout import (
     DISC_Y,
     DISTANCE,
     ENERGY,
+    GRID_NEXT,
+    GRID_NOISE,
     GYRO_DRAW,
+    GYRO_NOISE,
     HELD,
     LEFT_MPS,
     LEFT_TARGET,
     LEFT_TAU,
+    LSB_PER_DPS,
     MIN_GAP,
     NO_CONTACT,
     PERSON,
@@ -73,6 +81,7 @@ SAMPLE_S = 0.005  # the gyro's sample period the fixed step takes: a span's read
 _TOUCH = 1e-9  # m: a gap this small is a contact
 _PROBE_S = 0.001  # how far a touching body looks ahead to tell whether it is moving away
 _LIPSCHITZ = math.sqrt(2.0)  # the bilinear wall field changes at most this much per metre moved
+_ON_GRID = 1e-9  # s: a time this close to a cell's end is on it
 _MAX_SWEEPS = 1_000_000  # a graze closer than _TOUCH would otherwise creep on forever
 # 5-point Gauss-Legendre on [-1, 1]
 _NODES = (-0.9061798459386640, -0.5384693101056831, 0.0, 0.5384693101056831, 0.9061798459386640)
@@ -138,18 +147,19 @@ def _closing_rate(m: tuple, walkers: np.ndarray) -> float:
 
 @numba.njit(cache=True)
 def sweep(
-    m: tuple, span: float, scene: tuple, walkers: np.ndarray, radius: float
+    m: tuple, span: float, scene: tuple, walkers: np.ndarray, radius: float, ago: float
 ) -> tuple[float, int, float, float]:
-    """Sweep the body's disc along the span's path: the first time in [0, span] it touches something (span
-    if never), what (its kind, else NO_CONTACT), the smallest gap on the way and the gap where it stops."""
+    """Sweep the body's disc along the span's path, the people along their velocities from where they were
+    `ago` s before it starts: the first time in [0, span] it touches something (span if never), what (its
+    kind, else NO_CONTACT), the smallest gap on the way and the gap where it stops."""
     x, y, _, _ = _pose(m, 0.0)
-    gap, kind = _gap(scene, walkers, radius, x, y, 0.0)
+    gap, kind = _gap(scene, walkers, radius, x, y, ago)
     least = gap
     t = 0.0
     if gap <= _TOUCH:  # touching already: free only if the way leads out
         probe = min(span, _PROBE_S)
         x, y, _, _ = _pose(m, probe)
-        ahead, _ = _gap(scene, walkers, radius, x, y, probe)
+        ahead, _ = _gap(scene, walkers, radius, x, y, ago + probe)
         if ahead <= gap:
             return 0.0, kind, least, gap
         t, gap = probe, ahead
@@ -161,7 +171,7 @@ def sweep(
             break
         t = min(span, t + gap / rate)
         x, y, _, _ = _pose(m, t)
-        gap, kind = _gap(scene, walkers, radius, x, y, t)
+        gap, kind = _gap(scene, walkers, radius, x, y, ago + t)
         least = min(least, gap)
         if gap <= _TOUCH:
             return t, kind, least, gap
@@ -176,34 +186,33 @@ def _motion(state: np.ndarray) -> tuple:
 
 
 @numba.njit(cache=True)
-def glide(
-    state: np.ndarray, draws: np.ndarray, row: int, field: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
-    walkers: np.ndarray, span: float,
-) -> tuple[int, int, float]:
-    """Advance everything `span` seconds (any length > 0). Returns what `body.advance` does: the kind of
-    a contact that begins (else HELD or NO_CONTACT), the gyro's raw reading, the body's ground speed."""
-    scene = (field, state[CELL], discs, boxes)
-    step = draws[row]
-    keep = math.exp(-span / state[SLIP_TIME])
+def _begin_cell(state: np.ndarray, step: np.ndarray) -> None:
+    """A cell of the noise grid begins: the slip's and the gyro's draws of the fixed step it stands for."""
+    keep = math.exp(-SAMPLE_S / state[SLIP_TIME])
     noise = state[SLIP_STD] * math.sqrt(1.0 - keep * keep)
     state[SLIP_L] = keep * state[SLIP_L] + noise * step[SLIP_L_DRAW]
     state[SLIP_R] = keep * state[SLIP_R] + noise * step[SLIP_R_DRAW]
+    state[BIAS] += state[BIAS_RATE] * math.sqrt(SAMPLE_S) * step[BIAS_DRAW]
+    state[GRID_NOISE] = state[BIAS] + state[GYRO_NOISE] * step[GYRO_DRAW]
+    state[GRID_NEXT] += SAMPLE_S
+
+
+@numba.njit(cache=True)
+def _segment(state: np.ndarray, span: float, scene: tuple, walkers: np.ndarray, ago: float) -> int:
+    """Move the body `span` seconds on its current slip, swept (the people stepped `ago` s before it
+    starts); the kind of a contact that begins (else HELD or NO_CONTACT)."""
     m = _motion(state)
-    theta0 = state[THETA]
-    radius = state[RADIUS]
-    until, kind, least, last = sweep(m, span, scene, walkers, radius)
+    until, kind, least, last = sweep(m, span, scene, walkers, state[RADIUS], ago)
     state[MIN_GAP] = min(state[MIN_GAP], max(least, 0.0))
     x, y, theta, length = _pose(m, until)
     if kind != NO_CONTACT:  # stopped by a contact: the wheels stall there
         if until == 0.0:  # held where it touches: only the heading turns (the disc is round)
             theta = _pose(m, span)[2]
-        speed = 0.0
         state[LEFT_MPS] = 0.0
         state[RIGHT_MPS] = 0.0
         contact = HELD if state[TOUCHING] != 0.0 else kind
         state[TOUCHING] = 1.0
     else:
-        speed, _ = _at(m, span)
         state[LEFT_MPS] = _run(m[_VL], m[_TL], m[_TAUL], span)[0]
         state[RIGHT_MPS] = _run(m[_VR], m[_TR], m[_TAUR], span)[0]
         contact = NO_CONTACT
@@ -211,11 +220,41 @@ def glide(
             state[TOUCHING] = 0.0
     state[X], state[Y], state[THETA] = x, y, theta
     state[DISTANCE] += length
-    state[STEP] = span
-    if walkers.shape[0]:
-        walk(walkers, scene, state)
-    turn = (theta - theta0) / span
-    raw = gyro_reading(state, turn, state[BIAS_RATE] * math.sqrt(span), step[BIAS_DRAW],
-                       step[GYRO_DRAW] * math.sqrt(SAMPLE_S / max(span, SAMPLE_S)))
+    return contact
+
+
+@numba.njit(cache=True)
+def glide(
+    state: np.ndarray, draws: np.ndarray, row: int, field: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
+    walkers: np.ndarray, now: float, until: float,
+) -> tuple[int, int, float, int]:
+    """Advance everything from `now` to `until` (any span > 0). Returns what `body.advance` does (the
+    kind of a contact that begins, else HELD or NO_CONTACT; the gyro's raw reading; the body's ground
+    speed) and the next unused row of `draws` (one a cell of the noise grid begun)."""
+    scene = (field, state[CELL], discs, boxes)
+    theta0 = state[THETA]
+    contact = NO_CONTACT
+    offsets = 0.0  # the gyro's bias and noise, integrated over the span, ° (÷ span: the mean)
+    state[STEP] = SAMPLE_S  # the people's step
+    t = now
+    while t < until:
+        if t >= state[GRID_NEXT] - _ON_GRID:
+            _begin_cell(state, draws[row])
+            row += 1
+        end = min(until, state[GRID_NEXT])
+        if end > until - _ON_GRID:
+            end = until
+        ago = t - (state[GRID_NEXT] - SAMPLE_S)
+        kind = _segment(state, end - t, scene, walkers, max(ago, 0.0))
+        if kind >= 0 and contact < 0 or kind == HELD and contact == NO_CONTACT:
+            contact = kind
+        offsets += state[GRID_NOISE] * (end - t)
+        t = end
+        if t >= state[GRID_NEXT] - _ON_GRID and walkers.shape[0]:
+            walk(walkers, scene, state)  # the cell ends: the people take their step
+    span = until - now
+    dps = math.degrees(state[THETA] - theta0) / span + offsets / span
+    raw = min(INT16_MAX, max(INT16_MIN, round(dps * state[LSB_PER_DPS])))
     state[ENERGY] = min(state[CAPACITY], max(0.0, state[ENERGY] - state[WATTS] * span / 3600.0))
-    return contact, raw, speed
+    speed, _ = _at(_motion(state), 0.0)
+    return contact, raw, speed, row

@@ -62,7 +62,9 @@ ACCEL = 28  # the walkers' bounded acceleration, m/s²
 LEFT_TAU, RIGHT_TAU = 29, 30  # each wheel's motor lag now (the braking lag while its brake is on), s
 SLIP_TIME, SLIP_STD = 31, 32  # the slip's time constant, s, and its standard deviation
 BIAS_RATE = 33  # the gyro bias's random walk, °/s per √s
-STATE_SIZE = 34
+GRID_NEXT = 34  # when the noise grid's current cell ends (and the people step), s
+GRID_NOISE = 35  # the gyro's bias and white noise in the current cell, °/s
+STATE_SIZE = 36
 
 # Columns of the per-step draws (one row a step): the body's stream, then the gyro's.
 SLIP_L_DRAW, SLIP_R_DRAW, BIAS_DRAW, GYRO_DRAW = 0, 1, 2, 3
