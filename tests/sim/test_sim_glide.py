@@ -95,7 +95,7 @@ def test_a_body_against_a_wall_stays_held_and_backs_away_freely():
     _glide(world, 8.0, 0.05)
     assert [c.what for c in world.collisions] == [Contact.WALL]
     held = world.truth
-    assert LENGTH + 0.2 - held.x == pytest.approx(0.22, abs=1e-6), "touching the end wall"
+    assert LENGTH + 0.2 - held.x == pytest.approx(0.22, abs=2e-5), "touching the end wall (to 10 µm)"
     _glide(world, 1.0, 0.05)
     assert world.truth.x == held.x and len(world.collisions) == 1
     back = WheelDrive(200, False, False)

@@ -17,9 +17,10 @@ mean of its cells' bias and noise, what the fixed step's readings add up to over
 Contact is found by sweeping the robot's disc along each piece of the path against the scene and
 the people (each extrapolated along their velocity): conservative advancement, each move no longer
 than the gap could close in the time (the bilinear wall field changes at most √2 per metre, a
-disc's distance at most 1 per metre of relative motion), so nothing is stepped over. The first time
-the gap falls to `_TOUCH` the body stops there and its wheels stall (as `body.advance` does on a
-touching step); a body already touching moves only away.
+disc's distance at most 1 per metre of relative motion) and no shorter than `_LEAST_MOVE_M` (10 µm,
+so a body sliding along a wall does not creep), so nothing is stepped over. The first time the gap
+falls to `_TOUCH` (or below, by at most 10 µm) the body stops there and its wheels stall (as
+`body.advance` does on a touching step); a body already touching moves only away.
 """
 
 from __future__ import annotations
@@ -81,6 +82,7 @@ SAMPLE_S = 0.005  # the gyro's sample period the fixed step takes: a span's read
 _TOUCH = 1e-9  # m: a gap this small is a contact
 _PROBE_S = 0.001  # how far a touching body looks ahead to tell whether it is moving away
 _LIPSCHITZ = math.sqrt(2.0)  # the bilinear wall field changes at most this much per metre moved
+_LEAST_MOVE_M = 1e-5  # the sweep's shortest move: it may overlap a contact by this much before it stops
 _ON_GRID = 1e-9  # s: a time this close to a cell's end is on it
 _MAX_SWEEPS = 1_000_000  # a graze closer than _TOUCH would otherwise creep on forever
 # 5-point Gauss-Legendre on [-1, 1]
@@ -169,7 +171,7 @@ def sweep(
     for _ in range(_MAX_SWEEPS):
         if t >= span:
             break
-        t = min(span, t + gap / rate)
+        t = min(span, t + max(gap, _LEAST_MOVE_M) / rate)
         x, y, _, _ = _pose(m, t)
         gap, kind = _gap(scene, walkers, radius, x, y, ago + t)
         least = min(least, gap)
