@@ -13,10 +13,12 @@ How far a step goes (`SimOptions.stepping`):
 - "event" (the default): to the next moment anything happens - the base's next ramp step,
   telemetry packet, centering update or watchdog deadline (`BaseController.next_tick_s`), bytes
   arriving at either end of the line, the rangers' refresh, a camera frame, the people's next
-  look round, the brain's period, the ward's next planned action. Between two such moments the
-  motor drivers' targets are constant, and the world integrates the body's motion exactly over
-  the span and sweeps it for contact (`World.advance_to`). While the base calibrates or pivots
-  toward a goal it wants a tick every `step_s`.
+  look round, the brain's period, the ward's next planned action, each met at the fixed step's
+  first tick at or after it (the same float times, so both modes see the same noise at the same
+  moments). Between two such moments the motor drivers' targets are constant, and the world
+  integrates the body's motion exactly over the span and sweeps it for contact
+  (`World.advance_to`). While the base calibrates or pivots toward a goal it wants a tick every
+  `step_s`.
 - "fixed": every `step_s` (5 ms by default), the reference event stepping is checked against.
   The firmware base (`firmware`, simavr) always steps fixed: it runs its own clock cycles.
 """
@@ -137,7 +139,6 @@ class Simulation:
         else:
             hands = WardHands(self.world, home)
             self._hands = lambda _now: hands.step()
-        self.events = opts.stepping == "event" and isinstance(self.base, BaseController)
         self.service.subscribe(self._hear)
 
     def _brain(self, start: Pose | None) -> BrainService:
@@ -194,6 +195,12 @@ class Simulation:
             self.service.tick(telemetry, detections, requests)
             self._next_brain = self.now + self.options.brain_period_s
 
+    @property
+    def events(self) -> bool:
+        """Whether it steps from event to event: asked for, and the base is the Python controller (a test
+        may put another in its place)."""
+        return self.options.stepping == "event" and isinstance(self.base, BaseController)
+
     def _step_world(self) -> None:
         """The base, the world and the ward's hands, one step on; the world saved once a second."""
         if self.events:
@@ -209,7 +216,7 @@ class Simulation:
     def _step_to_next_event(self) -> None:
         """The base ticks now, then the world goes on, in one span, to the next moment anything happens."""
         base, world, link, now = self.base, self.world, self.base_link, self.now
-        assert isinstance(base, BaseController)
+        assert isinstance(base, BaseController)  # `events`
         outputs = base.tick(now, link.read(), world.readings())
         if outputs.tx:
             link.write(outputs.tx)
