@@ -1,7 +1,7 @@
 """Full-stack benchmark: the lock-step real-time factor, and the real-time brain's latency and CPU.
 
 Run: `python bench/scenario.py [--seed 1] [--samples 200] [--skip-realtime] [--skip-scale]
-[--baseline REV]`.
+[--step event|fixed] [--baseline REV]`.
 
 (a) Lock-step, one core, simulated seconds per CPU second of this process (process_time, so
     other load on a shared machine does not count), on the standard scenario: floor-f, one
@@ -51,13 +51,14 @@ from rdbot.store import Store
 from scenario_realtime import Sink, realtime
 
 ORDERS = ("F-032", "F-024", "F-041")
+_STEPPING = "fixed"  # --step
 PEOPLE = 6
 
 # ---- (a) lock-step ------------------------------------------------------------------------------
 
 
 def _options(seed: int) -> SimOptions:
-    return SimOptions(seed=seed, people=PEOPLE, orders=ORDERS)
+    return SimOptions(seed=seed, people=PEOPLE, orders=ORDERS, stepping=_STEPPING)
 
 
 def full_stack(seed: int, folder: Path) -> tuple[dict[str, Any], float, list[tuple]]:
@@ -177,7 +178,11 @@ def main() -> None:
     parser.add_argument("--skip-lockstep", action="store_true", help="only the real-time part")
     parser.add_argument("--skip-realtime", action="store_true", help="only the lock-step part")
     parser.add_argument("--skip-scale", action="store_true", help="no scale table (d)")
+    parser.add_argument("--step", choices=("event", "fixed"), default="fixed",
+                        help="the lock-step runner's stepping (default %(default)s)")
     args = parser.parse_args()
+    global _STEPPING
+    _STEPPING = args.step
     if not args.skip_lockstep:
         lockstep(args.seed)
         if not args.skip_scale:

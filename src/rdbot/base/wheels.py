@@ -41,6 +41,11 @@ class WheelRamp:
         self._known = [0, 0, 0, 0]  # left, its target, right, its target when `_pair` was made
         self._pair = self._drive(0, 0), self._drive(0, 0)
 
+    @property
+    def next_step_us(self) -> int | None:
+        """When the next ramp step is due while the wheels ramp toward their targets (None: not ramping)."""
+        return self._next_step_us if self._ramping else None
+
     def halt(self) -> None:
         """Both wheels to 0 at once, no ramp."""
         self.left = self.right = 0
