@@ -77,9 +77,10 @@ def test_bytes_a_stalled_reader_never_takes_are_dropped_and_the_writer_goes_on()
         assert len(received) + cable.dropped == 400_000
 
 
-def test_a_pulled_line_loses_both_ways_noise_arrives_and_the_tap_sees_it_all():
+def test_a_pulled_line_loses_both_ways_noise_arrives_and_the_taps_see_it_all():
     seen = []
-    with NullModem(tap=lambda source, data, arrives: seen.append((source, data, arrives))) as cable:
+    with NullModem(sent=lambda end, data: seen.append(("sent", end, data)),
+                   delivered=lambda end, data: seen.append(("delivered", end, data))) as cable:
         with serial.Serial(cable.paths[0], timeout=5) as a, serial.Serial(cable.paths[1], timeout=0.3) as b:
             a.write(b"before")
             assert _read_exactly(b, 6) == b"before"
@@ -92,13 +93,14 @@ def test_a_pulled_line_loses_both_ways_noise_arrives_and_the_tap_sees_it_all():
             assert a.read(100) == b""
             cable.cut = False
             cable.inject(1, EVERY_BYTE)
+            assert _read_exactly(b, 256) == EVERY_BYTE
             a.write(b"after")
-            assert _read_exactly(b, 256 + 5) == EVERY_BYTE + b"after"
+            assert _read_exactly(b, 5) == b"after"
         assert cable.cut_bytes == 8
-    assert (0, b"lost", False) in seen and (1, b"gone", False) in seen
-    order = [seen.index((0, chunk, True)) for chunk in (b"before", EVERY_BYTE, b"after")]
-    assert order == sorted(order)
-    assert all(data != b"noise" for _, data, _ in seen)
+    assert ("sent", 0, b"lost") in seen and ("sent", 1, b"gone") in seen
+    delivered = b"".join(data for what, end, data in seen if what == "delivered" and end == 1)
+    assert delivered == b"before" + EVERY_BYTE + b"after"
+    assert seen.index(("sent", 0, b"before")) < seen.index(("delivered", 1, b"before"))
 
 
 def test_links_name_the_ends_and_vanish_on_close(tmp_path):

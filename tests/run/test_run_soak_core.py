@@ -176,14 +176,15 @@ def test_the_wire_tap_reads_real_packets_into_the_watch():
     tap = WireTap(clock=lambda: 42.0)
     moving = Telemetry(200, 200, 200, 200, 0, 0, 0, 2, 90).to_bytes()
     still = Telemetry(200, 200, 200, 200, 0, 0, 0, 0, 90).to_bytes()
-    tap.tap(0, Command(Action.FWD, 0).to_bytes(), True)
+    tap.delivered(1, Command(Action.FWD, 0).to_bytes())
     for _ in range(61):
-        tap.tap(1, moving, True)
-    tap.tap(0, Command(Action.FWD, 0).to_bytes(), False)  # lost on a pulled line: re-arms nothing
-    tap.tap(1, still * 5, False)
+        tap.sent(1, moving)
+    tap.sent(0, Command(Action.FWD, 0).to_bytes())  # sent by the brain, never delivered: re-arms nothing
+    tap.delivered(0, moving)  # telemetry reaching the brain is not a command either
+    tap.sent(1, still * 5)
     assert tap.watch.violations == []
-    tap.tap(1, moving, False)
+    tap.sent(1, moving)
     assert [(v.at_s, v.invariant) for v in tap.watch.violations] == [(42.0, Invariant.STOP)]
-    tap.tap(0, b"\x00\xff" + Command(Action.HEARTBEAT, 0).to_bytes(), True)  # noise, then a command
-    tap.tap(1, moving * 10, True)
+    tap.delivered(1, b"\x00\xff" + Command(Action.HEARTBEAT, 0).to_bytes())  # noise, then a command
+    tap.sent(1, moving * 10)
     assert len(tap.watch.violations) == 1

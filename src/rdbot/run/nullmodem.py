@@ -13,7 +13,8 @@ waits for it is dropped and counted, so the writer on the other end never hangs 
 
 For fault injection (`rdbot scenario soak`): `cut = True` pulls the wire (what either end writes
 is read and lost, `cut_bytes` counts it), `inject(end, data)` puts line noise into one end's input,
-and `tap`, if given, sees every chunk on its way, in the order the ends receive them.
+and two taps watch the wire: `sent(end, data)` sees what an end wrote (cut or not), `delivered(end,
+data)` what was written into an end for its program to read (noise included), in that order.
 """
 
 from __future__ import annotations
@@ -56,9 +57,9 @@ class NullModem:
 
     `links`, if given, are two symlink paths made to point at the ends (e.g. /tmp/ttyV0, /tmp/ttyV1)
     and removed on close. `dropped` counts bytes lost because nobody read them, `relayed` the others.
-    `tap`, if given, is called from the relay thread with (source, bytes, arrives) for each chunk
-    travelling from end `source` (0 or 1) to the other: what that end wrote (`arrives` False while
-    cut), and the noise injected into the other end, as if the source had sent it.
+    `sent` and `delivered`, if given, are called from the relay thread with (end, bytes): each
+    chunk end 0 or 1 wrote, and each chunk written into end 0 or 1 (a chunk is delivered only
+    after the chunks sent before it have been seen).
     """
 
     def __init__(
@@ -67,7 +68,8 @@ class NullModem:
         *,
         max_backlog: int = 65536,
         stall_s: float = 1.0,
-        tap: Callable[[int, bytes, bool], None] | None = None,
+        sent: Callable[[int, bytes], None] | None = None,
+        delivered: Callable[[int, bytes], None] | None = None,
     ) -> None:
         if max_backlog <= 0:
             raise ValueError(f"max_backlog must be a positive number of bytes, got {max_backlog}")
@@ -80,7 +82,7 @@ class NullModem:
         self._links: tuple[Path, ...] = ()
         self._thread: threading.Thread | None = None
         self._stop = False
-        self._tap = tap
+        self._sent, self._delivered = sent, delivered
         self._noise: list[tuple[int, bytes]] = []
         self._noise_lock = threading.Lock()
         self.cut = False
@@ -182,8 +184,6 @@ class NullModem:
                 if not sink.backlog:
                     sink.drained_at = time.monotonic()
                 sink.backlog += data
-                if self._tap is not None:
-                    self._tap(1 - end, data, True)
 
     def _take(self, source: _End, sink: _End, now: float) -> None:
         """Read what a program wrote into `source` and queue it for `sink` (or lose it while cut)."""
@@ -191,10 +191,9 @@ class NullModem:
             data = os.read(source.master, min(_CHUNK, self._max_backlog - len(sink.backlog)))
         except OSError:  # EAGAIN, or EIO (cannot happen while we hold the slave): never let the relay die
             return
-        cut = self.cut
-        if self._tap is not None:
-            self._tap(self._ends.index(source), data, not cut)
-        if cut:
+        if self._sent is not None:
+            self._sent(self._ends.index(source), data)
+        if self.cut:
             self.cut_bytes += len(data) + len(sink.backlog)
             sink.backlog.clear()
             return
@@ -209,6 +208,8 @@ class NullModem:
         except OSError:  # EAGAIN: its input queue is full
             written = 0
         if written:
+            if self._delivered is not None:
+                self._delivered(self._ends.index(end), bytes(end.backlog[:written]))
             del end.backlog[:written]
             end.drained_at = now
             self.relayed += written

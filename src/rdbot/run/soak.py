@@ -81,7 +81,7 @@ class _Output(threading.Thread):
 
 
 class WireTap:
-    """The null-modem's tap: commands reaching the base and its telemetry, for the `LineWatch`."""
+    """The null-modem's taps: commands the base received, telemetry it sent, for the `LineWatch`."""
 
     def __init__(self, clock: Callable[[], float]) -> None:
         from rdbot.protocol import Command, Decoder
@@ -92,10 +92,14 @@ class WireTap:
         self._edge = TelemetryEdge()
         self.watch = LineWatch()
 
-    def tap(self, source: int, data: bytes, arrives: bool) -> None:
-        if source == 0:
-            if arrives and self._commands.feed(data):
-                self.watch.command()
+    def delivered(self, end: int, data: bytes) -> None:
+        """Bytes written into `end` (1: the base's input, noise included): a valid command re-arms."""
+        if end == 1 and self._commands.feed(data):
+            self.watch.command()
+
+    def sent(self, end: int, data: bytes) -> None:
+        """Bytes `end` wrote (1: the base's telemetry, read whether or not the line passes it)."""
+        if end != 1:
             return
         for sensed in self._edge.feed(data, time.monotonic()):
             self.watch.telemetry(sensed.delta != 0 or sensed.turn != 0, self._clock())
@@ -114,7 +118,7 @@ class Stack:
                               capture_output=True, text=True, check=True)
         token = made.stdout.strip().split()[-1]
         self.wire = WireTap(clock)
-        self.modem = NullModem(tap=self.wire.tap).start()
+        self.modem = NullModem(sent=self.wire.sent, delivered=self.wire.delivered).start()
         self.port = _free_port()
         self.url = f"http://127.0.0.1:{self.port}"
         self.worker: int | None = None
