@@ -29,10 +29,12 @@ def test_rotating_files_keep_the_budget_deleting_the_oldest_first(tmp_path: Path
     recorder = Recorder.for_simulation(sim)
     recorder.record_to(sink)
     made: list[Path] = []
-    while sim.now < 400.0:
+    opened_at = 0.0
+    while sim.now < max(400.0, opened_at + 0.1):  # a file a tick's messages open gets the next ticks
         sim.step()
         if sink.current is not None and (not made or made[-1] != sink.current):
             made.append(sink.current)
+            opened_at = sim.now
     recorder.close()
     sim.close()
     left = sink.files()
