@@ -13,10 +13,11 @@ from websockets.exceptions import InvalidStatus
 
 from conftest import FAST_KDF, ROOMS, RealServer, WardService, request
 from rdbot.cli import CliError
+from rdbot.cli.options import add_exposure_args, exposure_from_args
 from rdbot.web.accounts import open_accounts
 from rdbot.web.app import create_app
 from rdbot.web.hosts import allowed_hosts, certificate_names
-from rdbot.web.serving import LOCAL, Exposure, add_exposure_args, exposure_from_args
+from rdbot.web.serving import LOCAL, Exposure
 
 STAFF = {"user": "admin", "pass": "robot2024"}
 

@@ -7,25 +7,22 @@ import bisect
 import dataclasses
 import json
 from collections.abc import Callable
-from pathlib import Path
 
-from rdbot.cli import CliError
 from rdbot.protocol import Command, Decoder, Telemetry
 from rdbot.record import topics as t
+from rdbot.record.reader import Recording
 from rdbot.record.replay import offset_ns
 
 MAGIC = b"\x89MCAP0\r\n"
 _STREAMS = {"telemetry": (t.WIRE_TELEMETRY, Telemetry), "command": (t.WIRE_COMMAND, Command)}
+TOPICS = frozenset(topic for topic, _ in _STREAMS.values())
 
 
-def decode_recording(path: str, kind: str, fields: Callable[[Command | Telemetry], dict[str, object]]) -> str:
-    """One JSON line per packet of the `kind` streams ("both", "telemetry" or "command"), in time
-    order, then a summary line; `fields` turns a packet into its JSON fields."""
-    from rdbot.record.cli import open_recording
-
-    if path == "-":
-        raise CliError("an MCAP recording must be given as a file, not on standard input")
-    recording = open_recording(Path(path), {topic for topic, _ in _STREAMS.values()})
+def decode_recording(recording: Recording, path: str, kind: str,
+                     fields: Callable[[Command | Telemetry], dict[str, object]]) -> str:
+    """One JSON line per packet of the `kind` streams ("both", "telemetry" or "command") of
+    `recording` (read from `path`, with at least the `TOPICS`), in time order, then a summary line;
+    `fields` turns a packet into its JSON fields."""
     zero = offset_ns(recording)
     lines: list[tuple[int, int, str]] = []
     summary: dict[str, object] = {"recording": path, "format": "mcap"}

@@ -17,7 +17,7 @@ import sys
 import threading
 import time
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from rdbot.brain.keymatrix import KeyMatrix, key_at
@@ -35,6 +35,14 @@ class KeypadUnavailable(RuntimeError):
 def key_request(key: str) -> Request:
     """The brain request for one key typed on the robot's keypad."""
     return Request("keypad", KEYPAD_ACTOR, {"key": key})
+
+
+def keypad_pins(brain_settings: Mapping[str, Any]) -> BrainPins:
+    """The keypad's pins (the site's [brain.pins]), once this machine is known to have GPIO:
+    ValueError for a bad pin, KeypadUnavailable for no GPIO, each in one line."""
+    pins = BrainPins.from_settings(brain_settings)
+    default_factory()
+    return pins
 
 
 def default_factory() -> Any:

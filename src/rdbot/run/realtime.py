@@ -3,7 +3,8 @@
 `serve_brain` runs the BrainCore in an asyncio loop: telemetry is handled the moment its bytes are
 readable (no polling latency), a timer ticks the core between packets so commands keep flowing,
 and the dashboard's web app is served from the same loop. Each tick beats the supervisor's
-heartbeat: a loop that hangs is a panic reset (rdbot.run.supervisor).
+heartbeat: a loop that hangs is a panic reset (rdbot.run.supervisor). `run_brain_worker` is that
+supervised process: `serve_brain` with the heartbeat, the ready signal and the GPIO keypad.
 
 `run_virtual_base` is the Arduino's role played by the simulator: the base controller and the
 simulated robot in real time (or `speed` times faster) on a serial device, the phone camera
@@ -32,10 +33,11 @@ from rdbot.base.controller import BaseConfig, BaseController
 from rdbot.base.hal import Controller, run_once
 from rdbot.base.simavr import SimavrBase
 from rdbot.brain.core import BrainCore
+from rdbot.brain.pins import BrainPins
 from rdbot.geometry import Detection
 from rdbot.protocol import LinkError, SerialLink
 from rdbot.run.actors import WardHands
-from rdbot.run.gpio_keypad import key_request
+from rdbot.run.gpio_keypad import GpioKeypad, key_request
 from rdbot.run.service import BrainService
 from rdbot.run.supervisor import Heartbeat
 from rdbot.sim.floor import Floor
@@ -235,6 +237,38 @@ async def serve_brain(
             task.cancel()
         line.close()
         store.close()
+
+
+def run_brain_worker(
+    site: Site,
+    link: SerialLink,
+    data_dir: Path,
+    *,
+    host: str,
+    port: int,
+    simulation: bool,
+    exposure: Exposure,
+    keypad_pins: BrainPins | None,
+    tls: tuple[Path, Path] | None,
+    camera: CameraModel | None,
+    started: Callable[[BrainService], None] | None = None,
+) -> None:
+    """The supervised brain process (`rdbot brain`'s worker): `serve_brain` until it is stopped,
+    beating the supervisor's heartbeat and saying ready (to it and on stdout) once it serves; with
+    `keypad_pins`, the robot's keypad is read on GPIO. Raises OSError as `serve_brain` does."""
+    beat = Heartbeat.from_env()
+    keypad = None
+    if keypad_pins is not None:
+        pins = keypad_pins
+        keypad = lambda on_key: GpioKeypad(pins, on_key)  # noqa: E731 (built inside the brain's loop)
+
+    def ready(text: str) -> None:
+        beat.ready()
+        print(text, flush=True)
+
+    asyncio.run(serve_brain(site, link, data_dir, host=host, port=port, heartbeat=beat, simulation=simulation,
+                            exposure=exposure, keypad=keypad, on_ready=ready, started=started, tls=tls,
+                            camera=camera))
 
 
 class CameraUplink:

@@ -96,6 +96,22 @@ class _RoomLabel:
         return large if self.ordered else small
 
 
+def planned_path(site: Site, origin: str, destination: str) -> list[tuple[float, float]]:
+    """The smoothed planned path between the calibrated poses of two places (room names in any case,
+    'kitchen' or marker ids), as (x, y) metres: UnknownPlace for a place the site lacks, NoPath (a
+    ValueError) when no path joins them."""
+    from rdbot.nav import astar, waypoints  # the planner (and numba) only when a path is asked for
+    from rdbot.sites.spelling import room_spelling
+
+    start = site.place(room_spelling(site.rooms, origin)).pose
+    goal = site.place(room_spelling(site.rooms, destination)).pose
+    grid = site.grid()
+    cells = astar(grid.blocked, grid.cell_of(start.x, start.y), grid.cell_of(goal.x, goal.y))
+    corners = waypoints(cells, grid.blocked, smooth=True)
+    inner = [grid.center_of(row, col) for row, col in corners[1:-1]]
+    return [(start.x, start.y), *inner, (goal.x, goal.y)]
+
+
 def _behind(marker: Marker, distance: float) -> tuple[float, float]:
     return marker.x - distance * math.cos(marker.facing), marker.y - distance * math.sin(marker.facing)
 

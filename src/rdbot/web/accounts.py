@@ -27,6 +27,10 @@ _USER_RE = re.compile(r"[A-Za-z0-9._-]{1,32}")
 _PIN_RE = re.compile(r"[0-9]{4,8}")
 
 
+class DataFolderError(ValueError):
+    """A data folder that cannot be used; the message names the folder and says what to do."""
+
+
 class AccountError(ValueError):
     """A bad user name, password, PIN, room or accounts file; the message says what to do."""
 
@@ -260,3 +264,18 @@ def default_data_dir() -> Path:
     """The per-user data folder: $XDG_DATA_HOME/rdbot, else ~/.local/share/rdbot."""
     base = os.environ.get("XDG_DATA_HOME") or os.path.join(os.path.expanduser("~"), ".local", "share")
     return Path(base) / "rdbot"
+
+
+def data_folder(path: Path | None) -> Path:
+    """The data folder `path` (the default one if None), created if missing; DataFolderError if it
+    is a file, cannot be created or is not writable."""
+    folder = path if path is not None else default_data_dir()
+    if folder.exists() and not folder.is_dir():
+        raise DataFolderError(f"{folder} is a file, not a folder: give a folder (it is created if missing)")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise DataFolderError(f"{folder}: cannot create the folder: {exc.strerror or exc}") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise DataFolderError(f"{folder}: the folder is not writable by you: give another one")
+    return folder

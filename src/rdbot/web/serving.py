@@ -1,7 +1,7 @@
 """How the dashboard is served: the Host names it answers, the proxy it trusts, uvicorn's settings.
 
-`rdbot sim` and `rdbot brain` take `--allowed-host` (repeatable) and `--proxy` (`add_exposure_args`),
-then build the app and its server from the one `Exposure`:
+`rdbot sim` and `rdbot brain` take `--allowed-host` (repeatable) and `--proxy` (`allowed_host`,
+`proxy_addresses`), then build the app and its server from the one `Exposure`:
 
     app = create_app(service, accounts, allowed_hosts=exposure.hosts(host))
     server = uvicorn.Server(server_config(app, host, port, exposure))
@@ -12,15 +12,12 @@ limiter. With TLS (`--tls CERT KEY`), `exposure.with_certificate((CERT, KEY))` a
 certificate's names, and `rdbot.web.certs.tls_config` hands the files to `server_config`.
 """
 
-import argparse
 import dataclasses
 import ipaddress
 import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
-
-from rdbot.cli import CliError
 
 _HOST_NAME = re.compile(r"(\*\.)?[a-z0-9]([a-z0-9-]*[a-z0-9])?(\.[a-z0-9]([a-z0-9-]*[a-z0-9])?)*")
 
@@ -63,24 +60,6 @@ LOCAL = Exposure()
 """The default: the served address and the machine's own names, no proxy."""
 
 
-def add_exposure_args(parser: argparse.ArgumentParser) -> None:
-    """Add `--allowed-host NAME` (repeatable) and `--proxy ADDR`."""
-    parser.add_argument(
-        "--allowed-host", action="append", default=[], metavar="NAME",
-        help="also answer requests for this host name or address (repeatable; '*.example.org' for a "
-        "domain, '*' for any). Answered anyway: the served address, localhost, this machine's names")
-    parser.add_argument(
-        "--proxy", default=None, metavar="ADDR",
-        help="the reverse proxy in front (its address, or several separated by commas): believe its "
-        "X-Forwarded-For/-Proto headers. Default: believe no such header")
-
-
-def exposure_from_args(args: argparse.Namespace) -> Exposure:
-    """The Exposure of parsed `--allowed-host` and `--proxy`; a one-line CliError naming a bad one."""
-    hosts = tuple(_allowed_host(name) for name in args.allowed_host)
-    return Exposure(hosts, _proxy(args.proxy) if args.proxy is not None else None)
-
-
 def server_config(app: Any, host: str, port: int, exposure: Exposure, **options: Any) -> Any:
     """uvicorn's Config for the dashboard: proxy headers only from `exposure.proxy`, messages capped."""
     import uvicorn
@@ -97,26 +76,30 @@ def server_config(app: Any, host: str, port: int, exposure: Exposure, **options:
     return uvicorn.Config(app, host=host, port=port, **settings)
 
 
-def _allowed_host(name: str) -> str:
+def allowed_host(name: str) -> str:
+    """One `--allowed-host` value, in the form the Host check compares (lower case, an address bare);
+    ValueError saying what is expected."""
     text = name.strip().lower()
     if text == "*" or _HOST_NAME.fullmatch(text):
         return text
     try:
         return str(ipaddress.ip_address(text.strip("[]")))
     except ValueError:
-        raise CliError(
-            f"--allowed-host must be a host name or address as a browser's address bar shows it, without "
+        raise ValueError(
+            f"must be a host name or address as a browser's address bar shows it, without "
             f"scheme or port (e.g. robot.ward-3.example, 192.168.1.20, *.ward-3.example), got {name!r}"
         ) from None
 
 
-def _proxy(value: str) -> str:
+def proxy_addresses(value: str) -> str:
+    """The `--proxy` value (addresses or networks separated by commas) in the form uvicorn takes;
+    ValueError saying what is expected."""
     parts = [part.strip() for part in value.split(",")]
     try:
         return ",".join(str(ipaddress.ip_network(p, strict=False) if "/" in p else ipaddress.ip_address(p))
                         for p in parts)
     except ValueError:
-        raise CliError(
-            f"--proxy must be the reverse proxy's address (e.g. 127.0.0.1, or 10.0.0.5,10.0.0.6),"
+        raise ValueError(
+            f"must be the reverse proxy's address (e.g. 127.0.0.1, or 10.0.0.5,10.0.0.6),"
             f" got {value!r}"
         ) from None

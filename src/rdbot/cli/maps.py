@@ -1,5 +1,5 @@
 """`rdbot map import | render | markers`: a scanned plan to map.bin, a site drawn as a PNG for its
-builder, and its markers to print (the last in rdbot.vision.cli)."""
+builder, and its markers to print."""
 
 from __future__ import annotations
 
@@ -8,8 +8,7 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from rdbot.cli import CliError
-from rdbot.vision.cli import add_markers_command
+from rdbot.cli.errors import CliError
 
 if TYPE_CHECKING:
     from rdbot.sites import Site
@@ -21,7 +20,7 @@ _PIXELS_PER_METER = 30.0
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    """Add `rdbot map import`, `rdbot map render` and `rdbot map markers` (rdbot.vision.cli)."""
+    """Add `rdbot map import`, `rdbot map render` and `rdbot map markers`."""
     parser = subparsers.add_parser(
         "map", help="import a scanned floor plan as map.bin; draw a site as a PNG",
         description="Floor plans: turn a scanned plan into map.bin, or draw a site to check it.",
@@ -61,7 +60,56 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help=f"picture pixels per metre (default {_PIXELS_PER_METER:g})",
     )
     render.set_defaults(run=_run_render)
-    add_markers_command(commands)
+    _add_markers_command(commands)
+
+
+def _add_markers_command(map_commands: argparse._SubParsersAction) -> None:
+    """Add `rdbot map markers` to the `rdbot map` commands."""
+    markers = map_commands.add_parser(
+        "markers", help="print a site's ArUco markers at true size on A4 (PDF)",
+        description="Write a PDF of the site's markers, each at its true marker_side_m with its quiet "
+        "zone, id, label, the wall it goes on and a 100 mm scale bar. Print at actual size (100 %%).",
+    )
+    markers.add_argument("site", metavar="SITE", help="a site file, or the name of a shipped site (floor-f)")
+    markers.add_argument("-o", "--output", type=Path, required=True, metavar="PDF", help="the PDF to write")
+    markers.add_argument("--ids", default=None, metavar="IDS", help="only these marker ids, e.g. 29,201")
+    markers.add_argument("--dpi", type=int, default=300, help="resolution of the pages (default %(default)s)")
+    markers.set_defaults(run=_run_markers)
+
+
+def _run_markers(args: argparse.Namespace) -> int:
+    from rdbot.sites import SiteError, resolve_site
+    from rdbot.vision.sheets import SheetError, facing_words, sheet_pages, write_pdf
+
+    if not 72 <= args.dpi <= 1200:
+        raise CliError(f"--dpi must be from 72 to 1200, got {args.dpi}")
+    try:
+        site = resolve_site(args.site)
+    except SiteError as exc:
+        raise CliError(str(exc)) from None
+    chosen = sorted(site.markers)
+    if args.ids is not None:
+        try:
+            chosen = [int(part) for part in args.ids.split(",") if part.strip()]
+        except ValueError:
+            raise CliError(f"--ids: expected marker ids separated by commas, e.g. 29,201; "
+                           f"got {args.ids!r}") from None
+        unknown = [i for i in chosen if i not in site.markers]
+        if unknown or not chosen:
+            raise CliError(f"--ids: no marker {unknown[0] if unknown else args.ids!r} in site {site.name} "
+                           f"(it has {', '.join(map(str, sorted(site.markers)))})")
+    markers = [(i, site.markers[i].label, facing_words(site.markers[i].facing)) for i in chosen]
+    try:
+        pages = sheet_pages(markers, site.marker_side_m, args.dpi)
+        write_pdf(pages, args.output, args.dpi)
+    except SheetError as exc:
+        raise CliError(str(exc)) from None
+    except OSError as exc:
+        raise CliError(f"{args.output}: cannot write: {exc.strerror or exc}") from None
+    print(f"wrote {args.output}: {len(markers)} markers of site {site.name} on {len(pages)} A4 pages, "
+          f"black squares {site.marker_side_m * 1000:.0f} mm; print at actual size (100 %) and check "
+          "the 100 mm bar with a ruler")
+    return 0
 
 
 def _run_import(args: argparse.Namespace) -> int:
@@ -132,24 +180,17 @@ def _run_render(args: argparse.Namespace) -> int:
 
 
 def _planned_path(site: Site, spec: str) -> list[tuple[float, float]]:
-    """The smoothed planned path between the calibrated poses of two places, as (x, y) metres."""
-    from rdbot.nav import NoPath, astar, waypoints  # the planner (and numba) only when a path is asked for
+    """The planned path of `--path FROM:TO` (rdbot.sites.render.planned_path); a one-line CliError if none."""
+    from rdbot.nav import NoPath
     from rdbot.sites import UnknownPlace
-    from rdbot.sites.spelling import room_spelling
+    from rdbot.sites.render import planned_path
 
     origin, _, destination = spec.partition(":")
     if not origin or not destination:
         raise CliError(f"--path: expected FROM:TO, e.g. F-024:kitchen, got {spec!r}")
     try:
-        start = site.place(room_spelling(site.rooms, origin)).pose
-        goal = site.place(room_spelling(site.rooms, destination)).pose
+        return planned_path(site, origin, destination)
     except UnknownPlace as exc:
         raise CliError(f"--path: {exc}") from None
-    grid = site.grid()
-    try:
-        cells = astar(grid.blocked, grid.cell_of(start.x, start.y), grid.cell_of(goal.x, goal.y))
-        corners = waypoints(cells, grid.blocked, smooth=True)
     except (NoPath, ValueError) as exc:
         raise CliError(f"--path {spec}: no path: {exc}") from None
-    inner = [grid.center_of(row, col) for row, col in corners[1:-1]]
-    return [(start.x, start.y), *inner, (goal.x, goal.y)]

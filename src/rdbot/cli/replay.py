@@ -8,7 +8,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from rdbot.cli import CliError
+from rdbot.cli.errors import CliError
 
 
 def register(subparsers: Any) -> None:
@@ -50,9 +50,9 @@ def open_recording(path: Path, topics: Any = None) -> Any:
 
 
 def _replay(args: argparse.Namespace) -> int:
+    from rdbot.cli.options import site_arg
     from rdbot.record import replay as rp
     from rdbot.record.topics import METADATA
-    from rdbot.run.cli import site_arg
 
     if args.extract is not None:
         t0, t1 = args.extract

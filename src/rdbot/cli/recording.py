@@ -1,7 +1,8 @@
-"""What the run commands add to record: `--record` and `--foxglove` options, and starting a recorder.
+"""What the run commands add to record: `--record`, `--foxglove` and `--report` options, their
+checks, and starting a recorder (rdbot.record.recorder) on what they ask for.
 
-The shells (`rdbot sim`, `rdbot scenario run`, `rdbot brain`) call `add_options` on their parser
-and `start` once their brain exists; everything else about recording lives in this package.
+The commands (`rdbot sim`, `rdbot scenario run`, `rdbot brain`) call `add_options` on their parser,
+`check` before any work and `start` once their brain exists; the recording itself is rdbot.record's.
 """
 
 from __future__ import annotations
@@ -11,7 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from rdbot.cli import CliError
+from rdbot.cli.errors import CliError
 
 FOXGLOVE_PORT = 8765  # Foxglove's usual WebSocket port
 _LOOPBACK = ("127.0.0.1", "::1", "localhost")
@@ -115,7 +116,7 @@ def start(recorder: Any, args: argparse.Namespace, say: Callable[[str], None],
 
 def report(args: argparse.Namespace, site: Any, record: Path, summary: dict[str, Any]) -> None:
     """Write the --report page from the scenario's recording; say where."""
-    from rdbot.record.cli import open_recording
+    from rdbot.cli.replay import open_recording
     from rdbot.record.report import write_report
 
     try:

@@ -12,7 +12,7 @@ import math
 import sys
 from pathlib import Path
 
-from rdbot.cli import CliError
+from rdbot.cli.errors import CliError
 from rdbot.geometry import Pose
 
 

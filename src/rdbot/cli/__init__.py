@@ -1,31 +1,25 @@
-"""The `rdbot` command: one sub-command per job, each registered by its own module."""
+"""The `rdbot` command: one sub-command (or a few of one kind) per module of this package.
+
+This package is the top layer: it may import every other one, and nothing imports it but
+`rdbot.__main__` and the console script. Each command here is argparse and a thin function over a
+core; a core's own error (a ValueError of its kind) becomes a `CliError` here, printed as one line.
+"""
 
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from collections.abc import Sequence
 
 from rdbot import __version__
+from rdbot.cli import base_sim, camera, certs, maps, realtime, replay, scenario, sim, store, users, wire
+from rdbot.cli.errors import CliError
+
+__all__ = ["CliError", "build_parser", "main"]
 
 # Each module here has `register(subparsers)`, which adds its sub-command(s) and sets
 # `run=callable(args) -> int` as the parser default. Keep this list in the order of `--help`.
-COMMAND_MODULES: tuple[str, ...] = (
-    "rdbot.protocol.cli",
-    "rdbot.nav.cli",
-    "rdbot.web.cli",
-    "rdbot.sim.command",
-    "rdbot.run.cli",
-    "rdbot.store.cli",
-    "rdbot.record.cli",
-    "rdbot.vision.cli",
-    "rdbot.web.certs",
-)
-
-
-class CliError(Exception):
-    """A user mistake: printed as one line, exit status 2, never a traceback."""
+COMMAND_MODULES = (wire, maps, users, base_sim, sim, scenario, realtime, store, replay, camera, certs)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -36,8 +30,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"rdbot {__version__}")
     subparsers = parser.add_subparsers(title="commands", metavar="COMMAND")
-    for name in COMMAND_MODULES:
-        importlib.import_module(name).register(subparsers)
+    for module in COMMAND_MODULES:
+        module.register(subparsers)
     return parser
 
 

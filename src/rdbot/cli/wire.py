@@ -9,9 +9,10 @@ import enum
 import json
 import re
 import sys
+from pathlib import Path
 from typing import TypeVar
 
-from rdbot.cli import CliError
+from rdbot.cli.errors import CliError
 from rdbot.protocol.decoder import Decoder
 from rdbot.protocol.packets import (
     BATTERY_UNKNOWN,
@@ -97,9 +98,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def _run_decode(args: argparse.Namespace) -> int:
     raw = _read_capture(args.file)
     if raw.startswith(b"\x89MCAP0\r\n"):  # a recording (rdbot ... --record): its wire channels
-        from rdbot.record.wire import decode_recording
+        from rdbot.cli.replay import open_recording
+        from rdbot.record.wire import TOPICS, decode_recording
 
-        sys.stdout.write(decode_recording(args.file, args.kind, _fields))
+        if args.file == "-":
+            raise CliError("an MCAP recording must be given as a file, not on standard input")
+        recording = open_recording(Path(args.file), TOPICS)
+        sys.stdout.write(decode_recording(recording, args.file, args.kind, _fields))
         return 0
     data, form = _as_bytes(raw, args.format)
     lines: list[tuple[int, dict[str, object]]] = []

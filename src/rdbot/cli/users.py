@@ -8,7 +8,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from rdbot.cli import CliError
+from rdbot.cli.errors import CliError
 from rdbot.web.accounts import AccountError, Accounts, default_data_dir, open_accounts
 
 _RESTART = "a running dashboard uses the new value after it restarts"
@@ -56,7 +56,7 @@ def _add_common(parser: argparse.ArgumentParser) -> None:
 
 
 def _open(args: argparse.Namespace) -> Accounts:
-    from rdbot.run.cli import data_folder, site_arg
+    from rdbot.cli.options import data_folder, site_arg
 
     rooms = site_arg(args.site).rooms if args.site is not None else None
     folder = data_folder(args.data)

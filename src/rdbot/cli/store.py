@@ -8,7 +8,7 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from rdbot.cli import CliError
+from rdbot.cli.errors import CliError
 
 if TYPE_CHECKING:
     from rdbot.store.sqlite import Store
