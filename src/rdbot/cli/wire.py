@@ -3,25 +3,17 @@
 from __future__ import annotations
 
 import argparse
-import bisect
-import dataclasses
 import enum
 import json
-import re
 import sys
 from pathlib import Path
 from typing import TypeVar
 
 from rdbot.cli.errors import CliError
-from rdbot.protocol.decoder import Decoder
+from rdbot.protocol.capture import CaptureError, NotHexError, capture_bytes, decode_capture
 from rdbot.protocol.packets import (
     BATTERY_UNKNOWN,
-    CHECKED_COMMAND_HEADER,
-    CHECKED_COMMAND_SIZE,
-    CHECKED_TELEMETRY_HEADER,
-    COMMAND_SIZE,
     NO_ECHO_CM,
-    TELEMETRY_SIZE,
     Action,
     Command,
     Event,
@@ -29,11 +21,6 @@ from rdbot.protocol.packets import (
     Telemetry,
 )
 
-_HEX_DIGITS = frozenset(b"0123456789abcdefABCDEF")
-_HEX_TEXT = _HEX_DIGITS | frozenset(b" \t\r\n")
-_TEXT = frozenset(range(0x20, 0x7F)) | frozenset(b"\t\r\n")
-_TEXT_SHARE = 0.95  # a capture this much printable, with hex digits and spaces, was meant as hex text
-_TOKEN = re.compile(rb"\S+")
 _E = TypeVar("_E", bound=enum.IntEnum)
 _TELEMETRY_OPTIONS = ("left", "right", "front", "back", "imu", "button", "delta", "battery")
 
@@ -104,35 +91,16 @@ def _run_decode(args: argparse.Namespace) -> int:
         if args.file == "-":
             raise CliError("an MCAP recording must be given as a file, not on standard input")
         recording = open_recording(Path(args.file), TOPICS)
-        sys.stdout.write(decode_recording(recording, args.file, args.kind, _fields))
+        sys.stdout.write(decode_recording(recording, args.file, args.kind))
         return 0
-    data, form = _as_bytes(raw, args.format)
-    lines: list[tuple[int, dict[str, object]]] = []
-    summary: dict[str, object] = {"bytes": len(data), "format": form}
-    telemetry_starts: list[int] = []
-    if args.kind in ("both", "telemetry"):
-        decoder = Decoder(Telemetry)
-        for offset, packet in decoder.feed_located(data):
-            telemetry_starts.append(offset)
-            form = _form(data[offset], CHECKED_TELEMETRY_HEADER)
-            lines.append((offset, {"offset": offset, "packet": "telemetry", "form": form, **_fields(packet)}))
-        summary["telemetry"] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
-    if args.kind in ("both", "command"):
-        decoder = Decoder(Command)
-        inside = 0
-        for offset, packet in decoder.feed_located(data):
-            form = _form(data[offset], CHECKED_COMMAND_HEADER)
-            size = CHECKED_COMMAND_SIZE if form == Form.CHECKED else COMMAND_SIZE
-            if _inside(telemetry_starts, offset, size):
-                inside += 1
-                continue
-            lines.append((offset, {"offset": offset, "packet": "command", "form": form, **_fields(packet)}))
-        summary["command"] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
-        if args.kind == "both":
-            summary["commands_inside_telemetry"] = inside
-    lines.sort(key=lambda line: line[0])
-    out = [json.dumps(fields) for _, fields in lines]
-    out.append(json.dumps({"summary": summary}))
+    try:
+        data, form = capture_bytes(raw, args.format)
+    except NotHexError as exc:
+        raise CliError(f"{exc} (give --format raw to decode the file as raw bytes)") from None
+    except CaptureError as exc:
+        raise CliError(str(exc)) from None
+    records, summary = decode_capture(data, args.kind, form)
+    out = [json.dumps(fields) for fields in [*records, {"summary": summary}]]
     sys.stdout.write("\n".join(out) + "\n")
     return 0
 
@@ -145,48 +113,6 @@ def _read_capture(path: str) -> bytes:
             return file.read()
     except OSError as exc:
         raise CliError(f"cannot read capture {path}: {exc.strerror}") from None
-
-
-def _as_bytes(raw: bytes, form: str) -> tuple[bytes, str]:
-    """The capture's bytes and its format: `form`, or with "auto" hex when it reads as hex text."""
-    if form == "raw" or (form == "auto" and not _looks_like_hex(raw)):
-        return raw, "raw"
-    for number, line in enumerate(raw.split(b"\n"), start=1):
-        for token in _TOKEN.finditer(line):
-            if not _HEX_DIGITS.issuperset(token.group()):
-                word = token.group().decode("ascii", "backslashreplace")
-                raise CliError(f"not hex: {word!r} at line {number} column {token.start() + 1}"
-                               " (give --format raw to decode the file as raw bytes)")
-    digits = b"".join(raw.split())
-    if len(digits) % 2:
-        raise CliError(f"hex capture has an odd number of digits ({len(digits)}): every byte needs two")
-    return bytes.fromhex(digits.decode("ascii")), "hex"
-
-
-def _looks_like_hex(raw: bytes) -> bool:
-    """Hex digits and whitespace only, or mostly printable text with both (a mistyped hex capture)."""
-    if not raw.strip():
-        return False
-    if _HEX_TEXT.issuperset(raw):
-        return True
-    printable = sum(byte in _TEXT for byte in raw)
-    has_digit = any(byte in _HEX_DIGITS for byte in raw)
-    return printable >= _TEXT_SHARE * len(raw) and has_digit and any(byte in b" \t\n" for byte in raw.strip())
-
-
-def _form(header: int, checked_header: int) -> str:
-    return str(Form.CHECKED if header == checked_header else Form.SEED)
-
-
-def _inside(telemetry_starts: list[int], offset: int, size: int) -> bool:
-    """Whether a command of `size` bytes at `offset` lies in the bytes of a telemetry packet (a false one)."""
-    index = bisect.bisect_right(telemetry_starts, offset + size - 1)
-    return index > 0 and telemetry_starts[index - 1] + TELEMETRY_SIZE > offset
-
-
-def _fields(packet: Command | Telemetry) -> dict[str, object]:
-    values = {field.name: getattr(packet, field.name) for field in dataclasses.fields(packet)}
-    return {name: value.name if isinstance(value, enum.Enum) else value for name, value in values.items()}
 
 
 def _run_encode(args: argparse.Namespace) -> int:

@@ -6,9 +6,9 @@ import base64
 import bisect
 import dataclasses
 import json
-from collections.abc import Callable
 
 from rdbot.protocol import Command, Decoder, Telemetry
+from rdbot.protocol.capture import packet_fields
 from rdbot.record import topics as t
 from rdbot.record.reader import Recording
 from rdbot.record.replay import offset_ns
@@ -18,11 +18,9 @@ _STREAMS = {"telemetry": (t.WIRE_TELEMETRY, Telemetry), "command": (t.WIRE_COMMA
 TOPICS = frozenset(topic for topic, _ in _STREAMS.values())
 
 
-def decode_recording(recording: Recording, path: str, kind: str,
-                     fields: Callable[[Command | Telemetry], dict[str, object]]) -> str:
+def decode_recording(recording: Recording, path: str, kind: str) -> str:
     """One JSON line per packet of the `kind` streams ("both", "telemetry" or "command") of
-    `recording` (read from `path`, with at least the `TOPICS`), in time order, then a summary line;
-    `fields` turns a packet into its JSON fields."""
+    `recording` (read from `path`, with at least the `TOPICS`), in time order, then a summary line."""
     zero = offset_ns(recording)
     lines: list[tuple[int, int, str]] = []
     summary: dict[str, object] = {"recording": path, "format": "mcap"}
@@ -40,7 +38,8 @@ def decode_recording(recording: Recording, path: str, kind: str,
         decoder = Decoder(packet_type)
         for offset, packet in decoder.feed_located(b"".join(chunks)):
             at = times[bisect.bisect_right(starts, offset) - 1]
-            line = {"time_s": round((at - zero) / 1e9, 6), "offset": offset, "packet": name, **fields(packet)}
+            line = {"time_s": round((at - zero) / 1e9, 6), "offset": offset, "packet": name,
+                    **packet_fields(packet)}
             lines.append((at, order, json.dumps(line)))
         summary[name] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
     if recording.damage is not None:
