@@ -16,7 +16,7 @@ import argparse
 import json
 import os
 
-from rdbot.run.suite import comparable, load_suite, run_suite
+from rdbot.record.suite import comparable, load_suite, run_suite
 
 
 def main() -> None:

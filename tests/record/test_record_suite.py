@@ -9,7 +9,7 @@ from pathlib import Path
 import pytest
 
 from rdbot.cli import main
-from rdbot.run.suite import comparable, load_suite, shipped_suites
+from rdbot.record.suite import comparable, load_suite, shipped_suites
 
 TINY = """
 [suite]

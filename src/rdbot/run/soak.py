@@ -13,7 +13,6 @@ Everything (the store, each process's output) is kept in the soak's folder.
 
 from __future__ import annotations
 
-import argparse
 import json
 import os
 import re
@@ -405,29 +404,3 @@ def _read_store(path: Path, wall_start: float) -> tuple[list[dict[str, Any]], li
     for row in audit:
         row["at_s"] = datetime.fromisoformat(row["recorded_at"]).timestamp() - wall_start
     return orders, audit
-
-
-def soak_command(args: argparse.Namespace) -> int:
-    """`rdbot scenario soak`: check the arguments (one-line CliError), then run."""
-    import math
-
-    from rdbot.cli import CliError
-    from rdbot.sites import SiteError, resolve_site
-
-    positive = (("--minutes", args.minutes), ("--kill-every", args.kill_every), ("--speed", args.speed))
-    for option, value in positive:
-        if not (math.isfinite(value) and value > 0):
-            raise CliError(f"{option} must be a positive number, got {value}")
-    if args.seed < 0:
-        raise CliError(f"--seed must be 0 or more, got {args.seed}")
-    if args.data is not None and args.data.exists() and (not args.data.is_dir() or any(args.data.iterdir())):
-        raise CliError(f"--data {args.data} is not an empty folder: give a new one (a soak starts afresh)")
-    if args.json is not None and not (args.json.parent.is_dir() and os.access(args.json.parent, os.W_OK)):
-        raise CliError(f"--json {args.json}: cannot write in {args.json.parent}: choose another path")
-    try:
-        site = resolve_site(args.site)
-    except (SiteError, OSError, ValueError) as exc:
-        raise CliError(str(exc)) from None
-    options = SoakOptions(minutes=args.minutes, kill_every_s=args.kill_every, seed=args.seed,
-                          speed=args.speed, site=args.site, folder=args.data)
-    return run_soak(site, options, lambda text: print(text, flush=True), args.json)

@@ -1,6 +1,6 @@
 """A scenario suite: a named set of seeded scenarios, run in parallel processes, merged in order.
 
-    suite = load_suite("standard")                 # src/rdbot/run/suites/standard.toml, or a file
+    suite = load_suite("standard")                 # src/rdbot/record/suites/standard.toml, or a file
     merged = run_suite(suite, jobs=2, report=Path("report"), on_done=print)
 
 A suite is data (a TOML file, `[[run]]` tables; docs/simulator.md): each run names its site,

@@ -1,8 +1,5 @@
-"""`rdbot scenario suite`: its options, a progress bar while the runs go, and the merged report.
-
-The CLI adds `add_options(parser)` to its `scenario suite` verb and calls `command(args)`;
-everything else lives here and in `rdbot.run.suite`.
-"""
+"""`rdbot scenario suite`: its options, a progress bar while the runs go, and the merged report
+(the runs themselves: rdbot.record.suite)."""
 
 from __future__ import annotations
 
@@ -13,7 +10,16 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from rdbot.cli import CliError
+from rdbot.cli.errors import CliError
+
+
+def add_verb(verbs: Any) -> None:
+    """Add `rdbot scenario suite` to the `scenario` command's verbs."""
+    suite = verbs.add_parser("suite", help="run a named set of scenarios, several at once, one merged report",
+                             description="Run every scenario of a suite (a shipped one or a TOML file) in "
+                             "--jobs processes; print the merged result in order; exit 1 if any run fails.")
+    add_options(suite)
+    suite.set_defaults(run=command)
 
 
 def add_options(parser: argparse.ArgumentParser) -> None:
@@ -31,7 +37,7 @@ def add_options(parser: argparse.ArgumentParser) -> None:
 def command(args: argparse.Namespace) -> int:
     """Run the suite; 0 if every run passed its checks, 1 if any failed."""
     from rdbot.record.report import write_index
-    from rdbot.run.suite import format_merged, load_suite, run_suite
+    from rdbot.record.suite import format_merged, load_suite, run_suite
     from rdbot.sites import SiteError
 
     if args.jobs < 1:
