@@ -19,9 +19,6 @@ import random
 import socket
 import threading
 import time
-import urllib.error
-import urllib.parse
-import urllib.request
 from collections.abc import Callable, Iterator
 from typing import Any
 
@@ -29,6 +26,7 @@ from websockets.exceptions import WebSocketException
 from websockets.sync.client import ClientConnection, connect
 
 from rdbot.run.actors import Delays
+from rdbot.run.apicall import api_call
 from rdbot.sites import Site
 
 STAFF = {"user": "infirmier", "pass": "soins123"}
@@ -48,19 +46,7 @@ class Api:
     def call(self, method: str, path: str, *, token: str | None = None, form: dict[str, str] | None = None,
              body: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
         """One request; the status and the JSON answer (4xx/5xx returned, not raised); OSError while down."""
-        headers = {"Authorization": f"Bearer {token}"} if token else {}
-        data = None
-        if form is not None:
-            data = urllib.parse.urlencode(form).encode()
-            headers["Content-Type"] = "application/x-www-form-urlencoded"
-        if body is not None:
-            data, headers["Content-Type"] = json.dumps(body).encode(), "application/json"
-        request = urllib.request.Request(self.url + path, data=data, headers=headers, method=method)
-        try:
-            with urllib.request.urlopen(request, timeout=10) as answer:
-                return answer.status, json.loads(answer.read())
-        except urllib.error.HTTPError as exc:
-            return exc.code, json.loads(exc.read() or b"{}")
+        return api_call(self.url, method, path, token, form=form, body=body, timeout=10)
 
     def session(self) -> str:
         """A valid token (logging in if needed)."""
