@@ -112,27 +112,45 @@ def test_audit_rows_with_a_hole_in_the_store_or_in_a_run_are_violations():
 
 # -- the line, collisions, memory, dashboards --------------------------------------------------------
 
-def _feed(watch, moving):
-    return [watch.telemetry(m, float(i)) for i, m in enumerate(moving)]
+def _feed(watch, packets):
+    return [watch.telemetry(cm, deg, float(i)) for i, (cm, deg) in enumerate(packets)]
 
 
-def test_the_base_may_move_until_its_watchdog_and_must_be_still_after():
-    watch = LineWatch(limit_s=3.0, period_s=0.05)
+DRIVE, PIVOT, STILL = (2, 0), (0, 6), (0, 0)
+
+
+def test_the_base_may_move_until_its_watchdog_halt_and_must_be_still_after():
+    watch = LineWatch(limit_s=3.0, period_s=0.05, coast_s=0.15)
     watch.command()
-    assert not any(_feed(watch, [True] * 61 + [False] * 100))  # packet 61 still reports motion before 3 s
-    assert watch.losses == 1 and watch.latest_stop_s == pytest.approx(3.05)
+    # packet 62 covers the halt's tick (at or after 3 s): its distance is the base's last
+    assert not any(_feed(watch, [DRIVE] * 62 + [STILL] * 100))
+    assert watch.losses == 1 and watch.latest_stop_s == pytest.approx(3.10)
     watch.command()
-    found = _feed(watch, [True] * 62)
+    found = _feed(watch, [DRIVE] * 63)
     assert found[-1] is not None and found[-1].invariant is Invariant.STOP
+    assert "(2 cm, 0 deg)" in found[-1].evidence and "packet 63 after it" in found[-1].evidence
     assert len(watch.violations) == 1
+
+
+def test_the_gyro_may_report_the_body_braking_after_the_halt():
+    watch = LineWatch(limit_s=3.0, period_s=0.05, coast_s=0.15)
+    watch.command()
+    braking = [PIVOT] * 62 + [(0, 3), (0, 1), (0, 1)]  # as a pivot cut off by the watchdog reports it
+    assert not any(_feed(watch, braking + [STILL] * 10))
+    watch.command()
+    found = _feed(watch, braking + [(0, 1)])
+    assert found[-1] is not None and "(0 cm, 1 deg)" in found[-1].evidence
+    watch.command()
+    found = _feed(watch, [PIVOT] * 62 + [(1, 0)])  # distance after the halt's packet: no braking excuse
+    assert found[-1] is not None
 
 
 def test_a_command_rearms_the_watch_and_idle_packets_are_fine():
     watch = LineWatch()
     for _ in range(5):
         watch.command()
-        assert not any(_feed(watch, [True] * 50))
-    assert not any(_feed(watch, [False] * 500))
+        assert not any(_feed(watch, [DRIVE] * 50))
+    assert not any(_feed(watch, [STILL] * 500))
     assert watch.violations == [] and watch.losses == 1
 
 
@@ -177,7 +195,7 @@ def test_the_wire_tap_reads_real_packets_into_the_watch():
     moving = Telemetry(200, 200, 200, 200, 0, 0, 0, 2, 90).to_bytes()
     still = Telemetry(200, 200, 200, 200, 0, 0, 0, 0, 90).to_bytes()
     tap.delivered(1, Command(Action.FWD, 0).to_bytes())
-    for _ in range(61):
+    for _ in range(62):
         tap.sent(1, moving)
     tap.sent(0, Command(Action.FWD, 0).to_bytes())  # sent by the brain, never delivered: re-arms nothing
     tap.delivered(0, moving)  # telemetry reaching the brain is not a command either

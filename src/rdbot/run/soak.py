@@ -14,6 +14,7 @@ Everything (the store, each process's output) is kept in the soak's folder.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import signal
@@ -94,14 +95,14 @@ class WireTap:
     def delivered(self, end: int, data: bytes) -> None:
         """Bytes written into `end` (1: the base's input, noise included): a valid command re-arms."""
         if end == 1 and self._commands.feed(data):
-            self.watch.command()
+            self.watch.command(self._clock())
 
     def sent(self, end: int, data: bytes) -> None:
         """Bytes `end` wrote (1: the base's telemetry, read whether or not the line passes it)."""
         if end != 1:
             return
         for sensed in self._edge.feed(data, time.monotonic()):
-            self.watch.telemetry(sensed.delta != 0 or sensed.turn != 0, self._clock())
+            self.watch.telemetry(round(sensed.delta * 100), round(math.degrees(sensed.turn)), self._clock())
 
 
 class Stack:

@@ -6,11 +6,13 @@
 - `check_audit`: the audit rows are gap-free: the store's sequence is 1..n, and each brain run's
   row ids (`<run>-<k>`) count 1, 2, 3... in the order they were stored.
 - `LineWatch`: the base's own safety, watched on the wire. It is told each valid command that
-  reached the base and each telemetry packet the base sent (moving or not); a packet reporting
-  motion that certainly happened more than `limit_s` after the last command is a violation. Time
-  is the base's: one packet per telemetry period. A packet reports the motion of the period before
-  it, so packet j after a command reports motion later than (j - 2) periods after it; that bound
-  is what is compared with the limit (the wire's resolution, nothing added).
+  reached the base and each telemetry packet the base sent (the cm and degrees it reports); motion
+  that certainly happened after the base's watchdog halt is a violation. Time is the base's: one
+  packet per telemetry period. A packet reports the motion of the period before it, so packet j
+  after a command reports motion later than (j - 2) periods after it. The base halts at its first
+  tick at or after `limit_s` (docs/soak.md): the packet that covers that tick may still report
+  its distance (and the sub-cm carry it completes), so distance counts from one period past the
+  limit; the gyro reports the body braking after the halt, so a turn counts from `coast_s` later.
 - `check_collisions`, `check_memory` (every RSS sample of the brain worker under the ceiling) and
   `check_reconnects` (a dashboard that dropped is greeted again within the bound).
 """
@@ -132,44 +134,51 @@ def check_audit(audit: Sequence[Mapping[str, Any]]) -> list[Violation]:
 
 
 class LineWatch:
-    """The base must be still `limit_s` after the last valid command it received (its watchdog).
+    """The base must halt `limit_s` after the last valid command it received (its watchdog).
 
     `losses` counts the silences that outlasted the limit; `latest_stop_s` is, over them, the
     latest the base can have stopped after its last command (packet j's motion ends by j periods).
+    `coast_s` is how long the body may still turn on the gyro after the halt: the wheels brake
+    with a lag (the simulator's `brake_lag_s`, 0.04 s), so 0.15 s leaves under 0.2 degree to turn.
     """
 
-    def __init__(self, limit_s: float = 3.0, period_s: float = 0.05) -> None:
+    def __init__(self, limit_s: float = 3.0, period_s: float = 0.05, coast_s: float = 0.15) -> None:
         self.limit_s = limit_s
         self.period_s = period_s
+        self.coast_s = coast_s
         self._since = 0  # telemetry packets since the last command
         self._last_motion = 0  # the packet, counted from the last command, that last reported motion
+        self._heard_s = 0.0  # when the last command was heard (the caller's clock)
         self._tripped = False  # this silence outlasted the limit
         self._reported = False  # this silence's violation is recorded
         self.losses = 0
         self.latest_stop_s = 0.0
         self.violations: list[Violation] = []
 
-    def command(self) -> None:
-        """A valid command reached the base: its watchdog is re-armed."""
+    def command(self, at_s: float = 0.0) -> None:
+        """A valid command reached the base at `at_s`: its watchdog is re-armed."""
         self._since = self._last_motion = 0
+        self._heard_s = at_s
         self._tripped = self._reported = False
 
-    def telemetry(self, moving: bool, at_s: float) -> Violation | None:
-        """A packet from the base (`moving`: it reports distance or turn); the violation it shows, if any."""
+    def telemetry(self, moved_cm: int, turned_deg: int, at_s: float) -> Violation | None:
+        """A packet from the base (the distance and turn it reports); the violation it shows, if any."""
         self._since += 1
-        if moving:
+        if moved_cm or turned_deg:
             self._last_motion = self._since
         after_s = (self._since - 2) * self.period_s  # this packet's motion, if any, came later than this
-        late = after_s >= self.limit_s
-        if late and not self._tripped:
+        if after_s >= self.limit_s and not self._tripped:
             self._tripped = True
             self.losses += 1
         if self._tripped:
             self.latest_stop_s = max(self.latest_stop_s, self._last_motion * self.period_s)
-        if not (moving and late):
+        halted_s = self.limit_s + self.period_s  # the halt's tick is covered by a packet before this
+        if not ((moved_cm and after_s >= halted_s) or (turned_deg and after_s >= halted_s + self.coast_s)):
             return None
-        violation = Violation(at_s, Invariant.STOP, f"the base reported motion more than {after_s:.2f} s "
-                              f"after the last command it received (limit {self.limit_s:g} s)")
+        violation = Violation(at_s, Invariant.STOP, f"the base reported motion ({moved_cm} cm, {turned_deg} deg) "
+                              f"more than {after_s:.2f} s after the last command it received (limit "
+                              f"{self.limit_s:g} s; packet {self._since} after it, "
+                              f"{at_s - self._heard_s:.1f} s of the soak's clock)")
         if not self._reported:
             self._reported = True
             self.violations.append(violation)
