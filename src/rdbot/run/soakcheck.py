@@ -175,10 +175,11 @@ class LineWatch:
         halted_s = self.limit_s + self.period_s  # the halt's tick is covered by a packet before this
         if not ((moved_cm and after_s >= halted_s) or (turned_deg and after_s >= halted_s + self.coast_s)):
             return None
-        violation = Violation(at_s, Invariant.STOP, f"the base reported motion ({moved_cm} cm, {turned_deg} deg) "
-                              f"more than {after_s:.2f} s after the last command it received (limit "
-                              f"{self.limit_s:g} s; packet {self._since} after it, "
-                              f"{at_s - self._heard_s:.1f} s of the soak's clock)")
+        heard_s = at_s - self._heard_s
+        violation = Violation(at_s, Invariant.STOP, (
+            f"the base reported motion ({moved_cm} cm, {turned_deg} deg) more than {after_s:.2f} s after "
+            f"the last command it received (limit {self.limit_s:g} s; packet {self._since} after it, "
+            f"{heard_s:.1f} s of the soak's clock)"))
         if not self._reported:
             self._reported = True
             self.violations.append(violation)
