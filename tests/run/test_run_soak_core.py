@@ -176,9 +176,12 @@ def test_the_summary_names_the_first_violation_or_says_all_held():
                           "failed": 0, "open": 0},
                "line": {"silences": 4, "limit_s": 3.0, "latest_stop_s": 3.05},
                "brain": {"workers": 3, "sampled": 3, "rss_peak_mb": 290.0, "rss_limit_mb": 512},
-               "reconnects": {"made": 3, "tried": 3, "slowest_s": 9.5}, "collisions": 0}
+               "reconnects": {"made": 3, "tried": 3, "slowest_s": 9.5,
+                              "refused": {"ConnectionError 503": 4, "ConnectionRefusedError": 9}},
+               "collisions": 0}
     held = format_summary(figures, [])
     assert "faults injected: 5 (kill 1, cut 1, noise 1, clients 1, flood 1)" in held
+    assert "attempts refused: 4 ConnectionError 503, 9 ConnectionRefusedError" in held
     assert "2 delivered" in held and held.endswith(")") and "invariants: all held" in held
     late = Violation(90.0, Invariant.COLLISION, "collision at 180.00 s simulated: ... touched a wall")
     early = Violation(12.5, Invariant.STOP, "the base reported motion more than 3.00 s after ...")

@@ -376,7 +376,7 @@ def _soak(site: Any, options: SoakOptions, faults: list[Fault], folder: Path,
                   "rss_peak_mb": round(max((mb for *_, mb in stack.memory), default=0.0), 1),
                   "rss_limit_mb": options.max_rss_mb},
         "reconnects": {"made": len(greeted), "tried": len(dashboards.drops),
-                       "slowest_s": round(max(greeted, default=0.0), 1)},
+                       "slowest_s": round(max(greeted, default=0.0), 1), "refused": dict(dashboards.refused)},
         "collisions": len(stack.collisions),
         "audit_rows": len(audit),
     }

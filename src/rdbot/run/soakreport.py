@@ -25,7 +25,8 @@ def format_summary(figures: dict[str, Any], violations: list[Violation]) -> str:
         f"brain: {brain['workers']} worker(s) served, {brain['sampled']} sampled; resident memory peak "
         f"{brain['rss_peak_mb']:.0f} MB (limit {brain['rss_limit_mb']:g} MB)",
         f"dashboards: {again['made']} of {again['tried']} reconnects greeted, the slowest after "
-        f"{again['slowest_s']:.1f} s",
+        f"{again['slowest_s']:.1f} s; attempts refused: "
+        f"{', '.join(f'{n} {why}' for why, n in sorted(again.get('refused', {}).items())) or 'none'}",
         f"collisions: {f['collisions']}",
     ]
     if violations:

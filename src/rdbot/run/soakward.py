@@ -16,12 +16,14 @@ import contextlib
 import http.client
 import json
 import random
+import re
 import socket
 import threading
 import time
 import urllib.error
 import urllib.parse
 import urllib.request
+from collections import Counter
 from collections.abc import Callable, Iterator
 from typing import Any
 
@@ -233,7 +235,8 @@ class Dashboards:
     """`count` staff dashboards kept open, each in a thread; `drop(k, away_s)` cuts k of them off.
 
     `drops` holds (seconds into the soak of the reconnect's start, seconds until greeted again)
-    for each dropped one (None while not yet greeted).
+    for each dropped one (None while not yet greeted); `refused` counts why attempts failed (the
+    exception's type and, for an HTTP refusal, its status), so a slow reconnect can be explained.
     """
 
     def __init__(self, url: str, count: int, clock: Callable[[], float]) -> None:
@@ -244,6 +247,7 @@ class Dashboards:
         self._pending: dict[int, int] = {}  # dashboard -> its index in `drops`
         self._stopping = threading.Event()
         self.drops: list[tuple[float, float | None]] = []
+        self.refused: Counter[str] = Counter()
         self._threads = [threading.Thread(target=self._run, args=(i, Api(url, staff_login)), daemon=True,
                                           name=f"soak-dashboard-{i}") for i in range(count)]
         for thread in self._threads:
@@ -280,7 +284,9 @@ class Dashboards:
                     self.drops.append((self._clock(), None))
             try:
                 ws = api.socket()
-            except DOWN:
+            except DOWN as exc:
+                with self._lock:
+                    self.refused[_reason(exc)] += 1
                 self._stopping.wait(0.5)
                 continue
             with self._lock:
@@ -295,6 +301,12 @@ class Dashboards:
                 self._sockets.pop(i, None)
             with contextlib.suppress(*DOWN):
                 ws.close()
+
+
+def _reason(exc: BaseException) -> str:
+    """An attempt's failure in a word or two: the exception's type, and a refused log-in's status."""
+    status = re.match(r".*log-in refused: (\d{3})", str(exc))
+    return type(exc).__name__ + (f" {status[1]}" if status else "")
 
 
 def _drain(ws: ClientConnection) -> None:
