@@ -172,8 +172,9 @@ class LineWatch:
             self.losses += 1
         if self._tripped:
             self.latest_stop_s = max(self.latest_stop_s, self._last_motion * self.period_s)
-        halted_s = self.limit_s + self.period_s  # the halt's tick is covered by a packet before this
-        if not ((moved_cm and after_s >= halted_s) or (turned_deg and after_s >= halted_s + self.coast_s)):
+        halt = round(self.limit_s / self.period_s) + 2  # the last packet that can cover the halt's tick
+        braked = halt + round(self.coast_s / self.period_s)  # the last that can report the body braking
+        if not ((moved_cm and self._since > halt) or (turned_deg and self._since > braked)):
             return None
         heard_s = at_s - self._heard_s
         violation = Violation(at_s, Invariant.STOP, (
