@@ -14,6 +14,7 @@ Everything (the store, each process's output) is kept in the soak's folder.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 import signal
@@ -94,14 +95,14 @@ class WireTap:
     def delivered(self, end: int, data: bytes) -> None:
         """Bytes written into `end` (1: the base's input, noise included): a valid command re-arms."""
         if end == 1 and self._commands.feed(data):
-            self.watch.command()
+            self.watch.command(self._clock())
 
     def sent(self, end: int, data: bytes) -> None:
         """Bytes `end` wrote (1: the base's telemetry, read whether or not the line passes it)."""
         if end != 1:
             return
         for sensed in self._edge.feed(data, time.monotonic()):
-            self.watch.telemetry(sensed.delta != 0 or sensed.turn != 0, self._clock())
+            self.watch.telemetry(round(sensed.delta * 100), round(math.degrees(sensed.turn)), self._clock())
 
 
 class Stack:
@@ -375,7 +376,7 @@ def _soak(site: Any, options: SoakOptions, faults: list[Fault], folder: Path,
                   "rss_peak_mb": round(max((mb for *_, mb in stack.memory), default=0.0), 1),
                   "rss_limit_mb": options.max_rss_mb},
         "reconnects": {"made": len(greeted), "tried": len(dashboards.drops),
-                       "slowest_s": round(max(greeted, default=0.0), 1)},
+                       "slowest_s": round(max(greeted, default=0.0), 1), "refused": dict(dashboards.refused)},
         "collisions": len(stack.collisions),
         "audit_rows": len(audit),
     }
