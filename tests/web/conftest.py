@@ -85,6 +85,7 @@ class WardService:
         self.rows: dict[str, dict[str, Any]] = {}
         self.audit_rows: list[dict[str, Any]] = []
         self.submitted: list[Request] = []
+        self.frames: list[tuple[bytes, str, list[int]]] = []  # what POST /camera/frame told `frame`
         self._listeners: list[Callable[[Message], None]] = []
         self._apply(self.machine.tray(False, self.now) + self.machine.battery(self.battery, self.now))
 
@@ -143,6 +144,9 @@ class WardService:
         self._publish(Message("robot_pos", self._pos(), room=self._room()))
         self._apply(self.machine.arrived(marker.id, self.now))
         return SubmitResult(True, None, {"marker": marker.id, "x": self.x, "y": self.y})
+
+    def frame(self, picture: bytes, kind: str, sightings: Sequence[Any]) -> None:
+        self.frames.append((picture, kind, [s.marker_id for s in sightings]))
 
     def orders(self, room: str | None = None) -> Sequence[Mapping[str, Any]]:
         rows = [r for r in reversed(self.rows.values()) if room is None or r["room"] == room]

@@ -28,7 +28,8 @@ def _frame(*placements: Placement, kind: str = "JPEG") -> bytes:
 
 def test_staff_posts_a_frame_and_the_robot_jumps_to_the_marker(client, service):
     login(client)
-    answer = client.post("/camera/frame", content=_frame(Placement(24, 1.2, 5, 0)), headers=JPEG)
+    jpeg = _frame(Placement(24, 1.2, 5, 0))
+    answer = client.post("/camera/frame", content=jpeg, headers=JPEG)
     assert answer.status_code == 200, answer.text
     body = answer.json()
     assert body["ok"] is True and body["size"] == [640, 480] and body["ms"] > 0
@@ -39,6 +40,7 @@ def test_staff_posts_a_frame_and_the_robot_jumps_to_the_marker(client, service):
     assert set(marker) == {"id", "range_m", "bearing_deg", "yaw_deg", "reprojection_px", "corners", "applied"}
     status = client.get("/status").json()
     assert (status["x"], status["y"]) == (pytest.approx(8.0), pytest.approx(7.0))
+    assert service.frames == [(jpeg, "JPEG", [24])]  # the frame as sent, for a recorder
 
 
 def test_unknown_markers_are_reported_not_applied_and_an_empty_frame_has_none(client, service):

@@ -113,6 +113,7 @@ def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
             "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor",
             *exposure_from_args(args).argv()]
     argv += ["--record", str(args.record), "--record-limits", args.record_limits] if args.record else []
+    argv += ["--record-camera-hz", str(args.record_camera_hz)]
     argv += ["--foxglove", str(args.foxglove), "--foxglove-host", args.foxglove_host] if args.foxglove else []
     argv += ["--tls", *map(str, args.tls)] if args.tls else []
     argv += ["--camera-file", str(args.camera_file)] if args.camera_file else []

@@ -33,9 +33,9 @@ def add_options(parser: argparse.ArgumentParser, *, folder: bool = False, live: 
     else:
         parser.add_argument("--record", type=Path, default=None, metavar="FILE.mcap",
                             help="record the run to an MCAP file (Foxglove opens it: docs/recording.md)")
-        parser.add_argument("--record-camera-hz", type=float, default=2.0, metavar="HZ",
-                            help="with --camera frames, record at most HZ pictures a simulated second "
-                            "(default %(default)s)")
+    parser.add_argument("--record-camera-hz", type=float, default=2.0, metavar="HZ",
+                        help="record at most HZ camera pictures a second (of the run's clock): the frames "
+                        "of --camera frames, or those posted to /camera/frame (default %(default)s)")
     if report:
         parser.add_argument("--report", type=Path, default=None, metavar="DIR",
                             help="write DIR/index.html, one page with the run in pictures (and its summary)")

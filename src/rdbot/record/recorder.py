@@ -7,7 +7,8 @@
 
 It wraps the brain core's `tick` (the brain's clock, the telemetry bytes it read, detections,
 requests in; the command bytes out: all a replay needs) and listens to the brain's dashboard
-messages (mission states, alerts, navigation events). Nothing of the brain changes. If
+messages (mission states, alerts, navigation events) and the camera frames posted to it
+(`rdbot.record.camera`). Nothing of the brain changes. If
 recording fails (a full disk, anything), it stops, tells staff with an alert, and the robot
 goes on.
 
@@ -34,6 +35,7 @@ from rdbot.brain.core import BrainCore, BrainOutput
 from rdbot.geometry import Detection
 from rdbot.locate.localiser import LocaliserConfig
 from rdbot.record import picture
+from rdbot.record.camera import LENS_M, PostedTap
 from rdbot.record.sinks import DiskFull, Sink
 from rdbot.record.topics import METADATA, SIM_METADATA, Channels, identity
 from rdbot.run.service import BrainService
@@ -46,6 +48,7 @@ _CHECK_NS = 1_000_000_000  # how often (log time) the sinks check their size, ag
 SIM_PICTURE_S = 0.5  # a simulation's status channels: twice a simulated second (the cost of --record)
 SIM_SCENE_S = 1.0  # and its 3D pictures once
 SIM_IMAGE_S = 0.5  # and, when its camera renders frames, two pictures (~25 kB of JPEG each)
+IMAGE_S = 0.5  # camera pictures (rendered, or posted to the brain) at most twice a second of log time
 SIM_BATCH = 512  # messages a simulation's recorder holds before it writes them (a few simulated seconds)
 Deferred = tuple[Callable[..., None], int, tuple[Any, ...]]  # (write, log time, its values)
 
@@ -101,7 +104,7 @@ class Recorder:
 
     def __init__(self, site: Site, *, simulation: bool, clock_ns: Clock, clock_name: str,
                  picture_s: float = 0.2, scene_s: float = 0.2, batch: int = 1, camera: bool = False,
-                 log: Callable[[str], None] = _stderr) -> None:
+                 image_s: float = IMAGE_S, log: Callable[[str], None] = _stderr) -> None:
         self.site = site
         self.context = foxglove.Context()
         self.ch = Channels(self.context, simulation=simulation, camera=camera)
@@ -116,7 +119,8 @@ class Recorder:
         self._server: foxglove.WebSocketServer | None = None
         self._service: BrainService | None = None
         self._truth: Callable[[int, bool], None] | None = None
-        self._camera: Any = None  # a CameraTap, when the vision path runs on pictures
+        self._camera: Any = None  # a CameraTap, when the simulated vision path runs on pictures
+        self._posted = PostedTap(self.ch, self.defer, image_s)  # the frames posted to the brain
         self.active = True
         self.failure: str | None = None
         self._next_picture: float = -math.inf
@@ -147,7 +151,7 @@ class Recorder:
         kwargs.setdefault("batch", SIM_BATCH)
         frames = hasattr(sim.world.camera, "last_frame")
         recorder = cls(sim.site, simulation=True, clock_ns=lambda: round(sim.now * 1e9),
-                       clock_name="simulated", camera=frames, **kwargs)
+                       clock_name="simulated", camera=frames, image_s=image_s, **kwargs)
         if frames:
             recorder._camera = CameraTap(sim.world.camera, recorder.ch, recorder.defer, image_s)
         recorder.attach(sim.service)
@@ -162,7 +166,8 @@ class Recorder:
         return cls(site, simulation=False, clock_ns=time.time_ns, clock_name="wall", **kwargs)
 
     def camera_rate(self, hz: float) -> None:
-        """Record at most `hz` camera pictures a second of log time (when the camera renders frames)."""
+        """Record at most `hz` camera pictures a second of log time (rendered, or posted to the brain)."""
+        self._posted.image_ns = round(1e9 / hz)
         if self._camera is not None:
             self._camera.image_ns = round(1e9 / hz)
 
@@ -194,7 +199,7 @@ class Recorder:
     # -- the seams -------------------------------------------------------------------------------
 
     def attach(self, service: BrainService) -> None:
-        """Tap `service`'s core ticks and hear its messages (before its first tick)."""
+        """Tap `service`'s core ticks, hear its messages and see its posted frames (before its first tick)."""
         self._service = service
         core = service.core
         inner = core.tick
@@ -224,8 +229,16 @@ class Recorder:
                 except Exception as exc:
                     self.stop(f"recording stopped: {exc}")
 
+        def see(picture: bytes, kind: str, sightings: Sequence[Any]) -> None:
+            if self.active:
+                try:
+                    self._posted.take(self._clock(), picture, kind, sightings)
+                except Exception as exc:
+                    self.stop(f"recording stopped: {exc}")
+
         core.tick = tick  # type: ignore[method-assign]
         service.subscribe(hear)
+        service.watch_frames(see)
 
     def defer(self, write: Callable[..., None], ns: int, *values: Any) -> None:
         """Have `write(ns, *values)` called when the batch is written (at once if `batch` is 1)."""
@@ -347,7 +360,7 @@ class Recorder:
         ch = self.ch
         x, y, theta = float(snap["x"]), float(snap["y"]), math.radians(float(snap["angle"]))
         if scene:
-            lens = None if self._camera is None else self._camera.lens_m
+            lens = LENS_M if self.ch.camera else None
             ch.tf.log(picture.transform(ns, x, y, theta, lens), log_time=ns)
             ch.pose.log(picture.pose_in_frame(ns, x, y, theta), log_time=ns)
             ch.estimate.log(picture.estimate(ns, snap), log_time=ns)

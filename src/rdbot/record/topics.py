@@ -125,10 +125,17 @@ class Channels:
             self.sim_truth = fc.SceneUpdateChannel(SIM_TRUTH, context=context)
             self.sim_pose = fc.PoseInFrameChannel(SIM_POSE, context=context)
             self.sim_status = json_channel(SIM_STATUS)
-        self.camera = camera
+        self._context = context
+        self.camera = False
         if camera:
-            self.camera_image = fc.CompressedImageChannel(CAMERA_IMAGE, context=context)
-            self.camera_annotations = fc.ImageAnnotationsChannel(CAMERA_ANNOTATIONS, context=context)
+            self.add_camera()
+
+    def add_camera(self) -> None:
+        """The camera's channels, if not there yet (a brain's, when the first frame is posted to it)."""
+        if not self.camera:
+            self.camera = True
+            self.camera_image = fc.CompressedImageChannel(CAMERA_IMAGE, context=self._context)
+            self.camera_annotations = fc.ImageAnnotationsChannel(CAMERA_ANNOTATIONS, context=self._context)
 
 
 def topics(simulation: bool, camera: bool = False) -> tuple[str, ...]:

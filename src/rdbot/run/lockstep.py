@@ -171,12 +171,14 @@ class Simulation:
         old one last saved (with its uncertainty grown) and resumes what the store holds.
         The base, the world and the wire go on untouched.
         """
-        listeners = self.service.listeners
+        listeners, watchers = self.service.listeners, self.service.frame_watchers
         self.store.close()
         self.store = Store(self._store_path, durable=False)
         self.service = self._brain(start=None)
         for listener in listeners:
             self.service.subscribe(listener)
+        for watcher in watchers:
+            self.service.watch_frames(watcher)
         self.brain_restarts += 1
 
     def hang_brain(self, seconds: float) -> None:

@@ -20,7 +20,7 @@ from rdbot.protocol import Link
 from rdbot.sites import Site
 from rdbot.store import Store
 from rdbot.vocab import Message, Request
-from rdbot.web.service import Listener, MarkerInfo, RoomInfo, SiteMap, SubmitResult
+from rdbot.web.service import FrameWatcher, Listener, MarkerInfo, RoomInfo, SiteMap, SubmitResult
 
 
 def site_map(site: Site) -> SiteMap:
@@ -63,6 +63,7 @@ class BrainService:
         self._simulation = simulation
         self._extras = extras
         self._listeners: list[Listener] = []
+        self._frame_watchers: list[FrameWatcher] = []
         self.messages_sent = 0
 
     # -- driving the core ------------------------------------------------------------------------
@@ -119,6 +120,11 @@ class BrainService:
             )
         return _result(self.tick(detections=(detection,)))
 
+    def frame(self, picture: bytes, kind: str, sightings: Sequence[Any]) -> None:
+        """A camera frame the app received and what `detect` found in it: told to the frame watchers."""
+        for watcher in tuple(self._frame_watchers):
+            watcher(picture, kind, sightings)
+
     def orders(self, room: str | None = None) -> Sequence[Mapping[str, Any]]:
         """Every stored order, newest first, or those of `room`."""
         rows = [
@@ -146,6 +152,16 @@ class BrainService:
         """Hear every message from now on; call the result to stop."""
         self._listeners.append(listener)
         return lambda: self._listeners.remove(listener) if listener in self._listeners else None
+
+    @property
+    def frame_watchers(self) -> tuple[FrameWatcher, ...]:
+        """Who is told of the camera's frames (a restarted brain's service takes them over)."""
+        return tuple(self._frame_watchers)
+
+    def watch_frames(self, watcher: FrameWatcher) -> Callable[[], None]:
+        """Have `watcher` told of every camera frame (`frame`) from now on; call the result to stop."""
+        self._frame_watchers.append(watcher)
+        return lambda: self._frame_watchers.remove(watcher) if watcher in self._frame_watchers else None
 
 
 def _result(out: BrainOutput) -> SubmitResult:

@@ -2,7 +2,8 @@
 
 A frame goes through `rdbot.vision.detect`, and each sighting of a registry marker reaches the
 brain as the very `Detection` GET /aruco builds (`rdbot.vision.sighting`), through the same
-`RobotService.detection`; markers not in the registry are answered with `applied: false`.
+`RobotService.detection`; markers not in the registry are answered with `applied: false`. The
+frame as received and its sightings then go to `RobotService.frame` (a recorder's seam).
 Who may call them is the app's business: it hands in `authorise`, its GET /aruco check (staff
 session, or the camera token; the same rate limit), which raises the app's own errors.
 """
@@ -81,6 +82,7 @@ def camera_routes(authorise: Authorise, service: RobotService, camera: CameraMod
             result = await service.detection(detection)
             answers.append(sighting_json(sighting, result.ok))
         answers += [sighting_json(s, False) for s in unknown]
+        service.frame(body, kind, sightings)  # for whoever watches the camera (a recording)
         answers.sort(key=lambda a: a["range_m"])
         return {"ok": True, "markers": answers, "size": [grey.shape[1], grey.shape[0]],
                 "ms": round((time.perf_counter() - started) * 1000, 2)}

@@ -105,6 +105,8 @@ class SiteMap:
 
 
 Listener = Callable[[Message], None]
+FrameWatcher = Callable[[bytes, str, Sequence[Any]], None]
+"""(the frame's bytes as received, its format "JPEG" or "PNG", the sightings `detect` found in it)."""
 
 
 class RobotService(Protocol):
@@ -134,6 +136,12 @@ class RobotService(Protocol):
 
     async def detection(self, detection: Detection) -> SubmitResult:
         """A marker seen by the phone camera (GET /aruco); unknown ids are refused with a reason."""
+        ...
+
+    def frame(self, picture: bytes, kind: str, sightings: Sequence[Any]) -> None:
+        """A camera frame POST /camera/frame received (its bytes as sent, "JPEG" or "PNG") and every
+        marker `rdbot.vision.detect` found in it (`Sighting`s), after they were applied: for whoever
+        watches the camera (a recorder). Nothing of the robot changes."""
         ...
 
     def orders(self, room: str | None = None) -> Sequence[Mapping[str, Any]]:
