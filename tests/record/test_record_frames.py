@@ -1,6 +1,6 @@
 """A real brain that records (`rdbot brain --record DIR`, supervised, null modem, virtual base) keeps the
 frames a phone posts to POST /camera/frame: the JPEG bytes as received, the detector's outlines,
-at most `--record-camera-hz` pictures a second."""
+at most `--record-camera-hz` pictures a second; a simulation's recorder does so on its clock."""
 
 from __future__ import annotations
 
@@ -12,15 +12,23 @@ import urllib.request
 
 import numpy as np
 import pytest
+from fastapi.testclient import TestClient
 from record_proto import decoder
 from test_record_live import _free_port, _stop, _wait_for
 
 from rdbot.record import topics as t
 from rdbot.record.reader import read
+from rdbot.record.recorder import Recorder
+from rdbot.record.sinks import FileSink
+from rdbot.run import scenario
+from rdbot.run.lockstep import SimOptions
 from rdbot.run.nullmodem import NullModem
+from rdbot.sites import demo_site
 from rdbot.vision import CameraModel
 from rdbot.vision.frames import encode_frame
 from rdbot.vision.render import Look, Placement, render
+from rdbot.web.accounts import open_accounts
+from rdbot.web.app import create_app
 
 MARKER = 32  # F-032's door, in floor-f's registry
 HZ = 2.0
@@ -120,3 +128,34 @@ def test_frames_beyond_the_rate_are_not_recorded(posted):
     for frame, sent, answered, _answer in posts:  # a frame left out came within 1/HZ of a kept one
         if frame not in kept:
             assert any(at <= answered and sent < at + 1e9 / HZ for at in times), "a frame dropped though due"
+
+
+def test_a_simulation_records_the_frames_posted_to_it_on_its_clock(tmp_path):
+    """`rdbot sim --record`'s recorder, the app's real route: two frames at one simulated instant are
+    one picture; a simulated second later the next one is recorded."""
+    sim = scenario.simulation(demo_site(), tmp_path / "data", SimOptions(seed=1))
+    accounts = open_accounts(tmp_path, demo_site().rooms)
+    token = accounts.new_camera_token()
+    recorder = Recorder.for_simulation(sim)
+    recorder.camera_rate(HZ)
+    recorder.record_to(FileSink(tmp_path / "run.mcap"))
+    frames = _frames(3)
+    try:
+        with TestClient(create_app(sim.service, accounts, allowed_hosts=["testserver"])) as client:
+            def post(frame: bytes) -> None:
+                answer = client.post(f"/camera/frame?token={token}", content=frame,
+                                     headers={"Content-Type": "image/jpeg"})
+                assert answer.json()["markers"][0]["id"] == MARKER
+
+            post(frames[0])
+            post(frames[1])  # the same simulated instant: not recorded
+            sim.run_for(1.0 / HZ)
+            post(frames[2])
+    finally:
+        recorder.close()
+        sim.close()
+    assert recorder.failure is None
+    rec = read(tmp_path / "run.mcap")
+    image = decoder("foxglove.CompressedImage", rec.topics[t.CAMERA_IMAGE].schema)
+    assert [image(e.data).data for e in rec.entries if e.topic == t.CAMERA_IMAGE] == [frames[0], frames[2]]
+    assert rec.count(t.CAMERA_ANNOTATIONS) == 2
