@@ -51,19 +51,18 @@ from rdbot.store import Store
 from scenario_realtime import Sink, realtime
 
 ORDERS = ("F-032", "F-024", "F-041")
-_STEPPING = "fixed"  # --step
 PEOPLE = 6
 
 # ---- (a) lock-step ------------------------------------------------------------------------------
 
 
-def _options(seed: int) -> SimOptions:
-    return SimOptions(seed=seed, people=PEOPLE, orders=ORDERS, stepping=_STEPPING)
+def _options(seed: int, stepping: str) -> SimOptions:
+    return SimOptions(seed=seed, people=PEOPLE, orders=ORDERS, stepping=stepping)
 
 
-def full_stack(seed: int, folder: Path) -> tuple[dict[str, Any], float, list[tuple]]:
+def full_stack(options: SimOptions, folder: Path) -> tuple[dict[str, Any], float, list[tuple]]:
     """Run the standard scenario; its summary, CPU seconds, and every brain tick's inputs and commands."""
-    sim = scenario.simulation(demo_site(), folder / "full", _options(seed))
+    sim = scenario.simulation(demo_site(), folder / "full", options)
     ticks: list[tuple] = []
     real_tick = sim.service.tick
 
@@ -80,9 +79,9 @@ def full_stack(seed: int, folder: Path) -> tuple[dict[str, Any], float, list[tup
     return result, cpu, ticks
 
 
-def without_brain(seed: int, folder: Path, ticks: list[tuple], sim_s: float) -> float:
+def without_brain(options: SimOptions, folder: Path, ticks: list[tuple], sim_s: float) -> float:
     """CPU seconds of world + base + link + shell for `sim_s`, the brain replaced by its recorded commands."""
-    sim = Simulation(demo_site(), folder / "replay.sqlite", _options(seed))
+    sim = Simulation(demo_site(), folder / "replay.sqlite", options)
     commands = iter([(t[0], t[4]) for t in ticks if t[4]])
     pending = next(commands, None)
 
@@ -127,9 +126,9 @@ def _area(filename: str) -> str:
     return "builtins and other" if filename.startswith("~") or "<" in filename else "python stdlib/other"
 
 
-def profile(seed: int, folder: Path) -> str:
+def profile(options: SimOptions, folder: Path) -> str:
     """The full scenario under cProfile: own time by area, then the top functions."""
-    sim = scenario.simulation(demo_site(), folder / "profiled", _options(seed))
+    sim = scenario.simulation(demo_site(), folder / "profiled", options)
     profiler = cProfile.Profile()
     profiler.enable()
     scenario.run(sim)
@@ -151,12 +150,13 @@ def profile(seed: int, folder: Path) -> str:
     return "\n".join(lines)
 
 
-def lockstep(seed: int) -> None:
+def lockstep(seed: int, stepping: str) -> None:
+    options = _options(seed, stepping)
     with tempfile.TemporaryDirectory(prefix="rdbot-bench-") as tmp:
         folder = Path(tmp)
-        result, full_cpu, ticks = full_stack(seed, folder)
+        result, full_cpu, ticks = full_stack(options, folder)
         sim_s = float(result["sim_s"])
-        replay_cpu = without_brain(seed, folder, ticks, sim_s)
+        replay_cpu = without_brain(options, folder, ticks, sim_s)
         brain_cpu = brain_alone(folder, ticks)
         print(f"(a) lock-step, floor-f, seed {seed}, {PEOPLE} people, orders {', '.join(ORDERS)}: "
               f"{result['delivered']} delivered, {result['failed']} failed, "
@@ -168,7 +168,7 @@ def lockstep(seed: int) -> None:
             print(f"    {name:<52} {sim_s / cpu:7.0f}x {cpu:7.2f}")
         print("    target: full stack >= 200x on one core")
         print("    cProfile of the full stack:")
-        print(profile(seed, folder))
+        print(profile(options, folder))
 
 
 def main() -> None:
@@ -181,10 +181,8 @@ def main() -> None:
     parser.add_argument("--step", choices=("event", "fixed"), default="fixed",
                         help="the lock-step runner's stepping (default %(default)s)")
     args = parser.parse_args()
-    global _STEPPING
-    _STEPPING = args.step
     if not args.skip_lockstep:
-        lockstep(args.seed)
+        lockstep(args.seed, args.step)
         if not args.skip_scale:
             with tempfile.TemporaryDirectory(prefix="rdbot-bench-scale-") as tmp:
                 print("\n".join(scale.table(args.seed, Path(tmp))))

@@ -79,13 +79,11 @@ def register(subparsers: Any) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    import numpy as np
-
     from rdbot.base.simavr import FirmwareError
     from rdbot.protocol import parse_faults
     from rdbot.record.recorder import Recorder
     from rdbot.run import scenario
-    from rdbot.run.lockstep import SimOptions, parked_trolleys
+    from rdbot.run.lockstep import SimOptions, scenario_trolleys
 
     check_counts(args, "people", "trolleys", "seed")
     if args.battery is not None and not (math.isfinite(args.battery) and 0 <= args.battery <= 100):
@@ -102,10 +100,8 @@ def _run(args: argparse.Namespace) -> int:
         faults = parse_faults(args.faults)
     except ValueError as exc:
         raise CliError(f"--faults: {exc}") from None
-    rng = np.random.default_rng(np.random.SeedSequence(args.seed).spawn(3)[2])
-    home = site.markers[site.kitchen_marker].pose
     options = SimOptions(
-        seed=args.seed, people=args.people, obstacles=parked_trolleys(site, args.trolleys, rng, (home,)),
+        seed=args.seed, people=args.people, obstacles=scenario_trolleys(site, args.trolleys, args.seed),
         faults=faults, orders=orders, battery_pct=args.battery, firmware=_firmware(args),
         camera_frames=args.camera == "frames", stepping=args.step,
     )

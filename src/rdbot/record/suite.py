@@ -145,15 +145,11 @@ def _entry(table: Mapping[str, Any], where: str, problems: Problems) -> Entry:
 
 def sim_options(site: Any, entry: Entry) -> Any:
     """The `SimOptions` of a run, built as `rdbot scenario run` builds them from its options."""
-    import numpy as np
-
     from rdbot.protocol import parse_faults
-    from rdbot.run.lockstep import SimOptions, parked_trolleys
+    from rdbot.run.lockstep import SimOptions, scenario_trolleys
 
-    rng = np.random.default_rng(np.random.SeedSequence(entry.seed).spawn(3)[2])
-    home = site.markers[site.kitchen_marker].pose
     return SimOptions(seed=entry.seed, people=entry.people,
-                      obstacles=parked_trolleys(site, entry.trolleys, rng, (home,)),
+                      obstacles=scenario_trolleys(site, entry.trolleys, entry.seed),
                       faults=parse_faults(entry.faults), orders=entry.orders, battery_pct=entry.battery,
                       camera_frames=entry.camera == "frames")
 

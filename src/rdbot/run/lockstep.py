@@ -305,6 +305,13 @@ class Simulation:
             self.base.close()
 
 
+def scenario_trolleys(site: Site, count: int, seed: int) -> tuple[Box, ...]:
+    """A scenario's `count` parked trolleys for `seed` (its third seeded stream), clear of the kitchen:
+    the same for `rdbot scenario run` and a suite's run of that seed."""
+    rng = np.random.default_rng(np.random.SeedSequence(seed).spawn(3)[2])
+    return parked_trolleys(site, count, rng, (site.markers[site.kitchen_marker].pose,))
+
+
 def parked_trolleys(
     site: Site, count: int, rng: np.random.Generator, avoid: Sequence[Pose] = ()
 ) -> tuple[Box, ...]:
