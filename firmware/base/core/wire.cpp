@@ -5,7 +5,7 @@
 
 namespace wire {
 
-CommandDecoder::CommandDecoder() : buf_{}, length_(0), stats_{} {}
+CommandDecoder::CommandDecoder() : buf_{}, length_(0), latched_(false), stats_{} {}
 
 void CommandDecoder::push(uint8_t byte) {
   ++stats_.bytes_in;
@@ -32,11 +32,14 @@ bool CommandDecoder::next(Command& out) {
       ++stats_.crc_failures;
     } else if (buf_[1] > MAX_ACTION) {
       ++stats_.unknown_actions;
+    } else if (!checked && latched_) {
+      ++stats_.seed_refused;
     } else {
       out.action = buf_[1];
       out.arg = int32_t(uint32_t(buf_[2]) | uint32_t(buf_[3]) << 8 | uint32_t(buf_[4]) << 16 |
                         uint32_t(buf_[5]) << 24);
       out.checked = checked;
+      latched_ = latched_ || checked;
       ++stats_.packets;
       drop(size);
       return true;

@@ -4,6 +4,9 @@
 // decoder scans for either header; a candidate whose CRC fails or whose action is not 0..9 is
 // dropped and counted, and the scan resumes at the byte after its header, so a stray header byte
 // in garbage never swallows the real packet behind it. Bytes of an incomplete packet wait.
+// The checked-form latch (as rdbot.protocol.Decoder(..., latch=True)): once one valid 0xAC has
+// been read, a valid 0xAA is refused until restart (counted `seed_refused`, dropped like a
+// rejected candidate), so line noise cannot forge a command; before it, both forms are read.
 #pragma once
 #include <stdint.h>
 
@@ -38,6 +41,7 @@ struct DecoderStats {
   uint32_t dropped_bytes;  // bytes that belonged to no packet (pending bytes are not counted yet)
   uint32_t crc_failures;
   uint32_t unknown_actions;
+  uint32_t seed_refused;  // valid 0xAA packets refused after the latch closed
 };
 
 class CommandDecoder {
@@ -47,11 +51,13 @@ class CommandDecoder {
   void push(uint8_t byte);
   bool next(Command& out);
   const DecoderStats& stats() const { return stats_; }
+  bool latched() const { return latched_; }  // a valid 0xAC has been read: 0xAA is refused
 
  private:
   void drop(uint8_t count);
   uint8_t buf_[CHECKED_COMMAND_SIZE];
   uint8_t length_;
+  bool latched_;
   DecoderStats stats_;
 };
 

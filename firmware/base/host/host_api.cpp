@@ -25,16 +25,16 @@ void rd_tick(void* core, uint32_t now_us, const uint8_t* received, uint16_t coun
 
 // mode, calibrated, left_pwm, right_pwm, centering rule, then the counters:
 // commands, refused, bad_arguments, obstacle_stops, watchdog_trips,
-// bytes_in, packets, dropped_bytes, crc_failures, unknown_actions
-void rd_state(const void* core, int32_t out[15]) {
+// bytes_in, packets, dropped_bytes, crc_failures, unknown_actions, seed_refused
+void rd_state(const void* core, int32_t out[16]) {
   const BaseCore& c = *static_cast<const BaseCore*>(core);
   const BaseStats& s = c.stats();
   const wire::DecoderStats& d = c.protocol_stats();
-  const int32_t values[15] = {int32_t(c.mode()), c.calibrated(), c.left_pwm(), c.right_pwm(),
+  const int32_t values[16] = {int32_t(c.mode()), c.calibrated(), c.left_pwm(), c.right_pwm(),
                               int32_t(c.centering_rule()), int32_t(s.commands), int32_t(s.refused),
                               int32_t(s.bad_arguments), int32_t(s.obstacle_stops), int32_t(s.watchdog_trips),
                               int32_t(d.bytes_in), int32_t(d.packets), int32_t(d.dropped_bytes),
-                              int32_t(d.crc_failures), int32_t(d.unknown_actions)};
+                              int32_t(d.crc_failures), int32_t(d.unknown_actions), int32_t(d.seed_refused)};
   memcpy(out, values, sizeof values);
 }
 
@@ -67,9 +67,10 @@ uint32_t rd_decode(void* decoder, const uint8_t* data, uint32_t count, int32_t* 
   }
   return found;
 }
-void rd_decoder_stats(const void* decoder, uint32_t out[5]) {
+void rd_decoder_stats(const void* decoder, uint32_t out[6]) {
   const wire::DecoderStats& s = static_cast<const wire::CommandDecoder*>(decoder)->stats();
-  const uint32_t values[5] = {s.bytes_in, s.packets, s.dropped_bytes, s.crc_failures, s.unknown_actions};
+  const uint32_t values[6] = {s.bytes_in, s.packets, s.dropped_bytes, s.crc_failures, s.unknown_actions,
+                              s.seed_refused};
   memcpy(out, values, sizeof values);
 }
 

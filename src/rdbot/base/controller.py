@@ -21,6 +21,10 @@ Decisions where SPEC §2 leaves room:
   command whose CRC fails is dropped and counted and re-arms nothing.
 - Telemetry goes out in the form of the last valid command (docs/wire.md): 0xBC with the running
   odometer after a checked (0xAC) command, else 0xBB with the per-packet delta (0xBB before any).
+- The checked-form latch: once a valid 0xAC command has been heard, the seed form (0xAA) is refused
+  until the base restarts (a fresh controller), so line noise cannot forge a command. A refused one
+  is dropped and counted (`protocol_stats.seed_refused`), feeds no watchdog and leaves the telemetry
+  form alone. A base that only ever hears 0xAA (a `wire = "seed"` brain) obeys it as before.
 - Calibration takes one gyro sample per tick; motion commands are refused until it is done.
 - Every emergency stop for an obstacle shows LCD message 6, "Obstacle !".
 - At most `EVENT_QUEUE` events wait to be sent (the firmware's static memory); a ninth drops the oldest
@@ -103,7 +107,7 @@ class BaseController:
 
     def __init__(self, config: BaseConfig | None = None) -> None:
         self._cfg = cfg = config or BaseConfig()
-        self._decoder = Decoder(Command)
+        self._decoder = Decoder(Command, latch=True)
         self._handlers = {
             Action.HEARTBEAT: self._on_heartbeat,
             Action.FWD: self._on_drive,
@@ -201,7 +205,7 @@ class BaseController:
 
     @property
     def protocol_stats(self) -> DecoderStats:
-        """The command decoder's counters: packets, dropped bytes, unknown actions."""
+        """The command decoder's counters: packets, dropped bytes, unknown actions, seed refused."""
         return self._decoder.stats
 
     # -- the loop ----------------------------------------------------------------------------------

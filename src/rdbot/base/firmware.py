@@ -101,7 +101,7 @@ class FirmwareBase:
         lib.rd_init(self._memory)
         self._sensors = _Sensors()
         self._out = _Actuators()
-        self._state = (ctypes.c_int32 * 15)()
+        self._state = (ctypes.c_int32 * 16)()
         self._last: float | None = None
 
     def imu_missing(self) -> None:
@@ -162,9 +162,9 @@ class FirmwareBase:
     @property
     def protocol_stats(self) -> DecoderStats:
         """The command decoder's counters (the core has no telemetry-side fields: those read 0)."""
-        bytes_in, packets, dropped, crc, unknown = self._read_state()[10:15]
+        bytes_in, packets, dropped, crc, unknown, refused = self._read_state()[10:16]
         return DecoderStats(bytes_in=bytes_in, packets=packets, dropped_bytes=dropped, crc_failures=crc,
-                            unknown_actions=unknown)
+                            unknown_actions=unknown, seed_refused=refused)
 
     @property
     def yaw_deg(self) -> float:
@@ -210,10 +210,10 @@ class FirmwareCodec:
     @property
     def stats(self) -> DecoderStats:
         """The decoder's counters so far."""
-        values = (ctypes.c_uint32 * 5)()
+        values = (ctypes.c_uint32 * 6)()
         self._lib.rd_decoder_stats(self._decoder, values)
         return DecoderStats(bytes_in=values[0], packets=values[1], dropped_bytes=values[2],
-                            crc_failures=values[3], unknown_actions=values[4])
+                            crc_failures=values[3], unknown_actions=values[4], seed_refused=values[5])
 
     def telemetry(self, left: int, right: int, front: int, back: int, imu_deg: int, button: int, event: int,
                   distance: int, battery: int, *, checked: bool = False) -> bytes:

@@ -45,6 +45,7 @@ class Reject(enum.Enum):
     CRC = "crc"
     ACTION = "action"
     FIELD = "field"
+    SEED = "seed"  # a valid seed-form packet, refused by a latched decoder (`refusing`)
 
 
 Parser = Callable[[bytes, int, int, Callable[..., None]], "Reject | None"]
@@ -126,6 +127,16 @@ def _telemetry_parser(fields_layout: struct.Struct, new: Callable[..., object]) 
         return None
 
     return parse
+
+
+def refusing(frame: Frame) -> Frame:
+    """`frame` refused: a candidate it would reject keeps its reason, a valid one is `Reject.SEED`."""
+    parse = frame.parse
+
+    def refuse(buf: bytes, start: int, count: int, append: Callable[..., None]) -> Reject | None:
+        return parse(buf, start, 1, [].append) or Reject.SEED
+
+    return frame._replace(parse=refuse)
 
 
 parse_telemetries = _telemetry_parser(_TELEMETRY_FIELDS, _new_telemetry)

@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any, Generic, TypeVar
 
-from rdbot.protocol._fast import FRAMES, Frame, Reject
+from rdbot.protocol._fast import FRAMES, Frame, Reject, refusing
 from rdbot.protocol.packets import Command, Form, Telemetry
 
 P = TypeVar("P", Command, Telemetry)
@@ -22,7 +22,8 @@ class DecoderStats:
     - dropped_bytes: bytes that belonged to no returned packet (garbage, rejected candidates);
     - crc_failures: telemetry or checked command candidates whose CRC-8 did not match;
     - unknown_actions: command candidates whose action byte is not 0..9;
-    - invalid_fields: telemetry candidates with a good CRC but a button, event or battery out of range.
+    - invalid_fields: telemetry candidates with a good CRC but a button, event or battery out of range;
+    - seed_refused: valid seed-form packets refused by a latched decoder (`Decoder(..., latch=True)`).
     Bytes of an incomplete packet at the end of the stream are pending, not yet counted as dropped.
     """
 
@@ -32,6 +33,7 @@ class DecoderStats:
     crc_failures: int = 0
     unknown_actions: int = 0
     invalid_fields: int = 0
+    seed_refused: int = 0
 
 
 class Decoder(Generic[P]):
@@ -46,23 +48,30 @@ class Decoder(Generic[P]):
     real packet that follows. The packets returned depend only on the bytes, never on how they
     were chunked. It never raises on any bytes. Seed commands carry no checksum (SPEC §1): in
     garbage, a 0xAA followed by 0..9 reads as a command; a checked one must also match its CRC-8.
+
+    `latch=True` (the base's decoder) closes that: once it has returned one checked packet, it
+    refuses the seed form for good. A seed-form packet after that is dropped and counted
+    (`seed_refused`) like any rejected candidate, the scan resuming at the byte after its header;
+    one that is not valid anyway keeps its own reason. Before the first checked packet both forms
+    are read, as without the latch. A latching decoder keeps to the per-candidate loop (the bulk
+    path cannot know where, inside a large buffer, the latch closes).
     """
 
     __slots__ = ("_frames", "_by_header", "_one_size", "_singles", "_pending", "_offset", "_bytes",
-                 "_packets", "_dropped", "_rejects", "_form")
+                 "_packets", "_dropped", "_rejects", "_form",
+                 "_bulk", "_latch_form")
 
-    def __init__(self, packet_type: type[P]) -> None:
+    def __init__(self, packet_type: type[P], *, latch: bool = False) -> None:
         frames = FRAMES.get(packet_type)
         if frames is None:
             raise TypeError(f"Decoder takes Telemetry or Command, got {packet_type!r}")
         self._frames = frames
-        by_header: list[Frame | None] = [None] * 256
-        for frame in frames:
-            by_header[frame.header] = frame
-        self._by_header = tuple(by_header)
         # `feed` parses a chunk of exactly one packet of this size without a scan (the seed form's size).
-        self._one_size = size = frames[0].size
-        self._singles = tuple(None if f is None or f.size != size else (f.parse, f.form) for f in by_header)
+        self._one_size = frames[0].size
+        self._bulk = not latch
+        # The form whose first packet closes the latch (None: no latch, or closed already).
+        self._latch_form = Form.CHECKED if latch else None
+        self._tables(frames)
         self._pending = b""
         self._offset = 0  # stream offset of self._pending[0]
         self._bytes = 0
@@ -81,7 +90,13 @@ class Decoder(Generic[P]):
             crc_failures=self._rejects[Reject.CRC],
             unknown_actions=self._rejects[Reject.ACTION],
             invalid_fields=self._rejects[Reject.FIELD],
+            seed_refused=self._rejects[Reject.SEED],
         )
+
+    @property
+    def latched(self) -> bool:
+        """Whether this decoder refuses the seed form now (`latch=True`, after a checked packet)."""
+        return self._latch_form is None and not self._bulk
 
     @property
     def pending(self) -> int:
@@ -92,6 +107,23 @@ class Decoder(Generic[P]):
     def last_form(self) -> Form | None:
         """The form of the last packet returned (None before the first)."""
         return self._form
+
+    def _tables(self, frames: tuple[Frame, ...]) -> None:
+        """The lookup tables by header byte of the frames read now."""
+        by_header: list[Frame | None] = [None] * 256
+        for frame in frames:
+            by_header[frame.header] = frame
+        self._by_header = tuple(by_header)
+        # The latch's closing form never takes the no-scan path: the scan closes the latch.
+        size, closing = self._one_size, self._latch_form
+        self._singles = tuple(None if f is None or f.size != size or f.form is closing else (f.parse, f.form)
+                              for f in by_header)
+
+    def _close_latch(self) -> tuple[Frame | None, ...]:
+        """Refuse the seed form from now on; the new header table."""
+        self._latch_form = None
+        self._tables(tuple(refusing(f) if f.form is Form.SEED else f for f in self._frames))
+        return self._by_header
 
     def feed(self, chunk: bytes) -> list[P]:
         """The packets completed by this chunk (any bytes-like object, any length), in order."""
@@ -133,6 +165,8 @@ class Decoder(Generic[P]):
         self._packets += 1
         self._offset += frame.size
         self._form = frame.form
+        if frame.form is self._latch_form:
+            self._close_latch()
         return packets
 
     def _scan(self, chunk: bytes, offsets: list[int] | None) -> list[P]:
@@ -140,7 +174,7 @@ class Decoder(Generic[P]):
             chunk = bytes(memoryview(chunk))
         buf = self._pending + chunk if self._pending else chunk
         self._bytes += len(chunk)
-        if len(buf) >= _BULK_BYTES:
+        if len(buf) >= _BULK_BYTES and self._bulk:
             found = _bulk().scan(buf, self._frames)
             if found is not None:
                 return self._took(buf, found, offsets)
@@ -153,7 +187,7 @@ class Decoder(Generic[P]):
         next_second = end if next_second < 0 else next_second
         packets: list[P] = []
         append = packets.append
-        rejects = self._rejects
+        rejects, closing = self._rejects, self._latch_form
         pos = dropped = 0
         while True:
             if next_first < pos:
@@ -185,6 +219,8 @@ class Decoder(Generic[P]):
             parsed = len(packets) - before
             if parsed:
                 self._form = form
+                if form is closing:
+                    by_header, closing = self._close_latch(), None
             if offsets is not None:
                 offsets.extend(range(self._offset + start, self._offset + start + parsed * size, size))
             pos = start + parsed * size
