@@ -1,10 +1,10 @@
-"""The base reads both command forms and answers in the form of the last valid command (docs/wire.md)."""
+"""The base reads both command forms (0xAA until a valid 0xAC), answers in the last one's: docs/wire.md."""
 
 from rdbot.base import BaseConfig, BaseMode
 from rdbot.protocol import Action, CheckedTelemetry, Command, Form, Telemetry, odometer_step
 
 
-def test_telemetry_is_seed_until_a_checked_command_then_follows_the_last_valid_form(rig):
+def test_telemetry_is_seed_until_a_checked_command_then_stays_checked(rig):
     assert all(isinstance(p, Telemetry) for _, p in rig.packets)  # calibrated on seed heartbeats
     rig.send(Action.HEARTBEAT, form=Form.CHECKED)
     rig.run(200)
@@ -13,8 +13,9 @@ def test_telemetry_is_seed_until_a_checked_command_then_follows_the_last_valid_f
     bad[6] ^= 0x80
     rig.send_raw(bytes(Command(Action.HEARTBEAT).to_bytes()) + bytes(bad))  # valid seed, then a bad checked
     rig.run(200)
-    assert isinstance(rig.packets[-1][1], Telemetry)
+    assert isinstance(rig.packets[-1][1], CheckedTelemetry)  # the seed one refused (the latch)
     assert rig.controller.protocol_stats.crc_failures == 1
+    assert rig.controller.protocol_stats.seed_refused == 1
 
 
 def test_a_fresh_base_sends_the_seed_form(make_rig):
