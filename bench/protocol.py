@@ -7,7 +7,10 @@ hardest case for resynchronisation. Peers: a naive per-byte state-machine decode
 firmware-style parser, CRC byte by byte, validated constructor) and raw struct.iter_unpack (no CRC,
 no objects): an upper bound. The checked forms (0xAC commands, 0xBC telemetry) are measured beside
 the seed's, and a second table shows what each command form lets through of damaged packets at two
-bit error rates (every packet hit by at least one flip; see rdbot.protocol.damage).
+bit error rates (every packet hit by at least one flip; see rdbot.protocol.damage), read as the
+base reads them: the checked packets by a base whose latch a good 0xAC has closed, so a 0xAA inside
+a damaged one is refused (the last column counts those refusals); the seed ones without the latch,
+to measure the form itself (its "false 0xAC frames": damage that would close a seed base's latch).
 """
 
 from __future__ import annotations
@@ -200,14 +203,15 @@ def _corruption(count: int) -> None:
     sent = [Command(Action(rng.randrange(10)), rng.choice((0, rng.randrange(256), rng.randrange(10**6))))
             for _ in range(2000)]
     print(f"\ncorrupted commands accepted of {count:,} damaged packets (each with >= 1 bit flipped)")
-    print(f"{'bit error rate':<16} {'seed 0xAA':>12} {'checked 0xAC':>14} {'false 0xAC frames':>18}"
-          f" {'0xAA read in 0xAC':>18}")
+    print(f"{'bit error rate':<16} {'seed 0xAA':>12} {'false 0xAC in 0xAA':>19} {'checked 0xAC':>14}"
+          f" {'false 0xAC frames':>18} {'0xAA read in 0xAC':>18} {'0xAA refused':>13}")
     for rate in (1e-3, 1e-2):
         seed = accepted(damage([c.to_bytes() for c in sent], 6, rate, count, np.random.default_rng(1)), sent)
         checked = accepted(damage([c.to_bytes(Form.CHECKED) for c in sent], 7, rate, count,
                                   np.random.default_rng(1)), sent)
-        print(f"{rate:<16g} {seed.seed:>12,} {checked.checked:>14,} {checked.checked_inside:>18,}"
-              f" {checked.seed:>18,}")
+        print(f"{rate:<16g} {seed.seed:>12,} {seed.checked_inside:>19,} {checked.checked:>14,}"
+              f" {checked.checked_inside:>18,}"
+              f" {checked.seed:>18,} {checked.seed_refused:>13,}")
 
 
 if __name__ == "__main__":

@@ -25,9 +25,10 @@ def test_no_corrupted_checked_command_is_accepted_at_one_flip_in_a_thousand_bits
     # arguments), a valid action after it (10 in 256) and a CRC that passes (1 in 256) make a false
     # frame: about 3 in 10^6 damaged packets.
     assert got.checked_inside <= 12
-    # The base takes the seed form too (WIRE-CHECKED): a 0xAA inside a damaged packet followed by a
-    # byte 0..9 (an argument's high bytes are mostly 0) reads as a seed command - docs/wire.md.
-    assert got.seed < 5_000
+    # A 0xAA inside a damaged packet followed by a byte 0..9 (an argument's high bytes are mostly 0)
+    # would read as a seed command; the base, latched by the brain's good 0xAC, refuses every one.
+    assert got.seed == 0
+    assert 1_000 < got.seed_refused < 5_000  # about 1 in 400 damaged packets: docs/wire.md
 
 
 def test_at_one_flip_in_a_hundred_bits_no_more_pass_than_the_crc_lets_through():
@@ -38,6 +39,7 @@ def test_at_one_flip_in_a_hundred_bits_no_more_pass_than_the_crc_lets_through():
     # Of the heavier ones about 1 in 256 passes; allow what a binomial gives once in 10^6 draws.
     assert got.checked <= binom.ppf(1 - 1e-6, heavy, 1 / 256)
     assert got.checked_inside <= 60  # about 2 % x 10/256 x 1/256 x 10^6, as above
+    assert got.seed == 0  # the latch
 
 
 def test_the_seed_form_takes_most_damaged_packets_as_commands():
@@ -67,3 +69,29 @@ def test_both_forms_interleaved_in_any_chunking():
             out += decoder.feed(stream[start : start + size])
         assert out == SENT
     assert math.isclose(decoder.stats.packets, len(SENT))
+
+
+def test_the_latch_refuses_seed_commands_after_the_first_valid_checked_one_in_any_chunking():
+    seed, checked = Command(Action.FWD, 90).to_bytes(), Command(Action.STOP).to_bytes(Form.CHECKED)
+    bad = bytearray(checked)
+    bad[3] ^= 0x10
+    stream = seed + bytes(bad) + seed + checked + seed + b"\xaa\x0c" + seed + checked
+    for size in (1, 2, 6, 7, 13, len(stream)):
+        decoder = Decoder(Command, latch=True)
+        out = []
+        for start in range(0, len(stream), size):
+            out += decoder.feed(stream[start : start + size])
+        assert out == [Command(Action.FWD, 90)] * 2 + [Command(Action.STOP)] * 2
+        assert decoder.latched and decoder.last_form is Form.CHECKED
+        stats = decoder.stats
+        assert (stats.seed_refused, stats.crc_failures, stats.unknown_actions) == (2, 1, 1)
+    unlatched = Decoder(Command)
+    assert len(unlatched.feed(stream)) == 6 and not unlatched.latched
+
+
+def test_a_latched_decoder_reads_a_large_buffer_as_a_live_line_does():
+    stream = b"".join(c.to_bytes(Form.CHECKED if i == 700 else Form.SEED) for i, c in enumerate(SENT))
+    whole, live = Decoder(Command, latch=True), Decoder(Command, latch=True)
+    assert whole.feed(stream) == SENT[:701]  # 12 kB at once, past the bulk path's size
+    assert [p for i in range(len(stream)) for p in live.feed(stream[i : i + 1])] == SENT[:701]
+    assert whole.stats == live.stats and whole.stats.seed_refused >= len(SENT) - 701

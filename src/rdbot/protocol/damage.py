@@ -7,6 +7,12 @@ distinct places. `accepted(...)` decodes the damaged stream as a receiver would 
 by form, the commands that came out different from what was sent: a checked command read where a
 damaged packet began (what its CRC-8 must catch), one read from the bytes inside a damaged packet
 while the decoder resynchronises (a false frame: its CRC passes 1 time in 256), and seed commands.
+A stream of damaged checked packets is read as the base reads it, by a base that has heard the
+brain's good ones (a valid 0xAC first), so its latch refuses every 0xAA (counted: `seed_refused`).
+A stream of seed packets is read without the latch, to measure the seed form itself; the false
+0xAC frames found in it (`checked_inside`) are how often such damage would close the latch of a
+base talking to a `wire = "seed"` brain (after which it refuses that brain's commands, and its
+watchdog holds it stopped until it restarts).
 """
 
 from __future__ import annotations
@@ -17,7 +23,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from rdbot.protocol.decoder import Decoder
-from rdbot.protocol.packets import CHECKED_COMMAND_HEADER, COMMAND_HEADER, Command
+from rdbot.protocol.packets import (
+    CHECKED_COMMAND_HEADER,
+    CHECKED_COMMAND_SIZE,
+    COMMAND_HEADER,
+    Action,
+    Command,
+    Form,
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,13 +71,19 @@ class Accepted:
     checked: int  # read as checked commands where a damaged packet began
     checked_inside: int  # false checked frames: a 0xAC inside a damaged packet, and a CRC that passed
     seed: int  # read as seed commands (0xAA anywhere: a flipped header, or bytes inside a packet)
+    seed_refused: int  # valid seed commands the latched base refused (the decoder's `seed_refused`)
 
 
 def accepted(damaged: Damaged, sent: Sequence[Command]) -> Accepted:
     """Decode `damaged` as the base does and count the corrupted commands it accepts, by form."""
     checked = inside_frames = seed = 0
     stream, size = damaged.stream, damaged.size
-    for offset, command in Decoder(Command).feed_located(stream):
+    checked_form = size == CHECKED_COMMAND_SIZE
+    decoder = Decoder(Command, latch=checked_form)
+    heard = Command(Action.HEARTBEAT).to_bytes(Form.CHECKED) if checked_form else b""
+    decoder.feed(heard)  # the brain's good checked packets came first: the latch is closed
+    for offset, command in decoder.feed_located(stream):
+        offset -= len(heard)
         index, inside = divmod(offset, size)
         original = sent[int(damaged.originals[index])]
         if inside == 0 and command == original:
@@ -74,4 +93,4 @@ def accepted(damaged: Damaged, sent: Sequence[Command]) -> Accepted:
             inside_frames += inside != 0
         elif stream[offset] == COMMAND_HEADER:
             seed += 1
-    return Accepted(checked, inside_frames, seed)
+    return Accepted(checked, inside_frames, seed, decoder.stats.seed_refused)
