@@ -74,17 +74,28 @@ def test_a_checked_command_is_decoded(library, action, arg):
 
 
 def test_a_checked_command_with_a_bad_crc_is_dropped_counted_and_the_scan_resumes(library):
-    codec = FirmwareCodec(library)
     good = checked(1, 120)
-    for bit in range(8 * 6 + 8):
-        if bit < 8:
-            continue  # a flipped header is garbage, not a checked candidate
+    failures = 0
+    for bit in range(8, 8 * 7):  # bits 0-7, a flipped header, make garbage, not a checked candidate
+        codec = FirmwareCodec(library)
         corrupt = bytearray(good)
         corrupt[bit // 8] ^= 1 << (bit % 8)
-        stream = bytes(corrupt) + checked(5, 0) + bytes.fromhex("aa 00 00 00 00 00")
+        stream = bytes(corrupt) + bytes.fromhex("aa 00 00 00 00 00") + checked(5, 0)
         commands = codec.decode(stream)
-        assert commands[-2:] == [(Command(Action.STOP, 0), True), (Command(Action.HEARTBEAT, 0), False)], bit
-    assert codec.stats.crc_failures >= 8 * 6
+        assert commands[-2:] == [(Command(Action.HEARTBEAT, 0), False), (Command(Action.STOP, 0), True)], bit
+        failures += codec.stats.crc_failures
+    assert failures >= 8 * 6
+
+
+def test_after_a_valid_checked_command_the_seed_form_is_refused_until_restart(library):
+    codec = FirmwareCodec(library)
+    seed = bytes.fromhex("aa 01 00 00 00 00")  # FWD
+    stream = seed + bytes.fromhex("ac 05 00 00 00 00 00") + seed + checked(5, 0) + seed + b"\xaa\x0c" + seed
+    fwd = (Command(Action.FWD, 0), False)
+    assert codec.decode(stream) == [fwd, fwd, (Command(Action.STOP, 0), True)]  # a failed CRC latches nothing
+    stats = codec.stats
+    assert (stats.seed_refused, stats.crc_failures, stats.unknown_actions) == (2, 1, 1)
+    assert FirmwareCodec(library).decode(seed) == [(Command(Action.FWD, 0), False)]  # a restarted one
 
 
 def test_a_checked_packet_hiding_a_seed_packet_gives_the_seed_packet_after_its_crc_fails(library):

@@ -145,30 +145,32 @@ def _still(vector: dict) -> bool:
 def test_golden_commands_over_the_pty_give_the_golden_telemetry(base_elf: Path) -> None:
     idle = {form: next(bytes.fromhex(v["hex"]) for v in GOLDEN[form] if v["name"].startswith("idle at"))
             for form in ("telemetry", "checked_telemetry")}  # the answer to a command of each form
-    uno = PtyUno(base_elf, Readings(200, 200, 200, 200, 0, True, idle["telemetry"][10]))
-    try:
-        for _ in range(round(SETTLE_S / 0.5)):  # the gyro's calibration, the watchdog fed
-            uno.run(0.5, Command(Action.HEARTBEAT).to_bytes())
-        vectors = [(form, v) for form in ("command", "checked_command") for v in GOLDEN[form]]
-        # still commands first (the odometer stays 0), then motions, each stopped; UNLOCK last (delivery mode)
-        motions = ("FWD", "BACK", "LEFT", "RIGHT")
-        order = ([fv for fv in vectors if _still(fv[1])]
-                 + [fv for fv in vectors if fv[1]["action_name"] in motions]
-                 + [fv for fv in vectors if fv[1]["action_name"] == "UNLOCK"])
-        assert len(order) == len(vectors)
-        for form, vector in order:
+    motions = ("FWD", "BACK", "LEFT", "RIGHT")
+    for form in ("command", "checked_command"):  # a fresh base each: after a valid 0xAC it refuses 0xAA
+        uno = PtyUno(base_elf, Readings(200, 200, 200, 200, 0, True, idle["telemetry"][10]))
+        try:
+            for _ in range(round(SETTLE_S / 0.5)):  # the gyro's calibration, the watchdog fed
+                uno.run(0.5, Command(Action.HEARTBEAT).to_bytes())
+            vectors = GOLDEN[form]
+            # still commands first (the odometer stays 0), then motions, each stopped; UNLOCK last (delivery)
+            order = ([v for v in vectors if _still(v)] + [v for v in vectors if v["action_name"] in motions]
+                     + [v for v in vectors if v["action_name"] == "UNLOCK"])
+            assert len(order) == len(vectors)
             expected = idle["telemetry" if form == "command" else "checked_telemetry"]
-            packets = uno.run(0.2, bytes.fromhex(vector["hex"]))
-            assert len(packets) >= 3, vector["name"]  # 20 Hz
-            if _still(vector):
-                assert packets[-1] == expected, vector["name"]  # in the command's form, byte for byte
-            else:
-                assert packets[-1][:9] == expected[:9] and packets[-1][10] == expected[10], vector["name"]
-                stop = "aa 05 00 00 00 00" if form == "command" else "ac 05 00 00 00 00 d1"
-                uno.run(0.5, bytes.fromhex(stop))
-        assert uno.decoder.stats.crc_failures == 0 and uno.decoder.stats.dropped_bytes == 0
-    finally:
-        uno.close()
+            for vector in order:
+                packets = uno.run(0.2, bytes.fromhex(vector["hex"]))
+                assert len(packets) >= 3, vector["name"]  # 20 Hz
+                if _still(vector):
+                    assert packets[-1] == expected, vector["name"]  # in the command's form, byte for byte
+                else:
+                    assert packets[-1][:9] == expected[:9] and packets[-1][10] == expected[10], vector["name"]
+                    stop = "aa 05 00 00 00 00" if form == "command" else "ac 05 00 00 00 00 d1"
+                    uno.run(0.5, bytes.fromhex(stop))
+            assert uno.decoder.stats.crc_failures == 0 and uno.decoder.stats.dropped_bytes == 0
+            if form == "checked_command":  # the latch: a seed heartbeat now is refused, the form stays 0xBC
+                assert uno.run(0.2, Command(Action.HEARTBEAT).to_bytes())[-1][0] == 0xBC
+        finally:
+            uno.close()
 
 
 def test_the_watchdog_stops_the_motors_3_s_after_the_last_packet(uno: Uno) -> None:
