@@ -98,19 +98,20 @@ def test_a_missing_imu_shows_an_error_refuses_motion_and_still_sends_telemetry(l
     assert sum(1 for _, o in core.outputs if o.tx) == 2000 // 50
 
 
-def test_telemetry_answers_in_the_form_of_the_latest_valid_command(library):
+def test_telemetry_answers_in_the_form_of_the_latest_valid_command_until_the_latch(library):
     core = Core(library)
     core.calibrate()
     forms = []
     heartbeat = Command(Action.HEARTBEAT).to_bytes()
-    for packet in (checked(Action.HEARTBEAT, 0), heartbeat, checked(Action.FWD, 0)):
+    for packet in (heartbeat, checked(Action.HEARTBEAT, 0), heartbeat, checked(Action.FWD, 0)):
         core.tick(packet)
         for _ in range(50):
             out = core.tick()
             if out.tx:
                 forms.append(out.tx[0])
                 assert crc8(out.tx[:11]) == out.tx[11]
-    assert forms == [0xBC, 0xBB, 0xBC]
+    assert forms == [0xBB, 0xBC, 0xBC, 0xBC]  # the seed heartbeat after a 0xAC: refused
+    assert core.base.protocol_stats.seed_refused == 1
 
 
 def test_the_checked_odometer_is_the_running_sum_of_the_seed_deltas(library):
