@@ -155,7 +155,7 @@ class SimavrBase:
         self._cycles = 0  # cycles asked for so far: the base's clock
         self._sent: dict[str, str] = {}
         self._servo_deg = 0  # before any pulse the hatch is where it was left: closed
-        self._commands = Decoder(Command)
+        self._commands = Decoder(Command, latch=True)  # as the firmware reads them (its latch)
         self.report: Mapping[str, str] = {}
 
     @property
@@ -165,7 +165,7 @@ class SimavrBase:
 
     @property
     def protocol_stats(self) -> DecoderStats:
-        """The command stream fed to the firmware, decoded here: packets, dropped bytes, unknown actions."""
+        """The command stream fed to the firmware, decoded here as it does: packets, dropped bytes, refusals."""
         return self._commands.stats
 
     def tick(self, now: float, received: bytes, readings: Readings) -> Outputs:
