@@ -165,7 +165,7 @@ class SimavrBase:
 
     @property
     def protocol_stats(self) -> DecoderStats:
-        """The command stream fed to the firmware, decoded here as it does: packets, dropped bytes, refusals."""
+        """The command stream fed to the firmware, decoded here as it decodes it: packets, drops, refusals."""
         return self._commands.stats
 
     def tick(self, now: float, received: bytes, readings: Readings) -> Outputs:
