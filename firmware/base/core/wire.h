@@ -51,13 +51,12 @@ class CommandDecoder {
   void push(uint8_t byte);
   bool next(Command& out);
   const DecoderStats& stats() const { return stats_; }
-  bool latched() const { return latched_; }  // a valid 0xAC has been read: 0xAA is refused
 
  private:
   void drop(uint8_t count);
   uint8_t buf_[CHECKED_COMMAND_SIZE];
   uint8_t length_;
-  bool latched_;
+  bool latched_;  // a valid 0xAC has been read: 0xAA is refused until restart
   DecoderStats stats_;
 };
 
