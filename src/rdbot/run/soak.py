@@ -88,7 +88,7 @@ class WireTap:
         from rdbot.protocol.sensed import TelemetryEdge
 
         self._clock = clock
-        self._commands = Decoder(Command)
+        self._commands = Decoder(Command, latch=True)  # as the base reads (the seed form refused after 0xAC)
         self._edge = TelemetryEdge()
         self.watch = LineWatch()
 
