@@ -1,4 +1,4 @@
-"""Local safety: front and back obstacle stops, the 3 s watchdog, and what does or does not feed it."""
+"""Local safety: front, back and side obstacle stops, the 3 s watchdog, and what does or does not feed it."""
 
 from __future__ import annotations
 
@@ -112,6 +112,50 @@ def test_back_obstacle_stops_only_while_reversing(rig):
     rig.send(Action.BACK)  # refused until the back clears
     rig.run(100)
     assert rig.wheels == (0, 0)
+
+
+def test_a_side_ranger_under_6_cm_stops_forward_motion_in_the_same_tick(rig):
+    cruising(rig)
+    rig.set(left_cm=6)
+    rig.run(100)
+    assert rig.wheels[0] > 0, "6 cm is not under the side stop"
+    rig.set(left_cm=5)
+    out = rig.tick()
+    assert (out.left.pwm, out.right.pwm) == (0, 0)
+    assert rig.controller.mode is BaseMode.OBSTACLE_STOP
+    assert rig.controller.stats.obstacle_stops == 1
+    assert out.lcd[0] == "Obstacle !".ljust(16)
+    rig.run(200)
+    assert Event.OBSTACLE in [p.event for _, p in rig.packets[-4:]]
+
+
+def test_a_side_hold_refuses_both_drives_allows_a_pivot_and_clears_with_both_sides(rig):
+    cruising(rig)
+    rig.set(right_cm=3)
+    rig.tick()
+    for action in (Action.FWD, Action.BACK):
+        rig.send(action)
+        rig.run(100)
+        assert rig.wheels == (0, 0), action
+    assert rig.controller.stats.refused == 2
+    rig.send(Action.LEFT, 90)  # the round body turns in place without touching: turning away is allowed
+    rig.run(50)
+    assert rig.controller.mode is BaseMode.PIVOT_LEFT
+    rig.send(Action.STOP)
+    rig.set(right_cm=6)
+    rig.tick()
+    rig.send(Action.BACK)
+    rig.run(500)
+    assert rig.wheels == (-180, -180)
+
+
+def test_a_side_ranger_under_6_cm_stops_a_reversing_robot_too(rig):
+    rig.send(Action.BACK)
+    rig.run(500)
+    rig.set(left_cm=2)
+    out = rig.tick()
+    assert (out.left.pwm, out.right.pwm) == (0, 0)
+    assert rig.controller.mode is BaseMode.OBSTACLE_STOP
 
 
 def test_front_obstacle_does_not_stop_a_reversing_robot(rig):

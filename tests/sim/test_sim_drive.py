@@ -8,6 +8,7 @@ import math
 import pytest
 from sim_floors import MPP, centre_y, corridor_walls
 
+from rdbot.base import BaseConfig
 from rdbot.base.controller import BaseController
 from rdbot.cli import main
 from rdbot.geometry import Pose
@@ -16,6 +17,7 @@ from rdbot.sim.drive import drive_base, parse_script
 from rdbot.sim.floor import Floor
 from rdbot.sim.scenery.people import Pedestrian
 from rdbot.sim.world import Contact, World
+from rdbot.sites import demo_site
 
 
 def test_fwd_with_centering_runs_down_a_20_m_corridor_clear_of_the_walls(corridor):
@@ -48,6 +50,21 @@ def test_without_its_front_ranger_the_base_drives_into_a_dead_end(corridor):
     assert seen.collisions == []
     assert [c.what for c in blind.collisions] == [Contact.WALL]
     assert blind.collisions[0].x == pytest.approx(20.2 - 0.22, abs=0.1)
+
+
+@pytest.mark.parametrize("x, angle_deg", [(8.40, 55), (8.49, 55), (8.55, 60)])
+def test_a_fwd_at_a_shallow_angle_near_a_wall_stops_on_the_side_ranger_before_contact(x, angle_deg):
+    # floor-f's Central corridor, its east wall at x = 8.8, heading south 25-35 degrees into it (the
+    # 60-minute soak's grazes there): the front cone sees the wall late or not at all, and the
+    # centering's turn away swings the round body into it. Without the side stop, each touched it.
+    site = demo_site()
+    world = World(Floor(site.walls(), site.meters_per_pixel), Pose(x, 28.0, math.radians(angle_deg)),
+                  people=0, seed=1)
+    base = BaseController(BaseConfig.from_settings(site.base_settings))
+    run = drive_base(world, base, parse_script("0:FWD 0"), duration_s=3)
+    assert run.collisions == ()
+    assert Event.OBSTACLE in [s.telemetry.event for s in run.samples]
+    assert max(map(abs, world.wheel_speeds)) < 1e-3  # held: stopped beside the wall
 
 
 def test_the_same_seed_replays_the_same_run_exactly_and_another_seed_differs(corridor):

@@ -14,7 +14,7 @@ BaseCore::BaseCore()
     : started_(false), checked_form_(false), imu_missing_(false), t_last_(0), last_packet_(0),
       next_telemetry_(0), next_step_(0), watchdog_tripped_(false), ramping_(false), motion_(Mode::STOPPED),
       speed_(0), pivot_goal_set_(false), pivot_goal_(0), left_(0), right_(0), left_target_(0),
-      right_target_(0), front_hold_(false), back_hold_(false), delivery_(false), hatch_open_(false),
+      right_target_(0), front_hold_(false), back_hold_(false), side_hold_(false), delivery_(false), hatch_open_(false),
       servo_deg_(cfg::SERVO_LOCKED_DEG), lcd_{}, samples_(0), sample_sum_(0), turn_(0), yaw_(0),
       odometry_(0), odometer_(0), events_{}, event_head_(0), event_count_(0), stats_{} {
   lcd_message(LCD_READY, lcd_);
@@ -29,7 +29,7 @@ Mode BaseCore::mode() const {
   if (!calibrated()) return Mode::CALIBRATING;
   if (delivery_) return Mode::DELIVERY;
   if (watchdog_tripped_) return Mode::WATCHDOG_STOP;
-  if (motion_ == Mode::STOPPED && (front_hold_ || back_hold_)) return Mode::OBSTACLE_STOP;
+  if (motion_ == Mode::STOPPED && (front_hold_ || back_hold_ || side_hold_)) return Mode::OBSTACLE_STOP;
   return motion_;
 }
 
@@ -45,6 +45,8 @@ void BaseCore::tick(uint32_t now_us, const uint8_t* received, uint16_t count, co
   const uint8_t back = s.back_cm < cfg::SENSOR_MAX_CM ? s.back_cm : cfg::SENSOR_MAX_CM;
   if (front_hold_ && front >= cfg::FRONT_STOP_CM) front_hold_ = false;
   if (back_hold_ && back >= cfg::BACK_STOP_CM) back_hold_ = false;
+  const uint8_t side = s.left_cm < s.right_cm ? s.left_cm : s.right_cm;
+  if (side_hold_ && side >= cfg::SIDE_STOP_CM) side_hold_ = false;
 
   for (uint16_t i = 0; i < count; ++i) {
     decoder_.push(received[i]);
@@ -57,7 +59,7 @@ void BaseCore::tick(uint32_t now_us, const uint8_t* received, uint16_t count, co
     }
   }
 
-  safety(now_us, front, back, s.button != 0);
+  safety(now_us, front, back, side, s.button != 0);
   drive_wheels(now_us, s);
   out.tx_length = 0;
   if (int32_t(now_us - next_telemetry_) >= 0) {
@@ -92,7 +94,7 @@ void BaseCore::on_drive(const Command& c) {
   const bool forward = c.action == wire::FWD;
   if (c.arg < 0 || c.arg > 255) {
     ++stats_.bad_arguments;
-  } else if (!motion_allowed() || (forward ? front_hold_ : back_hold_)) {
+  } else if (!motion_allowed() || side_hold_ || (forward ? front_hold_ : back_hold_)) {
     ++stats_.refused;
   } else {
     ++stats_.commands;
@@ -197,12 +199,15 @@ void BaseCore::integrate(uint32_t dt_us, int16_t gyro_raw) {
   if (left_ || right_) odometry_ += int64_t(wheel_um_s(left_) + wheel_um_s(right_)) * dt_us;
 }
 
-void BaseCore::safety(uint32_t now_us, uint8_t front, uint8_t back, bool button) {
+void BaseCore::safety(uint32_t now_us, uint8_t front, uint8_t back, uint8_t side, bool button) {
   if (motion_ == Mode::FORWARD && front < cfg::FRONT_STOP_CM) {
     front_hold_ = true;
     obstacle_stop();
   } else if (motion_ == Mode::BACKWARD && back < cfg::BACK_STOP_CM) {
     back_hold_ = true;
+    obstacle_stop();
+  } else if ((motion_ == Mode::FORWARD || motion_ == Mode::BACKWARD) && side < cfg::SIDE_STOP_CM) {
+    side_hold_ = true;  // a wall met at a shallow angle, unseen by the front and back cones
     obstacle_stop();
   }
   if (!watchdog_tripped_ && now_us - last_packet_ >= cfg::WATCHDOG_US) {

@@ -3,7 +3,7 @@
 // The same shape and the same decisions as the Python rdbot.base.BaseController.tick (its module
 // docstring lists them), in integer arithmetic. One `tick`: integrate the gyro (or calibrate it)
 // and the odometry over the interval just elapsed, clear obstacle holds whose sensor reads clear,
-// act on the commands received, run the safety checks (front and back obstacle, watchdog, pivot
+// act on the commands received, run the safety checks (front, back and side obstacle, watchdog, pivot
 // reached, tray taken), steer and ramp the wheels, and encode telemetry when its 50 ms are due.
 // Time is micros() (uint32, wrapping every 71 minutes: only differences are used).
 #pragma once
@@ -71,7 +71,7 @@ class BaseCore {
   void halt();
   void event(wire::Event e);
   void integrate(uint32_t dt_us, int16_t gyro_raw);
-  void safety(uint32_t now_us, uint8_t front, uint8_t back, bool button);
+  void safety(uint32_t now_us, uint8_t front, uint8_t back, uint8_t side, bool button);
   void obstacle_stop();
   void targets(uint32_t now_us, const Sensors& s, int16_t& left, int16_t& right);
   void drive_wheels(uint32_t now_us, const Sensors& s);
@@ -87,7 +87,7 @@ class BaseCore {
   bool pivot_goal_set_;
   int64_t pivot_goal_;
   int16_t left_, right_, left_target_, right_target_;
-  bool front_hold_, back_hold_, delivery_, hatch_open_;
+  bool front_hold_, back_hold_, side_hold_, delivery_, hatch_open_;
   uint8_t servo_deg_;
   char lcd_[2][LCD_WIDTH + 1];
   uint16_t samples_;

@@ -17,6 +17,7 @@ constexpr uint32_t TELEMETRY_PERIOD_US = 50000;
 constexpr uint8_t SENSOR_MAX_CM = 200;  // what a ranger reports when nothing answers
 constexpr uint8_t FRONT_STOP_CM = 20;
 constexpr uint8_t BACK_STOP_CM = 15;
+constexpr uint8_t SIDE_STOP_CM = 6;  // a side ranger this close while driving either way: stop
 constexpr uint8_t INTERSECTION_CM = 50;
 constexpr uint8_t WALL_CLOSE_CM = 15;
 constexpr uint8_t CENTERED_CM = 4;

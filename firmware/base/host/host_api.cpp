@@ -84,6 +84,7 @@ int64_t rd_config(const char* name) {
       {"ramp_step_pwm", cfg::RAMP_STEP_PWM}, {"ramp_period_us", cfg::RAMP_PERIOD_US},
       {"telemetry_period_us", cfg::TELEMETRY_PERIOD_US}, {"sensor_max_cm", cfg::SENSOR_MAX_CM},
       {"front_stop_cm", cfg::FRONT_STOP_CM}, {"back_stop_cm", cfg::BACK_STOP_CM},
+      {"side_stop_cm", cfg::SIDE_STOP_CM},
       {"intersection_cm", cfg::INTERSECTION_CM}, {"wall_close_cm", cfg::WALL_CLOSE_CM},
       {"centered_cm", cfg::CENTERED_CM}, {"centering_period_us", cfg::CENTERING_PERIOD_US},
       {"centering_kp_m", cfg::CENTERING_KP_M}, {"centering_kd_m", cfg::CENTERING_KD_M},

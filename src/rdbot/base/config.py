@@ -34,6 +34,7 @@ class BaseConfig:
     sensor_max_cm: int = NO_ECHO_CM
     front_stop_cm: int = OBSTACLE_STOP_CM
     back_stop_cm: int = 15
+    side_stop_cm: int = 6  # a side ranger this close while driving: stop (a graze the front cannot see)
     intersection_cm: int = 50
     wall_close_cm: int = 15
     centered_cm: int = 4
@@ -82,8 +83,8 @@ class BaseConfig:
                self.battery_floor_v)
         _check(0 < self.rate_smoothing <= 1, "rate_smoothing", "in (0, 1]", self.rate_smoothing)
         _check(0 <= self.integral_share <= 1, "integral_share", "in [0, 1]", self.integral_share)
-        for name in ("sensor_max_cm", "front_stop_cm", "back_stop_cm", "intersection_cm", "wall_close_cm",
-                     "centered_cm"):
+        for name in ("sensor_max_cm", "front_stop_cm", "back_stop_cm", "side_stop_cm", "intersection_cm",
+                     "wall_close_cm", "centered_cm"):
             value = getattr(self, name)
             _check(0 <= value <= 255, name, "a distance in 0..255 cm", value)
         for name in ("servo_locked_deg", "servo_unlocked_deg"):

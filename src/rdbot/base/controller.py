@@ -2,7 +2,7 @@
 
 One `tick` does, in order: integrate the gyro (or calibrate it) and the odometry estimate over the
 interval just elapsed, clear obstacle holds whose sensor now reads clear, act on the commands
-received, run the safety checks (front and back obstacle, watchdog, pivot reached, tray taken),
+received, run the safety checks (front, back and side obstacle, watchdog, pivot reached, tray taken),
 steer and ramp the wheels, and emit telemetry when its 50 ms period is due.
 
 Decisions where SPEC §2 leaves room:
@@ -10,6 +10,11 @@ Decisions where SPEC §2 leaves room:
   until the front reads clear, and the base never resumes on its own: it waits for the next motion
   command. The same holds behind while reversing (< 15 cm), also reported as event 1. Pivots and
   the other direction stay allowed, so the brain can evade.
+- A side ranger under `side_stop_cm` (6 cm) while driving either way stops the same way (event 1):
+  the front and back cones (15°) do not see a wall met at a shallow angle, and near a wall the
+  centering's turn away swings the body into it. FWD and BACK are refused until both sides read
+  clear; pivots stay allowed (the round body turns in place without touching), so the brain turns
+  away. A wall corner between the cones (a door jamb) stays unseen by any ranger.
 - Wall centering (FWD only) is `rdbot.base.centering`: SPEC §2's rules choosing between steering
   away from a close wall, going straight (along the remaining wall, or on the gyro's heading), and a
   PID on L-R toward the larger side, the inner wheel never below 130 at cruise.
@@ -122,7 +127,7 @@ class BaseController:
         self._needed = cfg.calibration_samples
         self._dead_band, self._wheel_um_s = fx.gyro_dead_band, fx.wheel_um_s
         self._maximum, self._front_stop = cfg.sensor_max_cm, cfg.front_stop_cm
-        self._back_stop = cfg.back_stop_cm
+        self._back_stop, self._side_stop = cfg.back_stop_cm, cfg.side_stop_cm
         self._watchdog_us, self._period_us = fx.watchdog_us, fx.telemetry_period_us
         self._t0_us: int | None = None  # the first tick's time, whole µs
         self._t_last = 0.0
@@ -136,6 +141,7 @@ class BaseController:
         self._wheels = WheelRamp(fx.ramp_period_us, cfg.ramp_step_pwm)
         self._front_hold = False
         self._back_hold = False
+        self._side_hold = False
         self._delivery = False
         self._hatch_open = False
         self._servo_deg = cfg.servo_locked_deg
@@ -165,7 +171,7 @@ class BaseController:
             return BaseMode.DELIVERY
         if self._watchdog_tripped:
             return BaseMode.WATCHDOG_STOP
-        if self._motion is BaseMode.STOPPED and (self._front_hold or self._back_hold):
+        if self._motion is BaseMode.STOPPED and (self._front_hold or self._back_hold or self._side_hold):
             return BaseMode.OBSTACLE_STOP
         return self._motion
 
@@ -229,6 +235,9 @@ class BaseController:
             self._front_hold = False
         if self._back_hold and back >= self._back_stop:
             self._back_hold = False
+        side = min(readings.left_cm, readings.right_cm)
+        if self._side_hold and side >= self._side_stop:
+            self._side_hold = False
 
         if received:
             commands = self._decoder.feed(received)
@@ -239,7 +248,7 @@ class BaseController:
                 for command in commands:
                     self._handlers[command.action](command)
 
-        self._safety(now_us, front, back, readings.button)
+        self._safety(now_us, front, back, side, readings.button)
         self._steer(now_us, readings)
         if now_us >= self._next_telemetry_us:  # the packet of period (now - t0) // period is due
             period = self._period_us
@@ -289,7 +298,8 @@ class BaseController:
         forward = command.action is Action.FWD
         if not 0 <= command.arg <= 255:
             self._bad_argument()
-        elif not self._motion_allowed() or (self._front_hold if forward else self._back_hold):
+        elif not self._motion_allowed() or self._side_hold or (
+                self._front_hold if forward else self._back_hold):
             self._refuse()
         else:
             self._accept()
@@ -381,13 +391,16 @@ class BaseController:
             table = self._wheel_um_s
             self._report.odometry += (table[left + 255] + table[right + 255]) * dt_us
 
-    def _safety(self, now_us: int, front: int, back: int, button: bool) -> None:
+    def _safety(self, now_us: int, front: int, back: int, side: int, button: bool) -> None:
         motion = self._motion
         if motion is BaseMode.FORWARD and front < self._front_stop:
             self._front_hold = True
             self._obstacle_stop()
         elif motion is BaseMode.BACKWARD and back < self._back_stop:
             self._back_hold = True
+            self._obstacle_stop()
+        elif (motion is BaseMode.FORWARD or motion is BaseMode.BACKWARD) and side < self._side_stop:
+            self._side_hold = True
             self._obstacle_stop()
         if not self._watchdog_tripped and now_us - self._last_packet_us >= self._watchdog_us:
             self._watchdog_tripped = True
