@@ -82,6 +82,19 @@ def test_an_obstacle_that_moves_away_during_the_wait_lets_the_robot_drive_on():
     assert guard.phase is GuardPhase.CLEAR
 
 
+def test_a_side_stop_with_the_front_clear_is_no_clear_way_it_evades_away_from_that_side():
+    # the base stopped for a wall 4 cm on its left (its side stop) and refuses FWD until it clears:
+    # driving on would be refused for ever; after the wait it pivots away from the wall
+    grazing = Ranges(left=0.04, right=1.2, front=2.0, back=2.0)
+    guard = ObstacleGuard(CONFIG)
+    notices = guard.trigger(grazing, 0.0)
+    assert notices[0].detail == "obstacle 0.04 m on the left: stopped, waiting"
+    steps = _run(guard, grazing, 0.0, 0.0, 5.0)
+    assert NavEvent.CLEARED not in _events(steps)
+    step = guard.step(grazing, 0.0, 10.0, 5.0)
+    assert step.command == Command(Action.RIGHT, 90)
+
+
 def _evade_once(guard, start, to_goal):
     guard.trigger(BLOCKED_LEFT_FREE, start)
     steps = _run(guard, BLOCKED_LEFT_FREE, 0.0, start, start + 5.2, to_goal)

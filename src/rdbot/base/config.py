@@ -7,7 +7,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from rdbot.base.pins import Pinout
-from rdbot.protocol import NO_ECHO_CM, OBSTACLE_STOP_CM
+from rdbot.protocol import NO_ECHO_CM, OBSTACLE_STOP_CM, SIDE_STOP_CM
 from rdbot.settings import from_settings
 
 
@@ -34,7 +34,7 @@ class BaseConfig:
     sensor_max_cm: int = NO_ECHO_CM
     front_stop_cm: int = OBSTACLE_STOP_CM
     back_stop_cm: int = 15
-    side_stop_cm: int = 6  # a side ranger this close while driving: stop (a graze the front cannot see)
+    side_stop_cm: int = SIDE_STOP_CM  # a side this close while driving: stop (a graze the front cannot see)
     intersection_cm: int = 50
     wall_close_cm: int = 15
     centered_cm: int = 4

@@ -8,7 +8,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from rdbot.protocol import OBSTACLE_STOP_CM, Form
+from rdbot.protocol import OBSTACLE_STOP_CM, SIDE_STOP_CM, Form
 from rdbot.protocol.sensed import CM_PER_M
 
 
@@ -28,6 +28,8 @@ class BrainConfig:
     pose_save_s: float = 1.0  # the pose estimate is saved at most this often while it changes
     obstacle_m: float = OBSTACLE_STOP_CM / CM_PER_M  # front below this: the base has stopped (SPEC §2)
     clear_m: float = 0.30  # front at or above this counts as clear again (hysteresis)
+    side_clear_m: float = 2 * SIDE_STOP_CM / CM_PER_M  # ...and both sides at or above this (the base
+    # refuses FWD and BACK while a side is under SIDE_STOP_CM: waiting there would never end)
     clear_s: float = 0.6  # clear this long before driving on
     obstacle_wait_s: float = 5.0  # wait this long for an obstacle to move before evading
     evade_pivot_deg: float = 90.0  # pivot toward the freer side by this angle

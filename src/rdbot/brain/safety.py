@@ -113,7 +113,11 @@ class ObstacleGuard:
             return ()
         self._enter(GuardPhase.WAITING, now)
         self._stalled = False
-        return (NavNotice(NavEvent.OBSTACLE, f"obstacle {ranges.front:.2f} m ahead: stopped, waiting"),)
+        near, side = min((ranges.left, "on the left"), (ranges.right, "on the right"))
+        where = f"{ranges.front:.2f} m ahead"
+        if ranges.front >= self._config.clear_m and near < self._config.side_clear_m:  # the base's side stop
+            where = f"{near:.2f} m {side}"
+        return (NavNotice(NavEvent.OBSTACLE, f"obstacle {where}: stopped, waiting"),)
 
     def stalled(self, now: float) -> bool:
         """The robot is held in place (see `rdbot.brain.stall`): wait, back off, evade; False if busy."""
@@ -148,7 +152,8 @@ class ObstacleGuard:
         return GuardStep(None, (NavNotice(event, detail),))
 
     def _track_clear(self, ranges: Ranging, now: float) -> None:
-        if ranges.front < self._config.clear_m:
+        c = self._config
+        if ranges.front < c.clear_m or ranges.left < c.side_clear_m or ranges.right < c.side_clear_m:
             self._clear_since = None
         elif self._clear_since is None:
             self._clear_since = now

@@ -25,6 +25,7 @@ CRUISE_PWM = 180
 BATTERY_UNKNOWN = 255
 NO_ECHO_CM = 200  # what a ranger reports when nothing answers (the sensor's maximum), cm
 OBSTACLE_STOP_CM = 20  # the base stops going forward, and reports OBSTACLE, with the front below this
+SIDE_STOP_CM = 6  # the base stops driving either way, and reports OBSTACLE, with a side below this
 ODOMETER_MODULUS = 256  # the checked telemetry's odometer counts centimetres modulo this
 
 _COMMAND = struct.Struct("<BBi")  # header, action, int32 argument
