@@ -14,7 +14,7 @@ def fields_of(value, names: dict) -> dict:
 FIGURES = {
     "cruise_pwm": 180, "inner_pwm": 130, "ramp_step_pwm": 6, "ramp_period_s": 0.012,
     "telemetry_period_s": 0.05, "sensor_max_cm": 200, "front_stop_cm": 20, "back_stop_cm": 15,
-    "intersection_cm": 50, "wall_close_cm": 15, "centered_cm": 4, "gyro_lsb_per_dps": 131,
+    "side_stop_cm": 6, "intersection_cm": 50, "wall_close_cm": 15, "centered_cm": 4, "gyro_lsb_per_dps": 131,
     "calibration_samples": 500, "gyro_dead_band_dps": 1.0, "servo_locked_deg": 0, "servo_unlocked_deg": 90,
     "watchdog_s": 3.0, "event_repeats": 3, "full_speed_mps": 0.45,
 }

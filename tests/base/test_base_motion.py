@@ -156,12 +156,13 @@ def test_with_no_wall_in_sight_it_holds_its_heading(rig):
     assert rig.wheels[0] < 180 == rig.wheels[1]  # steer back left
 
 
-@pytest.mark.parametrize(("left_cm", "inner"), [(14, 121), (12, 104), (6, 52), (0, 0)])
+@pytest.mark.parametrize(("left_cm", "inner"), [(14, 121), (12, 104), (9, 78), (6, 52)])
 def test_a_close_wall_is_steered_away_from_ever_more_sharply(rig, left_cm, inner):
     rig.set(left_cm=left_cm, right_cm=120)
     rig.send(Action.FWD)
     rig.run(600)
-    assert rig.wheels == (180, inner)  # steering right, away from the left wall: 130 at 15 cm, 0 at contact
+    # steering right, away from the left wall: 130 at 15 cm, toward 0 at contact (the side stop halts under 6)
+    assert rig.wheels == (180, inner)
 
 
 def test_inner_wheel_bound_scales_with_a_slower_target(rig):
