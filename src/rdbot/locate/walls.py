@@ -22,7 +22,7 @@ Each packet takes off only a fraction of each error; readings that match nothing
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import numpy as np
 from numba import njit
@@ -76,6 +76,82 @@ def _march(
     return -1.0
 
 
+@njit(cache=True)
+def _square(
+    walls: np.ndarray, mpp: float, x: float, y: float, angle: float, cone: float, square_tolerance: float,
+    step: float, reach: float,
+) -> float:
+    """The plan's distance from (x, y) along `angle` to the wall there if that wall faces the ranger
+    squarely (the plan agrees, within `square_tolerance`, across the beam `cone` either side), else -1.
+
+    A wall met at a slant (the robot crossing a corridor, turning into one, at a corner) is no cue: the
+    reading then changes more with the position along the wall than across it, and a person beside
+    the robot, nearer than that wall, was taken for it - 0.4 m of sideways "correction" in a second
+    (floor-f, seed 5150)."""
+    low_angle, high_angle = angle + -cone, angle + cone
+    low = _march(walls, mpp, x, y, math.cos(low_angle), math.sin(low_angle), step, reach)
+    mid = _march(walls, mpp, x, y, math.cos(angle), math.sin(angle), step, reach)
+    high = _march(walls, mpp, x, y, math.cos(high_angle), math.sin(high_angle), step, reach)
+    if low < 0 or mid < 0 or high < 0:
+        return -1.0
+    if max(low, mid, high) - min(low, mid, high) > square_tolerance:
+        return -1.0
+    return mid
+
+
+@njit(cache=True)
+def _match(
+    walls: np.ndarray, mpp: float, step: float, reach: float, settings: tuple[float, ...],
+    x: float, y: float, theta: float, left_m: float, right_m: float, front_m: float,
+    driven_m: float, along_tolerance_m: float,
+) -> tuple[bool, float, float, float]:
+    """`WallMatcher.correction` in one compiled call: (found, dx, dy, dtheta); see the module docstring.
+
+    `settings` is `WallMatchConfig`'s fields in order. Readings outside a ranger's span place no wall.
+    """
+    (offset, max_range, width_tolerance, side_tolerance, gain, heading_gain, lone_share, front_max,
+     along_gain, along_max, cone, square_tolerance) = settings
+    has_left = 0.02 <= left_m <= max_range
+    has_right = 0.02 <= right_m <= max_range
+    if not has_left and not has_right:
+        return False, 0.0, 0.0, 0.0
+    left, right = left_m + offset, right_m + offset
+    plan_left = plan_right = -1.0
+    if has_left:
+        plan_left = _square(walls, mpp, x, y, theta + -math.pi / 2, cone, square_tolerance, step, reach)
+    if has_right:
+        plan_right = _square(walls, mpp, x, y, theta + math.pi / 2, cone, square_tolerance, step, reach)
+    # sideways: metres the robot truly is to the right of the estimate
+    if has_left and has_right and plan_left >= 0 and plan_right >= 0:
+        if abs((left + right) - (plan_left + plan_right)) > width_tolerance:
+            return False, 0.0, 0.0, 0.0
+        sideways = ((left - right) - (plan_left - plan_right)) / 2.0
+    elif has_left and plan_left >= 0 and abs(left - plan_left) <= side_tolerance:
+        sideways = left - plan_left
+    elif has_right and plan_right >= 0 and abs(right - plan_right) <= side_tolerance:
+        sideways = plan_right - right
+    else:
+        return False, 0.0, 0.0, 0.0  # not in a stretch of wall the plan agrees on: a wall ahead could be any
+    corridor = has_left and has_right  # both walls: the heading cue is trustworthy
+    turn_gain = heading_gain * (1.0 if corridor else lone_share)
+    # along the way: metres the robot truly is ahead of the estimate, from a wall ahead
+    along = 0.0
+    if 0.02 <= front_m <= front_max:
+        front = front_m + offset
+        plan = _square(walls, mpp, x, y, theta, cone, square_tolerance, step, reach)
+        if plan >= 0 and abs(plan - front) <= min(along_tolerance_m, along_max):
+            along = plan - front
+    right_angle = theta + math.pi / 2
+    step_side = gain * sideways
+    step_ahead = along_gain * along
+    return (
+        True,
+        step_side * math.cos(right_angle) + step_ahead * math.cos(theta),
+        step_side * math.sin(right_angle) + step_ahead * math.sin(theta),
+        turn_gain * sideways * max(0.0, driven_m),
+    )
+
+
 class WallMatcher:
     """Sideways corrections from the left and right readings against a wall raster (True = wall)."""
 
@@ -87,6 +163,7 @@ class WallMatcher:
         self._config = c = config or WallMatchConfig()
         self._reach = c.sensor_offset_m + max(c.max_range_m, c.front_max_m) + c.along_tolerance_max_m
         self._step = max(meters_per_pixel, 0.01)
+        self._settings = tuple(float(getattr(c, f.name)) for f in fields(c))  # the kernel's settings
 
     def distance(self, x: float, y: float, angle: float) -> float | None:
         """From (x, y) along `angle`, metres to the first wall pixel; None if none within reach."""
@@ -110,73 +187,8 @@ class WallMatcher:
         `along_tolerance_m` is how far a wall ahead may be from where the plan puts it and still be
         taken for the same wall: the estimate's own position uncertainty is a good figure.
         """
-        c = self._config
-        left, right = self._reading(left_m), self._reading(right_m)
-        sideways = self._sideways(pose, left, right)
-        if sideways is None:
-            return None  # not in a stretch of wall the plan agrees on: a wall ahead could be any wall
-        corridor = left is not None and right is not None  # both walls: the heading cue is trustworthy
-        heading_gain = c.heading_gain * (1.0 if corridor else c.lone_heading_share)
-        along = self._along(pose, self._reading(front_m, c.front_max_m), along_tolerance_m)
-        right, ahead = pose.theta + math.pi / 2, pose.theta
-        step_side = c.gain * sideways
-        step_ahead = c.along_gain * (along or 0.0)
-        return WallFix(
-            step_side * math.cos(right) + step_ahead * math.cos(ahead),
-            step_side * math.sin(right) + step_ahead * math.sin(ahead),
-            heading_gain * sideways * max(0.0, driven_m),
+        found, dx, dy, dtheta = _match(
+            self._walls, self._mpp, self._step, self._reach, self._settings,
+            pose.x, pose.y, pose.theta, left_m, right_m, front_m, driven_m, along_tolerance_m,
         )
-
-    def _sideways(self, pose: Pose, left: float | None, right: float | None) -> float | None:
-        """Metres the robot truly is to the right of the estimate, or None."""
-        if left is None and right is None:
-            return None
-        c = self._config
-        plan_left = self._square(pose, -math.pi / 2) if left is not None else None
-        plan_right = self._square(pose, math.pi / 2) if right is not None else None
-        if left is not None and right is not None and plan_left is not None and plan_right is not None:
-            if abs((left + right) - (plan_left + plan_right)) <= c.width_tolerance_m:
-                return ((left - right) - (plan_left - plan_right)) / 2.0
-            return None
-        if left is not None and plan_left is not None and abs(left - plan_left) <= c.side_tolerance_m:
-            return left - plan_left
-        if right is not None and plan_right is not None and abs(right - plan_right) <= c.side_tolerance_m:
-            return plan_right - right
-        return None
-
-    def _square(self, pose: Pose, side: float) -> float | None:
-        """The plan's distance from `pose` to the wall `side` radians off its heading, if that wall
-        faces the ranger squarely (the plan agrees across its beam); else None.
-
-        A wall met at a slant (the robot crossing a corridor, turning into one, at a corner) is no
-        cue: the reading then changes more with the position along the wall than across it, and a
-        person beside the robot, nearer than that wall, was taken for it - 0.4 m of sideways
-        "correction" in a second (floor-f, seed 5150)."""
-        c = self._config
-        plans = [self.distance(pose.x, pose.y, pose.theta + side + k * c.cone_half_angle) for k in (-1, 0, 1)]
-        if None in plans:
-            return None
-        if max(plans) - min(plans) > c.square_tolerance_m:
-            return None
-        return plans[1]
-
-    def _along(self, pose: Pose, front: float | None, tolerance: float) -> float | None:
-        """Metres the robot truly is ahead of the estimate, from a wall ahead, or None."""
-        if front is None:
-            return None
-        c = self._config
-        plans = [self.distance(pose.x, pose.y, pose.theta + k * c.cone_half_angle) for k in (-1, 0, 1)]
-        if None in plans:
-            return None
-        plan = plans[1]
-        if max(plans) - min(plans) > c.square_tolerance_m:  # not square on: the beam sees another wall
-            return None
-        if abs(plan - front) > min(tolerance, c.along_tolerance_max_m):
-            return None
-        return plan - front
-
-    def _reading(self, metres: float, max_m: float | None = None) -> float | None:
-        """A ranger's reading as metres from the robot's centre, or None when it places no wall."""
-        if not 0.02 <= metres <= (self._config.max_range_m if max_m is None else max_m):
-            return None
-        return metres + self._config.sensor_offset_m
+        return WallFix(dx, dy, dtheta) if found else None
