@@ -84,7 +84,7 @@ class PoseKeeper:
         delta = packet.delta
         if delta <= 0 or abs(packet.turn) > _STRAIGHT:
             return pose
-        spread = self._localiser.uncertainty.position_m
+        spread = self._localiser.position_error_m
         fix = self._walls.correction(
             pose, packet.left, packet.right, packet.front,
             driven_m=delta, along_tolerance_m=max(0.3, 2.0 * spread),

@@ -16,6 +16,8 @@ from rdbot.locate.markers import (
     sighted_position,
 )
 
+_NO_COAST = (0.0, 0.0, 0.0)  # no provisional drive (`Localiser.coast`): dx, dy, metres
+
 
 @dataclass(frozen=True, slots=True)
 class LocaliserConfig:
@@ -111,7 +113,7 @@ class Localiser:
         self._config = config or LocaliserConfig()
         self._pose = Pose(pose.x, pose.y, wrap_angle(pose.theta))
         self._guessed_m = 0.0  # distance filled in by guess since the last fix, metres
-        self._coast = (0.0, 0.0, 0.0)  # a gap's provisional drive (`coast`): dx, dy, metres
+        self._coast = _NO_COAST  # a gap's provisional drive (`coast`): dx, dy, metres
         self._sigma_fix_m = self._config.id_only_position_m
         self._sigma_fix_heading = self._config.id_only_heading
         self._since_fix_m = 0.0
@@ -142,8 +144,13 @@ class Localiser:
             + c.heading_per_rad * self._turned_since_fix
             + c.heading_per_s * (0.0 if self._fix_time is None else max(0.0, self._now - self._fix_time))
         )
-        position = self._sigma_fix_m + c.position_per_m * self._since_fix_m + self._guessed_m + self._coast[2]
-        return Uncertainty(position, heading, self._since_fix_m)
+        return Uncertainty(self.position_error_m, heading, self._since_fix_m)
+
+    @property
+    def position_error_m(self) -> float:
+        """The estimate's 1-sigma position error now, metres (`uncertainty.position_m`, without the rest)."""
+        drift = self._config.position_per_m * self._since_fix_m
+        return self._sigma_fix_m + drift + self._guessed_m + self._coast[2]
 
     @property
     def confirmed(self) -> bool:
@@ -184,24 +191,25 @@ class Localiser:
         """
         self._uncoast()
         turning_s = self._turning(turn, now)
-        self._turning_s += turning_s
-        turn -= self._bias * turning_s
-        self._guessed_m += abs(guessed_m) * self._scale
+        if turning_s:
+            self._turning_s += turning_s
+            turn -= self._bias * turning_s
+        if guessed_m:
+            self._guessed_m += abs(guessed_m) * self._scale
         distance = distance_m * self._scale
-        mid = self._pose.theta + turn / 2.0
-        self._pose = Pose(
-            self._pose.x + distance * math.cos(mid),
-            self._pose.y + distance * math.sin(mid),
-            wrap_angle(self._pose.theta + turn),
-        )
+        pose = self._pose
+        mid = pose.theta + turn / 2.0
+        dx, dy = distance * math.cos(mid), distance * math.sin(mid)
+        self._pose = pose = Pose(pose.x + dx, pose.y + dy, wrap_angle(pose.theta + turn))
         self._since_fix_m += abs(distance)
         ex, ey = self._driven
-        self._driven = (ex + distance * math.cos(mid), ey + distance * math.sin(mid))
+        self._driven = (ex + dx, ey + dy)
         self._turned_since_fix += abs(turn)
-        self._now = max(self._now, now)
+        if now > self._now:
+            self._now = now
         if self._fix_time is None:
             self._fix_time = now
-        return self._pose
+        return pose
 
     def coast(self, distance_m: float) -> Pose:
         """While telemetry is lost: the estimate `distance_m` (metres as the base reports them) ahead along
@@ -224,11 +232,13 @@ class Localiser:
         return self._coast[2]
 
     def _uncoast(self) -> None:
+        if self._coast is _NO_COAST:  # the common case: no gap since the last packet
+            return
         dx, dy, _ = self._coast
         if dx or dy:
             p = self._pose
             self._pose = Pose(p.x - dx, p.y - dy, p.theta)
-        self._coast = (0.0, 0.0, 0.0)
+        self._coast = _NO_COAST
 
     def shift(self, dx: float, dy: float, dtheta: float = 0.0) -> Pose:
         """Move the estimate by (dx, dy) metres and turn it by `dtheta` (a wall-matching correction).
@@ -347,7 +357,7 @@ class Localiser:
         self._sigma_fix_heading = heading
         self._since_fix_m = 0.0
         self._guessed_m = 0.0
-        self._coast = (0.0, 0.0, 0.0)
+        self._coast = _NO_COAST
         self._turned_since_fix = 0.0
         self._fix_time = now
         self._now = max(self._now, now)
