@@ -84,6 +84,7 @@ class Sensed:
 
 
 _new_sensed = unchecked(Sensed)  # the edge's own values: every field is bounded by the packet's bytes
+_CHECKED, _SEED = Form.CHECKED, Form.SEED
 
 
 class TelemetryEdge:
@@ -132,16 +133,20 @@ class TelemetryEdge:
         return [sensed for sensed in converted if sensed is not None]
 
     def _convert(self, offset: int, packet: AnyTelemetry, now: float) -> Sensed | None:
-        lost = 0 if self._end is None else max(0, round((offset - self._end) / TELEMETRY_SIZE))
-        if self._heard is not None:  # a cut, or a line that drops the unread, leaves no bytes to count
-            lost = max(lost, round((now - self._heard) / self._period) - 1)
-        checked = isinstance(packet, CheckedTelemetry)
-        reference = self._imu is None or self._rejected >= RESYNC_AFTER
-        if reference:  # no turn; a seed packet's delta is its own, a checked odometer needs a previous one
+        end, heard = self._end, self._heard
+        lost = 0 if end is None or offset == end else max(0, round((offset - end) / TELEMETRY_SIZE))
+        if heard is not None:  # a cut, or a line that drops the unread, leaves no bytes to count
+            late = round((now - heard) / self._period) - 1
+            if late > lost:
+                lost = late
+        checked = type(packet) is CheckedTelemetry  # the decoder's values are of its classes exactly
+        imu = self._imu
+        if imu is None or self._rejected >= RESYNC_AFTER:
+            # a reference: no turn; a seed packet's delta is its own, a checked odometer needs a previous one
             turn_deg, moved_cm = 0, 0 if checked else packet.delta_cm
-            recovered = False if lost else self._imu is None
+            recovered = False if lost else imu is None
         else:
-            turn_deg = imu_delta_deg(self._imu, packet.imu_deg)
+            turn_deg = imu_delta_deg(imu, packet.imu_deg)
             if checked:
                 previous = self._odometer
                 moved_cm = 0 if previous is None else odometer_step(previous, packet.odometer_cm)
@@ -157,11 +162,14 @@ class TelemetryEdge:
         self._rejected = 0
         self._end, self._heard, self._imu = offset + TELEMETRY_SIZE, now, packet.imu_deg
         self._odometer = packet.odometer_cm if checked else None
-        turn = math.radians(turn_deg) if turn_deg else 0.0
-        self._heading += turn
+        if turn_deg:
+            turn = math.radians(turn_deg)
+            self._heading += turn
+        else:
+            turn = 0.0
         battery = None if packet.battery == BATTERY_UNKNOWN else packet.battery / 100
         return _new_sensed(
             packet.left / CM_PER_M, packet.right / CM_PER_M, packet.front / CM_PER_M, packet.back / CM_PER_M,
             self._heading, turn, moved_cm / CM_PER_M, bool(packet.button), packet.event, battery, lost,
-            recovered, Form.CHECKED if checked else Form.SEED,
+            recovered, _CHECKED if checked else _SEED,
         )
