@@ -105,9 +105,11 @@ class BrainCore:
             if self._restored is not None:
                 self._apply(self._mission.restore(self._restored, now))
         intake = self._intake
-        for packet in intake.feed(bytes(telemetry), now):
-            self._on_telemetry(packet, now)
-        if intake.heard_at is not None and intake.overdue(now):  # lost packets: the base drives on
+        if telemetry:
+            for packet in intake.feed(bytes(telemetry), now):
+                self._on_telemetry(packet, now)
+        overdue = intake.overdue(now)  # packets come only through `feed`: the same all this tick
+        if overdue:  # lost packets: the base drives on
             self._pose.coast(now - intake.heard_at, self._ranges.front)
         for request in requests:
             self._on_request(request, now)
@@ -124,7 +126,7 @@ class BrainCore:
             self._next_step = max(self._next_step + c.nav_step_s, now)
             self._nav_step(now)
         commands = fx.commands
-        self._pose.commanded(commands, heard=not self._intake.overdue(now))
+        self._pose.commanded(commands, heard=not overdue)
         record = self._pose.save(now, self._mission.state, self._ranges.front)
         if record is not None:
             fx.records.append(record)

@@ -57,6 +57,11 @@ class PoseKeeper:
         return self._localiser.uncertainty
 
     @property
+    def position_error_m(self) -> float:
+        """The estimate's 1-sigma position error now, metres (`uncertainty.position_m` alone)."""
+        return self._localiser.position_error_m
+
+    @property
     def confirmed(self) -> bool:
         """False from a resume until the first marker fix."""
         return self._localiser.confirmed

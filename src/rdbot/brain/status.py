@@ -61,7 +61,7 @@ class StatusView:
             "x": pose.x,
             "y": pose.y,
             "angle": math.degrees(pose.theta),
-            "uncertainty_m": self._keeper.uncertainty.position_m,
+            "uncertainty_m": self._keeper.position_error_m,
             "moving": self._pilot.moving,
         }
         return Message("robot_pos", data, room=order.room if order else None)
