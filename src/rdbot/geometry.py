@@ -8,6 +8,8 @@ from dataclasses import dataclass
 
 def wrap_angle(theta: float) -> float:
     """The same angle in (-π, π]."""
+    if -math.pi < theta <= math.pi:  # already wrapped (most calls): the remainder would be theta itself
+        return theta
     wrapped = math.remainder(theta, math.tau)
     return math.pi if wrapped == -math.pi else wrapped
 
