@@ -57,6 +57,11 @@ class PoseKeeper:
         return self._localiser.uncertainty
 
     @property
+    def position_error_m(self) -> float:
+        """The estimate's 1-sigma position error now, metres (`uncertainty.position_m` alone)."""
+        return self._localiser.position_error_m
+
+    @property
     def confirmed(self) -> bool:
         """False from a resume until the first marker fix."""
         return self._localiser.confirmed
@@ -84,7 +89,7 @@ class PoseKeeper:
         delta = packet.delta
         if delta <= 0 or abs(packet.turn) > _STRAIGHT:
             return pose
-        spread = self._localiser.uncertainty.position_m
+        spread = self._localiser.position_error_m
         fix = self._walls.correction(
             pose, packet.left, packet.right, packet.front,
             driven_m=delta, along_tolerance_m=max(0.3, 2.0 * spread),
