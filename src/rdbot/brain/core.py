@@ -67,11 +67,12 @@ class BrainCore:
         self._restored = restored
         self._markers = site.markers
         walls = WallMatcher(site.walls(), site.meters_per_pixel)
-        if start is None and last_pose is not None:
-            localiser = Localiser.resumed(last_pose)
+        resumed = last_pose if start is None else None
+        if resumed is not None:
+            localiser = Localiser.resumed(resumed)
         else:
             localiser = Localiser(start or self._markers[places.home_marker].pose)
-        self._pose = PoseKeeper(c, localiser, walls)
+        self._pose = PoseKeeper(c, localiser, walls, resumed=resumed)
         self._intake = Intake(c)
         self._pilot = Pilot(site.grid(), c)
         self._stalls = StallDetector(c)
@@ -212,7 +213,7 @@ class BrainCore:
         self._apply(self._mission.request(request, now))  # bad input is refused there, as an Outcome
 
     def _on_detection(self, detection: Detection, now: float) -> None:
-        if self._intake.overdue(now):
+        if self._intake.overdue(now) or self._pose.reconciling:
             self._sighted_only(detection, now)
             return
         try:
@@ -230,12 +231,14 @@ class BrainCore:
         self._pilot.saw(fix.marker_id, detection.range_m, pose, now)
 
     def _sighted_only(self, detection: Detection, now: float) -> None:
-        """A sighting while packets are lost: it counts for the arrival, but does not move the pose.
+        """A sighting while packets are lost (or before a resumed brain's first): it counts for the arrival,
+        but does not move the pose.
 
         The estimate lacks the distance the lost packets carry (the odometer brings it with the next
         good one, or the seed form's gap fill): a fix now would pull the estimate to where the robot
         is, and that distance would then be added on top, putting the estimate ahead by it at every
-        fix made in a gap - and teaching the odometry scale that the base over-reports.
+        fix made in a gap - and teaching the odometry scale that the base over-reports. So does a
+        resumed brain's estimate before its first packet lack what the base did unseen.
         """
         try:
             check_detection(detection)

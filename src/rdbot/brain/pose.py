@@ -4,7 +4,11 @@
 estimate (with the distance of packets lost on a seed-form line guessed from the drive's running
 speed); a straight packet along walls may correct it; a marker sighting recalibrates it. It
 follows the motions sent to the base (a pivot runs to its end, a drive until the base's
-watchdog, brain or no brain) so that the pose it saves is where the base leaves the robot.
+watchdog, brain or no brain) so that the pose it saves is where the base leaves the robot, and
+saves with it the base's counters (IMU yaw, odometer) as they will stand there. A resumed keeper
+compares them with the first packet's (`unseen_motion`): the difference is what the base did while
+no brain watched - more or less than foreseen (the new brain came sooner than the watchdog, or
+cut a pivot short) - and moves the resumed estimate by it (`Localiser.reconcile`).
 """
 
 from __future__ import annotations
@@ -18,7 +22,7 @@ from rdbot.locate import Localiser, MarkerLike, Recalibration, SavedPose, Uncert
 from rdbot.locate.walls import WallMatcher
 from rdbot.mission import MissionState
 from rdbot.protocol import Action, Command
-from rdbot.protocol.sensed import Sensed
+from rdbot.protocol.sensed import Sensed, odometer_step_m, yaw_step
 from rdbot.vocab import Record
 
 _SAVE_MOVED_M = 0.01  # the saved pose is rewritten only once the estimate has moved this far...
@@ -32,13 +36,20 @@ _STRAIGHT = math.radians(1.0)  # a packet turning at most this much (one IMU deg
 class PoseKeeper:
     """The pose estimate (`localiser`'s, corrected along `walls`) and its saving; see the module docstring."""
 
-    def __init__(self, config: BrainConfig, localiser: Localiser, walls: WallMatcher) -> None:
+    def __init__(
+        self, config: BrainConfig, localiser: Localiser, walls: WallMatcher, *,
+        resumed: SavedPose | None = None,
+    ) -> None:
+        """`resumed`: the saved pose `localiser` was resumed from, reconciled with the first packet."""
         self._config = config
         self._localiser = localiser
         self._walls = walls
+        self._resumed = resumed
+        self._counters: tuple[float, float | None] | None = None  # the last packet's yaw and odometer
         # The most lost packets a drive can have covered: the base stops at its watchdog.
         self._lost_cap = round(config.base_watchdog_s / config.telemetry_period_s)
-        self._saved: tuple[Pose, MissionState] | None = None  # the pose last saved, and the state then
+        # The pose last saved, the state then and the base's counters saved with it.
+        self._saved: tuple[Pose, MissionState, tuple[float, float | None] | None] | None = None
         self._next_save = 0.0
         self._save_now = False
         self._pivot_to: tuple[float, float] | None = None  # a pivot under way: (heading it ends at, its way)
@@ -61,10 +72,25 @@ class PoseKeeper:
         """False from a resume until the first marker fix."""
         return self._localiser.confirmed
 
+    @property
+    def reconciling(self) -> bool:
+        """True from a resume until the first packet: the saved pose waits to be moved by what the base
+        did unseen (a marker fix before then would be moved by it too)."""
+        return self._resumed is not None
+
     # -- moving the estimate ----------------------------------------------------------------------
 
     def odometry(self, packet: Sensed, now: float) -> Pose:
-        """Move the estimate by one packet's turn and distance (plus the guessed distance of lost ones)."""
+        """Move the estimate by one packet's turn and distance (plus the guessed distance of lost ones).
+
+        The first packet after a resume first moves it by what the base did unseen (`unseen_motion`).
+        """
+        if self._resumed is not None:
+            turn, distance = unseen_motion(self._resumed, packet)
+            self._resumed = None
+            if turn is not None:
+                self._localiser.reconcile(turn, distance)
+        self._counters = (packet.yaw, packet.odometer)
         delta = packet.delta
         guessed = 0.0  # lost packets on a seed-form line: the drive covered its distance per packet
         if not packet.recovered and self._base_driving:  # a STOP sent into the silence went with the line
@@ -143,29 +169,42 @@ class PoseKeeper:
         saved = self._saved
         if saved is not None and not self._save_now and state == saved[1] and now < self._next_save:
             return None  # the common case, decided before any pose is worked out
-        pose = self._left_at(front_m)
+        pose, turn, ahead_m = self._left_at(front_m)
+        counters = self._counters_at(turn, ahead_m)
         if saved is not None and not self._save_now:
             last = saved[0]
             turned = abs(wrap_angle(pose.theta - last.theta))
             moved = pose.distance_to(last) >= _SAVE_MOVED_M or turned >= _SAVE_TURNED
-            if state == saved[1] and not moved:
+            if state == saved[1] and not moved and not _counted(saved[2], counters):
                 return None
-        self._saved = (pose, state)
+        self._saved = (pose, state, counters)
         self._save_now = False
         self._next_save = now + self._config.pose_save_s
         sigma = self._localiser.uncertainty
-        return Record("pose", SavedPose(pose, sigma.position_m, sigma.heading).as_data(), now)
+        yaw, odometer = (None, None) if counters is None else counters
+        return Record("pose", SavedPose(pose, sigma.position_m, sigma.heading, yaw, odometer).as_data(), now)
 
-    def _left_at(self, front_m: float) -> Pose:
+    def _left_at(self, front_m: float) -> tuple[Pose, float, float]:
         """Where the base leaves the robot on its own: a pivot at its end, a drive at its watchdog or before
-        what is ahead (the odometry per packet, in the base's own time, the same whatever the clocks)."""
+        what is ahead (the odometry per packet, in the base's own time, the same whatever the clocks);
+        with the turn and the metres from the last packet there (a drive's include its coast so far)."""
         pose = self._localiser.pose
+        coasted = self._localiser.coasted_m
         if self._pivot_to is not None:
-            return Pose(pose.x, pose.y, self._pivot_to[0])
+            heading = self._pivot_to[0]
+            return Pose(pose.x, pose.y, heading), wrap_angle(heading - pose.theta), coasted
         if not self._driving:
-            return pose
-        reach = max(0.0, self._coast_m(self._config.base_watchdog_s, front_m) - self._localiser.coasted_m)
-        return Pose(pose.x + reach * math.cos(pose.theta), pose.y + reach * math.sin(pose.theta), pose.theta)
+            return pose, 0.0, coasted
+        reach = max(0.0, self._coast_m(self._config.base_watchdog_s, front_m) - coasted)
+        left = Pose(pose.x + reach * math.cos(pose.theta), pose.y + reach * math.sin(pose.theta), pose.theta)
+        return left, 0.0, coasted + reach
+
+    def _counters_at(self, turn: float, ahead_m: float) -> tuple[float, float | None] | None:
+        """The base's counters `turn` and `ahead_m` on from the last packet's (None before any packet)."""
+        if self._counters is None:
+            return None
+        yaw, odometer = self._counters
+        return yaw + turn, None if odometer is None else odometer + ahead_m
 
     def _coast_m(self, seconds: float, front_m: float) -> float:
         """Metres a drive goes on by itself in `seconds` without a command: the odometry per packet times
@@ -174,3 +213,38 @@ class PoseKeeper:
         c = self._config
         packets = min(seconds, c.base_watchdog_s) / c.telemetry_period_s
         return max(0.0, min(self._cruise_m * packets, front_m - c.obstacle_m))
+
+
+def unseen_motion(saved: SavedPose, packet: Sensed) -> tuple[float | None, float | None]:
+    """What the base did between `saved` and the first packet a resumed brain hears: turn and distance.
+
+    Each is the difference of the base's counters (radians within ±π, metres within ±1.28 m), or None
+    where it cannot be known: not saved (a store of before, the seed form's odometer), or a base that
+    restarted meanwhile, whose counters began again from 0 - then neither is (the saved pose's own
+    guess stands). A base restarted shows it in either of two ways: the seed telemetry form where
+    the saved odometer says the checked one was spoken (a base forgets the checked-form latch only by
+    restarting, and the new brain has sent nothing yet), or counters fresh from the start (yaw 0,
+    odometer 0 or none). The second also takes a base that truly turned back to 0 for a restarted one,
+    which costs only today's guess.
+    """
+    if saved.base_yaw is None:
+        return None, None
+    fresh = packet.yaw == 0.0 and not packet.odometer
+    if fresh or (saved.base_odometer_m is not None and packet.odometer is None):
+        return None, None
+    turn = yaw_step(saved.base_yaw, packet.yaw)
+    if saved.base_odometer_m is None or packet.odometer is None:
+        return turn, None
+    return turn, odometer_step_m(saved.base_odometer_m, packet.odometer)
+
+
+def _counted(saved: tuple[float, float | None] | None, now: tuple[float, float | None] | None) -> bool:
+    """Whether the base's counters moved from those saved (a degree, a centimetre) when the pose did not:
+    a stall's odometry taken back, a restarted base's counters; the saved ones must go with the pose."""
+    if saved is None or now is None:
+        return saved is not now
+    if abs(yaw_step(saved[0], now[0])) >= _SAVE_TURNED:
+        return True
+    if saved[1] is None or now[1] is None:
+        return (saved[1] is None) is not (now[1] is None)
+    return abs(odometer_step_m(saved[1], now[1])) >= _SAVE_MOVED_M

@@ -65,30 +65,52 @@ class Uncertainty:
 
 @dataclass(frozen=True, slots=True)
 class SavedPose:
-    """An estimate as a brain persists it, so that a restarted brain starts from it, not from home."""
+    """An estimate as a brain persists it, so that a restarted brain starts from it, not from home.
+
+    `base_yaw` and `base_odometer_m` are the base's counters (`Sensed.yaw`, `Sensed.odometer`) as
+    they stand at `pose`: the last packet's, moved on by whatever the pose was moved on by (a pivot
+    to its end, a drive to the watchdog). None: unknown (no packet yet, the seed form's odometer, a
+    store written before they were kept). A restarted brain compares them with the first packet's.
+    """
 
     pose: Pose
     position_m: float  # 1-sigma position error then, metres
     heading: float  # 1-sigma heading error then, radians
+    base_yaw: float | None = None  # radians, the base's IMU reading at `pose` (SI; see `Sensed.yaw`)
+    base_odometer_m: float | None = None  # metres, the base's wrapping odometer at `pose`
 
-    def as_data(self) -> dict[str, float]:
+    def as_data(self) -> dict[str, float | None]:
         """The store record's fields."""
         p = self.pose
-        return {"x": p.x, "y": p.y, "theta": p.theta, "position_m": self.position_m, "heading": self.heading}
+        return {"x": p.x, "y": p.y, "theta": p.theta, "position_m": self.position_m, "heading": self.heading,
+                "base_yaw": self.base_yaw, "base_odometer_m": self.base_odometer_m}
 
     @classmethod
     def from_data(cls, data: Mapping[str, object]) -> SavedPose:
-        """The inverse of `as_data`; ValueError naming the field that is missing or not a finite number."""
-        values: dict[str, float] = {}
-        for name in ("x", "y", "theta", "position_m", "heading"):
-            value = data.get(name)
-            if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-                raise ValueError(f"saved pose field {name!r} must be a finite number, got {value!r}")
-            if name in ("position_m", "heading") and value < 0:
+        """The inverse of `as_data`; ValueError naming the field that is missing or not a finite number.
+
+        The base's counters may be missing or None (unknown)."""
+        values = [_finite(name, data.get(name)) for name in ("x", "y", "theta", "position_m", "heading")]
+        for name, value in zip(("position_m", "heading"), values[3:], strict=True):
+            if value < 0:
                 raise ValueError(f"saved pose field {name!r} must not be negative, got {value!r}")
-            values[name] = float(value)
-        pose = Pose(values["x"], values["y"], wrap_angle(values["theta"]))
-        return cls(pose, values["position_m"], values["heading"])
+        x, y, theta, position_m, heading = values
+        yaw, odometer = (None if data.get(n) is None else _finite(n, data.get(n)) for n in _COUNTERS)
+        return cls(Pose(x, y, wrap_angle(theta)), position_m, heading, yaw, odometer)
+
+
+def _finite(name: str, value: object) -> float:
+    """A saved pose field's value as a float; ValueError naming it if it is not a finite number."""
+    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+        raise ValueError(f"saved pose field {name!r} must be a finite number, got {value!r}")
+    return float(value)
+
+
+_COUNTERS = ("base_yaw", "base_odometer_m")  # SavedPose's optional fields
+
+
+_READING_HEADING = math.radians(1.0)  # two IMU readings in whole degrees: each within half of one
+_READING_M = 0.01  # two odometer readings in whole centimetres: each within half of one
 
 
 class Localiser:
@@ -127,6 +149,7 @@ class Localiser:
         self._turning_s = 0.0  # turning time since the last bias learning step
         self._corrected = 0.0  # heading corrections since the last bias learning step, radians
         self._confirmed = True  # False from a resume until the first marker fix
+        self._allowance = (0.0, 0.0)  # the restart allowances in the fix's sigmas (`resumed`, `reconcile`)
 
     @property
     def pose(self) -> Pose:
@@ -168,7 +191,33 @@ class Localiser:
         localiser._sigma_fix_m = saved.position_m + c.restart_position_m
         localiser._sigma_fix_heading = saved.heading + c.restart_heading
         localiser._confirmed = False
+        localiser._allowance = (c.restart_position_m, c.restart_heading)
         return localiser
+
+    def reconcile(self, turn: float, distance_m: float | None) -> Pose:
+        """A resumed estimate moved on by what the base did while no brain watched, as its counters tell.
+
+        `turn` (radians, clockwise) and `distance_m` (metres as the base reports them; None: unknown,
+        the saved pose's own guess stands) are measured since the saved pose, so each replaces the
+        restart allowance it covers by the odometry's own error over it and the readings' whole
+        degree or centimetre. The distance goes along the heading midway through the turn, as in
+        `update`. Once per resume: the allowances, once replaced, are gone.
+        """
+        c = self._config
+        position_allowance, heading_allowance = self._allowance
+        distance = 0.0 if distance_m is None else distance_m * self._scale
+        mid = self._pose.theta + turn / 2.0
+        self._pose = Pose(
+            self._pose.x + distance * math.cos(mid),
+            self._pose.y + distance * math.sin(mid),
+            wrap_angle(self._pose.theta + turn),
+        )
+        self._sigma_fix_heading += c.heading_per_rad * abs(turn) + _READING_HEADING - heading_allowance
+        if distance_m is not None:
+            self._sigma_fix_m += c.position_per_m * abs(distance) + _READING_M - position_allowance
+            position_allowance = 0.0
+        self._allowance = (position_allowance, 0.0)
+        return self._pose
 
     def saved(self) -> SavedPose:
         """The estimate and its errors now, to persist."""
@@ -342,6 +391,7 @@ class Localiser:
 
     def _fix(self, position_m: float, heading: float, now: float) -> None:
         self._confirmed = True
+        self._allowance = (0.0, 0.0)  # the sigmas are the fix's: no restart allowance left in them
         self._driven = (0.0, 0.0)
         self._sigma_fix_m = position_m
         self._sigma_fix_heading = heading

@@ -22,6 +22,7 @@ from rdbot.protocol.decoder import Decoder, DecoderStats
 from rdbot.protocol.packets import (
     BATTERY_UNKNOWN,
     NO_ECHO_CM,
+    ODOMETER_MODULUS,
     TELEMETRY_SIZE,
     AnyTelemetry,
     CheckedTelemetry,
@@ -38,11 +39,26 @@ TELEMETRY_PERIOD_S = 0.05  # the base sends a packet this often (SPEC §1: 20 Hz
 MAX_CM_PER_PACKET = 5  # top speed (0.45 m/s at PWM 255) is 2.3 cm a packet: twice that, and the carry
 MAX_TURN_DEG_PER_PACKET = 20  # a pivot turns about 6 degrees a packet
 RESYNC_AFTER = 3  # implausible packets in a row before the next is taken as a new reference
+YAW_SPAN = math.radians(65536)  # the int16 IMU reading wraps after this many radians (not a whole turn)
+ODOMETER_SPAN_M = ODOMETER_MODULUS / CM_PER_M  # the checked odometer wraps after this many metres
 
 
 def imu_delta_deg(previous: int, current: int) -> int:
     """The turn between two int16 IMU readings, whole degrees, across the -32768..32767 wrap."""
     return (current - previous + 32768) % 65536 - 32768
+
+
+def yaw_step(previous: float, current: float) -> float:
+    """The turn between two `Sensed.yaw` readings (radians, any distance apart), wrapped to ±π.
+
+    The int16 wrap (65536 degrees, not a whole number of turns) is undone first, then whole turns.
+    """
+    return math.remainder(math.remainder(current - previous, YAW_SPAN), math.tau)
+
+
+def odometer_step_m(previous: float, current: float) -> float:
+    """The signed metres between two `Sensed.odometer` readings, within ±1.28 m (the wire's mod 256 cm)."""
+    return math.remainder(current - previous, ODOMETER_SPAN_M)
 
 
 @dataclass(frozen=True, slots=True)
@@ -55,7 +71,11 @@ class Sensed:
     (forward +). `lost` is the packets that went missing just before this one (from the bytes
     between them); `recovered` is True when `delta` includes their distance (the checked form's
     odometer), False when it does not (the seed form's delta counts this packet only). `battery`
-    is the charge as a fraction 0..1, None when the base does not know.
+    is the charge as a fraction 0..1, None when the base does not know. `yaw` is the base's own IMU
+    reading as it sent it (radians, int16 whole degrees: since the base started, not unwrapped) and
+    `odometer` its wrapping odometer (metres modulo `ODOMETER_SPAN_M`; None in the seed form): the
+    base's counters, which a restarted brain compares with those saved with its pose (`yaw_step`,
+    `odometer_step_m`) to learn what the base did unseen.
     """
 
     left: float
@@ -71,6 +91,8 @@ class Sensed:
     lost: int = 0
     recovered: bool = True
     form: Form = Form.SEED
+    yaw: float = 0.0
+    odometer: float | None = None
 
     @property
     def ranges_cm(self) -> dict[str, int]:
@@ -163,5 +185,6 @@ class TelemetryEdge:
         return _new_sensed(
             packet.left / CM_PER_M, packet.right / CM_PER_M, packet.front / CM_PER_M, packet.back / CM_PER_M,
             self._heading, turn, moved_cm / CM_PER_M, bool(packet.button), packet.event, battery, lost,
-            recovered, Form.CHECKED if checked else Form.SEED,
+            recovered, Form.CHECKED if checked else Form.SEED, math.radians(packet.imu_deg),
+            packet.odometer_cm / CM_PER_M if checked else None,
         )

@@ -44,13 +44,16 @@ CREATE TABLE mission (one INTEGER PRIMARY KEY CHECK (one = 1), data TEXT NOT NUL
 INSERT INTO schema_version VALUES ({SCHEMA_VERSION});
 """
 POSE_COLUMNS = ("x", "y", "theta", "position_m", "heading")
-# Added to version 1 stores as they are opened (a store written before it simply has no pose yet).
+POSE_COUNTERS = ("base_yaw", "base_odometer_m")  # the base's counters at the pose; NULL: unknown
+# Added to version 1 stores as they are opened (a store written before it simply has no pose yet),
+# and the counters' columns to a pose table written before them (its row loads with them NULL).
 _POSE_TABLE = f"""
 CREATE TABLE IF NOT EXISTS pose (
     one INTEGER PRIMARY KEY CHECK (one = 1),
     {", ".join(f"{name} REAL NOT NULL" for name in POSE_COLUMNS)},
     brain_time REAL NOT NULL,
-    updated_at TEXT NOT NULL
+    updated_at TEXT NOT NULL,
+    {", ".join(f"{name} REAL" for name in POSE_COUNTERS)}
 )
 """
 
@@ -66,8 +69,9 @@ _INSERT_AUDIT = (
 )
 _PUT_MISSION = "INSERT OR REPLACE INTO mission (one, data, updated_at) VALUES (1, ?, ?)"
 _PUT_POSE = (
-    f"INSERT OR REPLACE INTO pose (one, {', '.join(POSE_COLUMNS)}, brain_time, updated_at)"
-    f" VALUES (1, {', '.join('?' for _ in POSE_COLUMNS)}, ?, ?)"
+    f"INSERT OR REPLACE INTO pose (one, {', '.join(POSE_COLUMNS)}, brain_time, updated_at,"
+    f" {', '.join(POSE_COUNTERS)}) VALUES (1, {', '.join('?' for _ in POSE_COLUMNS)}, ?, ?,"
+    f" {', '.join('?' for _ in POSE_COUNTERS)})"
 )
 
 
@@ -166,6 +170,17 @@ class Store:
             )
         if "pose" not in tables:
             self._db.execute(_POSE_TABLE)
+            return
+        if self._missing_counters():  # checked again under the write lock: another process may open it too
+            self._db.execute("BEGIN IMMEDIATE")
+            for name in self._missing_counters():
+                self._db.execute(f"ALTER TABLE pose ADD COLUMN {name} REAL")
+            self._db.execute("COMMIT")
+
+    def _missing_counters(self) -> list[str]:
+        """The counters' columns a pose table written before them lacks."""
+        columns = {row[1] for row in self._db.execute("PRAGMA table_info(pose)")}
+        return [name for name in POSE_COUNTERS if name not in columns]
 
     # ------------------------------------------------------------------ writing
 
@@ -233,11 +248,12 @@ class Store:
 
     def restore_pose(self) -> SavedPose | None:
         """The last pose estimate a brain saved (only the latest is kept), or None if there is none."""
-        rows = self._query(f"SELECT {', '.join(POSE_COLUMNS)} FROM pose", ())
+        names = (*POSE_COLUMNS, *POSE_COUNTERS)
+        rows = self._query(f"SELECT {', '.join(names)} FROM pose", ())
         if not rows:
             return None
         try:
-            return SavedPose.from_data(dict(zip(POSE_COLUMNS, rows[0], strict=True)))
+            return SavedPose.from_data(dict(zip(names, rows[0], strict=True)))
         except ValueError as exc:
             raise StoreError(
                 f"cannot resume the pose from store {self.path}: {exc}; remove the row"
@@ -291,7 +307,8 @@ def _row(record: Record, stamp: str) -> tuple[str, tuple[Any, ...]]:
         return _PUT_MISSION, (json.dumps(dict(data), sort_keys=True), stamp)
     if record.kind == "pose":
         saved = SavedPose.from_data(_mapping(record)).as_data()
-        return _PUT_POSE, (*(saved[c] for c in POSE_COLUMNS), float(record.at), stamp)
+        return _PUT_POSE, (*(saved[c] for c in POSE_COLUMNS), float(record.at), stamp,
+                           *(saved[c] for c in POSE_COUNTERS))
     raise ValueError(f"record kind must be 'order', 'audit', 'mission' or 'pose', got {record.kind!r}")
 
 
