@@ -100,3 +100,44 @@ os.kill(os.getpid(), signal.SIGKILL)
     assert done.returncode == -signal.SIGKILL, done.stderr
     with Store(path) as successor:
         assert successor.restore_pose().pose == Pose(3.0, 2.0, 0.5)
+
+
+def test_the_base_counters_round_trip_with_the_pose_and_may_be_unknown(tmp_path):
+    path = tmp_path / "rdbot.db"
+    both = SavedPose(Pose(1.0, 2.0, 0.5), 0.3, 0.1, base_yaw=math.radians(-93.0), base_odometer_m=2.31)
+    yaw_only = SavedPose(Pose(1.0, 2.0, 0.5), 0.3, 0.1, base_yaw=math.radians(12.0))
+    for saved in (both, yaw_only):
+        with Store(path) as store:
+            store.apply([Record("pose", saved.as_data(), 3.0)])
+        with Store(path) as reopened:
+            assert reopened.restore_pose() == saved
+
+
+_OLD_POSE_TABLE = """CREATE TABLE pose (one INTEGER PRIMARY KEY CHECK (one = 1), x REAL NOT NULL,
+y REAL NOT NULL, theta REAL NOT NULL, position_m REAL NOT NULL, heading REAL NOT NULL,
+brain_time REAL NOT NULL, updated_at TEXT NOT NULL)"""
+
+
+def test_a_pose_row_written_before_the_counters_loads_with_them_unknown(tmp_path):
+    path = tmp_path / "rdbot.db"
+    with Store(path):
+        pass
+    db = sqlite3.connect(path)  # the pose table as a store of before the counters has it, with its row
+    db.execute("DROP TABLE pose")
+    db.execute(_OLD_POSE_TABLE)
+    db.execute("INSERT INTO pose VALUES (1, 4.0, 5.0, 0.25, 0.2, 0.05, 9.0, '2026-12-01T00:00:00+00:00')")
+    db.commit()
+    db.close()
+    with Store(path) as store, Store(path) as beside:  # a second opener finds the columns added
+        assert store.restore_pose() == beside.restore_pose() == SavedPose(Pose(4.0, 5.0, 0.25), 0.2, 0.05)
+        counted = SavedPose(Pose(4.0, 5.0, 0.25), 0.2, 0.05, 1.5, 0.4)
+        store.apply([Record("pose", counted.as_data(), 10.0)])
+    with Store(path) as again:
+        assert again.restore_pose() == counted
+
+
+def test_a_bad_counter_is_refused_naming_it(store):
+    bad = {"x": 1.0, "y": 1.0, "theta": 0.0, "position_m": 0.2, "heading": 0.1, "base_odometer_m": "far"}
+    expected = "saved pose field 'base_odometer_m' must be a finite number, got 'far'"
+    with pytest.raises(ValueError, match=expected):
+        store.apply([Record("pose", bad, 2.0)])
