@@ -11,6 +11,7 @@ truth, where the foreseen pose alone was off by up to 55 degrees or 0.7 m.
 from __future__ import annotations
 
 import math
+import statistics
 
 import pytest
 
@@ -45,11 +46,13 @@ def test_a_brain_replaced_mid_pivot_resumes_facing_the_way_the_robot_faces(tmp_p
     sim.run_for(0.5)
     _replace_brain(sim, hang_s)
     assert sim.brain_restarts == 1
-    sim.run_for(0.5)  # the new brain's own turn, during which any estimate lags a packet (6 degrees)
-    for _ in range(2):
-        sim.run_for(0.5)
-        position_m, heading_deg = _errors(sim)
-        assert heading_deg < 5.0 and position_m < 0.1, (position_m, heading_deg)
+    sim.run_for(1.0)
+    samples = []
+    for _ in range(10):  # a second of the new brain's own turning, during which any estimate lags
+        sim.run_for(0.1)  # the truth by up to a packet's turn (6 degrees): the median, not the worst
+        samples.append(_errors(sim))
+    assert max(position_m for position_m, _ in samples) < 0.1, samples
+    assert statistics.median(heading_deg for _, heading_deg in samples) < 3.0, samples
 
 
 @pytest.mark.parametrize("hang_s", [0.0, 1.0])
