@@ -30,6 +30,14 @@ def _errors(sim: Simulation) -> tuple[float, float]:
     return math.hypot(snap["x"] - truth.x, snap["y"] - truth.y), abs(math.degrees(heading))
 
 
+def _on_the_way(tmp_path, seed: int, room: str, after_s: float) -> Simulation:
+    """A run to `room`, `after_s` seconds after the robot left the kitchen."""
+    sim = scenario.simulation(SITE, tmp_path, SimOptions(seed=seed, orders=(room,)))
+    assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
+    sim.run_for(after_s)
+    return sim
+
+
 def _replace_brain(sim: Simulation, hang_s: float) -> None:
     if hang_s:
         sim.hang_brain(hang_s)
@@ -41,9 +49,7 @@ def _replace_brain(sim: Simulation, hang_s: float) -> None:
 def test_a_brain_replaced_mid_pivot_resumes_facing_the_way_the_robot_faces(tmp_path, hang_s):
     # The about-turn at the kitchen (seed 0, to F-030): half a second in, the base is a third of
     # the way round. Resumed facing the pivot's end, the brain was 15-55 degrees off for seconds.
-    sim = scenario.simulation(SITE, tmp_path, SimOptions(seed=0, orders=("F-030",)))
-    assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
-    sim.run_for(0.5)
+    sim = _on_the_way(tmp_path, 0, "F-030", 0.5)
     _replace_brain(sim, hang_s)
     assert sim.brain_restarts == 1
     sim.run_for(1.0)
@@ -59,9 +65,7 @@ def test_a_brain_replaced_mid_pivot_resumes_facing_the_way_the_robot_faces(tmp_p
 def test_a_brain_replaced_mid_drive_resumes_where_the_drive_went(tmp_path, hang_s):
     # Mid-corridor to F-041 (seed 4): resumed at the watchdog's reach (3 s of driving on), the
     # brain was 0.4-0.7 m ahead of the robot.
-    sim = scenario.simulation(SITE, tmp_path, SimOptions(seed=4, orders=("F-041",)))
-    assert sim.run_for(300.0, until=lambda: sim.state == "GOING_TO_ROOM")
-    sim.run_for(60.0)
+    sim = _on_the_way(tmp_path, 4, "F-041", 60.0)
     _replace_brain(sim, hang_s)
     sim.run_for(0.2)
     position_m, heading_deg = _errors(sim)
