@@ -20,7 +20,6 @@ warm ratios printed. Wall times feel the machine's load: compare ratios within o
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import socket
@@ -29,11 +28,10 @@ import subprocess
 import sys
 import tempfile
 import time
-import urllib.error
-import urllib.parse
-import urllib.request
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from rdbot.run.apicall import api_call
 
 HERE = Path(__file__).resolve().parent.parent
 STAFF = {"user": "infirmier", "pass": "soins123"}
@@ -70,18 +68,6 @@ def _free_port() -> int:
         return probe.getsockname()[1]
 
 
-def _get(url: str, token: str | None = None, body: dict | None = None, form: dict | None = None) -> dict:
-    headers = {"Authorization": f"Bearer {token}"} if token else {}
-    data = None
-    if form is not None:
-        data = urllib.parse.urlencode(form).encode()
-        headers["Content-Type"] = "application/x-www-form-urlencoded"
-    if body is not None:
-        data, headers["Content-Type"] = json.dumps(body).encode(), "application/json"
-    with urllib.request.urlopen(urllib.request.Request(url, data=data, headers=headers), timeout=5) as answer:
-        return json.loads(answer.read())
-
-
 def _env(tree: Path, cache: Path) -> dict[str, str]:
     return {**os.environ, "PYTHONPATH": str(tree / "src"), "NUMBA_CACHE_DIR": str(cache)}
 
@@ -94,14 +80,16 @@ def _time_start(proc: subprocess.Popen, port: int, out: Path, began: float) -> S
         if url_s is None and URL.search(out.read_text()):
             url_s = time.monotonic() - began
         try:
-            _get(f"http://127.0.0.1:{port}/health")
+            status, _ = api_call(f"http://127.0.0.1:{port}", "GET", "/health", timeout=5)
+            if status != 200:
+                raise ConnectionError(f"/health answered {status}")
             served, cpu = time.monotonic() - began, _cpu_s(proc.pid)
             while url_s is None and time.monotonic() < began + served + 10 and proc.poll() is None:
                 if URL.search(out.read_text()):
                     url_s = time.monotonic() - began  # printed after it served (or between two looks)
                 time.sleep(0.02)
             return Start(served, url_s, cpu)
-        except (urllib.error.URLError, ConnectionError, TimeoutError, OSError):
+        except OSError:  # not serving yet (refused, reset, timed out, or not 200)
             pass
         if proc.poll() is not None:
             raise RuntimeError(f"exited with {proc.returncode}:\n{out.read_text()[-2000:]}")
@@ -185,11 +173,12 @@ def _drive(start: Start, tree: Path, env: dict[str, str], port: int, serial: str
     procs.append(subprocess.Popen(base, stdout=log, stderr=subprocess.STDOUT, env=env))
     time.sleep(5.0)
     start.rss_mb["idle"] = _memory(pid)[0]
-    staff = _get(f"{url}/auth?role=staff", form=STAFF)["token"]
-    answer = _get(f"{url}/orders", staff, body={"room": "F-032", "id": "bench-1"})
-    assert answer["ok"], answer
+    staff = api_call(url, "POST", "/auth?role=staff", form=STAFF, timeout=5)[1]["token"]
+    order = {"room": "F-032", "id": "bench-1"}
+    status, answer = api_call(url, "POST", "/orders", staff, body=order, timeout=5)
+    assert status < 300 and answer["ok"], (status, answer)
     time.sleep(8.0)
-    state = _get(f"{url}/status", staff)["state"]
+    state = api_call(url, "GET", "/status", staff, timeout=5)[1]["state"]
     start.rss_mb["driving"], start.rss_mb["peak"] = _memory(pid)
     start.rss_mb[f"state {state}"] = 0.0
 
