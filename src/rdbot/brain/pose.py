@@ -45,7 +45,7 @@ class PoseKeeper:
         self._localiser = localiser
         self._walls = walls
         self._resumed = resumed
-        self._counters: tuple[float, float | None] | None = None  # the last packet's yaw and odometer
+        self._last: Sensed | None = None  # the last packet (its yaw and odometer are the base's counters)
         # The most lost packets a drive can have covered: the base stops at its watchdog.
         self._lost_cap = round(config.base_watchdog_s / config.telemetry_period_s)
         # The pose last saved, the state then and the base's counters saved with it.
@@ -95,7 +95,7 @@ class PoseKeeper:
             self._resumed = None
             if turn is not None:
                 self._localiser.reconcile(turn, distance)
-        self._counters = (packet.yaw, packet.odometer)
+        self._last = packet
         delta = packet.delta
         guessed = 0.0  # lost packets on a seed-form line: the drive covered its distance per packet
         if not packet.recovered and self._base_driving:  # a STOP sent into the silence went with the line
@@ -206,10 +206,11 @@ class PoseKeeper:
 
     def _counters_at(self, turn: float, ahead_m: float) -> tuple[float, float | None] | None:
         """The base's counters `turn` and `ahead_m` on from the last packet's (None before any packet)."""
-        if self._counters is None:
+        last = self._last
+        if last is None:
             return None
-        yaw, odometer = self._counters
-        return yaw + turn, None if odometer is None else odometer + ahead_m
+        odometer = last.odometer
+        return last.yaw + turn, None if odometer is None else odometer + ahead_m
 
     def _coast_m(self, seconds: float, front_m: float) -> float:
         """Metres a drive goes on by itself in `seconds` without a command: the odometry per packet times
