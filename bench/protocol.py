@@ -109,6 +109,32 @@ def _table_decode(data: bytes) -> int:
     return len(packets)
 
 
+def _table_decode_rows(data: bytes) -> int:
+    """`_table_decode` keeping each packet as its tuple of fields (no value object): the cheapest
+    thing a per-byte decoder can hand a consumer that reads every field, for the honest comparison
+    with the batch (`Decoder.feed_batch`)."""
+    table, unpack = CRC8_TABLE, _FIELDS.unpack_from
+    rows: list[tuple[int, ...]] = []
+    index, end, size = 0, len(data), TELEMETRY_SIZE
+    start, crc = -1, 0
+    while index < end:
+        byte = data[index]
+        index += 1
+        if start < 0:
+            if byte == 0xBB:
+                start, crc = index - 1, table[byte]
+            continue
+        crc = table[crc ^ byte]
+        if index - start == size:
+            row = unpack(data, start)
+            if crc == 0 and row[5] <= 1 and row[6] <= 2 and (row[8] <= 100 or row[8] == 255):
+                rows.append(row)
+            else:
+                index = start + 1
+            start = -1
+    return len(rows)
+
+
 def _columns(data: bytes) -> list[list]:
     """The fields of clean telemetry, split into columns (the event as its enum), ready to build."""
     columns = [list(c) for c in zip(*_FIELDS.iter_unpack(data), strict=True)]
@@ -131,6 +157,21 @@ def _ours(chunk: int, kind: type = Telemetry) -> Callable[[bytes], int]:
         count = 0
         for start in range(0, len(data), chunk):
             count += len(decoder.feed(data[start : start + chunk]))
+        return count
+
+    return decode
+
+
+def _ours_batch(chunk: int) -> Callable[[bytes], int]:
+    """Ours into columns (`Decoder.feed_batch`): every field of every packet as numpy arrays, read
+    here once (a sum over each column) so nothing is left unread; no value objects."""
+    def decode(data: bytes) -> int:
+        decoder = Decoder(Telemetry)
+        count = 0
+        for start in range(0, len(data), chunk):
+            batch = decoder.feed_batch(data[start : start + chunk])
+            sum(int(batch[name].sum()) for name in batch.names)
+            count += len(batch)
         return count
 
     return decode
@@ -179,22 +220,40 @@ def main() -> None:
     measure("decode  ours, commands 0xAC, 64 KiB chunks", lambda: _ours(CHUNK, Command)(checked_commands))
     measure("decode  ours, clean, 12-byte chunks", lambda: _ours(12)(clean))
     measure("decode  ours, 10 % garbage, 64 KiB chunks", lambda: _ours(CHUNK)(dirty))
+    measure("decode  ours, batch, clean, 64 KiB chunks", lambda: _ours_batch(CHUNK)(clean))
+    measure("decode  ours, batch, 10 % garbage, 64 KiB chunks", lambda: _ours_batch(CHUNK)(dirty))
     measure("decode  ours, 10 % garbage, 12-byte chunks", lambda: _ours(12)(dirty))
     measure("decode  peer: per byte, table CRC, clean", lambda: _table_decode(clean))
     measure("decode  peer: per byte, table CRC, 10 % garbage", lambda: _table_decode(dirty))
+    measure("decode  peer: per byte, table CRC, tuples, clean", lambda: _table_decode_rows(clean))
+    measure("decode  peer: per byte, table CRC, tuples, garbage", lambda: _table_decode_rows(dirty))
     measure("decode  peer: naive state machine, clean", lambda: _naive_decode(clean_few))
     measure("decode  peer: naive state machine, 10 % garbage", lambda: _naive_decode(dirty_few))
     measure("decode  peer: struct.iter_unpack, clean (bound)", lambda: _struct_upper_bound(clean))
     columns = _columns(clean)  # building the packets alone: what any decoder returning them must spend
     measure("bound: only building the packets (clean)", lambda: len(list(map(_NEW_TELEMETRY, *columns))))
 
-    ours = {row[0]: row[1] for row in rows}["decode  ours, clean, 64 KiB chunks"]
+    rates = {row[0]: row[1] for row in rows}
+    ours = rates["decode  ours, clean, 64 KiB chunks"]
     print(f"rdbot.protocol wire benchmark: {args.packets:,} telemetry packets, best of {args.repeats}")
     print(f"line rate at 115200 baud: {LINE_RATE:,.0f} telemetry packets/s")
     print(f"{'case':<50} {'packets/s':>12} {'x line':>9} {'vs ours':>8} {'packets':>8}")
     for name, rate, done in rows:
         print(f"{name:<50} {rate:>12,.0f} {rate / LINE_RATE:>9,.0f} {rate / ours:>8.2f} {done:>8,}")
+    _target(rates)
     _corruption(args.damaged)
+
+
+def _target(rates: dict[str, float]) -> None:
+    """Issue 17's ratio: ours on 64 KiB chunks against the per-byte table-CRC peer (target >= 4)."""
+    print("\nissue 17: ours on 64 KiB chunks / the per-byte table-CRC peer, same run (target >= 4)")
+    for stream, peer_stream in (("clean", "clean"), ("10 % garbage", "10 % garbage")):
+        peer = rates[f"decode  peer: per byte, table CRC, {peer_stream}"]
+        tuples = rates[f"decode  peer: per byte, table CRC, tuples, {stream.split()[-1]}"]
+        batch = rates[f"decode  ours, batch, {stream}, 64 KiB chunks"]
+        packets = rates[f"decode  ours, {stream}, 64 KiB chunks"]
+        print(f"{stream:<13} batch / peer {batch / peer:5.2f}   batch / peer into tuples {batch / tuples:5.2f}"
+              f"   packets (feed) / peer {packets / peer:5.2f}")
 
 
 def _corruption(count: int) -> None:

@@ -11,7 +11,8 @@ found in a few array passes:
    after a packet at v, the next is the first valid candidate at or after v + size;
 3. a rejected candidate counts if no accepted packet covers it; the scan stops at the first
    candidate too close to the end to fit, as the loop does, the rest pending;
-4. the packets are built a column at a time (`tolist`, then the unchecked constructors by `map`).
+4. what is returned is where the packets start: `rdbot.protocol.batch` reads their fields from
+   there a column at a time, and builds the values only if asked.
 
 `scan` returns None when it cannot promise the loop's answer (forms whose sizes differ by more
 than one byte, where a candidate that does not fit may precede one that does); the decoder then
@@ -21,7 +22,7 @@ uses the loop. The two are checked against each other byte for byte (tests/proto
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Any, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
@@ -31,18 +32,15 @@ from rdbot.protocol.packets import (
     CHECKED_COMMAND_HEADER,
     CHECKED_TELEMETRY_HEADER,
     COMMAND_HEADER,
+    CRC8_PAIRS,
     CRC8_TABLE,
     TELEMETRY_HEADER,
     Action,
-    CheckedTelemetry,
-    Command,
-    Event,
     Form,
-    Telemetry,
 )
-from rdbot.unchecked import unchecked
 
-_TABLE = np.frombuffer(bytes(CRC8_TABLE), dtype=np.uint8)
+_TABLE = np.frombuffer(bytes(CRC8_TABLE), dtype=np.uint8).astype(np.uint16)
+_PAIRS = np.frombuffer(CRC8_PAIRS, dtype=np.uint8).astype(np.uint16)  # [crc << 8 ^ pair]: the CRC after it
 _OK, _CRC, _ACTION, _FIELD = range(4)
 _REASONS = (None, Reject.CRC, Reject.ACTION, Reject.FIELD)
 _LAST_ACTION = len(Action) - 1
@@ -51,8 +49,7 @@ _LAST_ACTION = len(Action) - 1
 class Scan(NamedTuple):
     """What a bulk scan of one buffer found (as the decoder's loop would)."""
 
-    packets: list[Any]
-    starts: list[int]  # the buffer offset of each packet's header
+    starts: np.ndarray  # the buffer offset of each packet's header, in order (int64)
     pos: int  # bytes consumed: the rest is pending
     dropped: int
     rejects: dict[Reject, int]
@@ -60,10 +57,14 @@ class Scan(NamedTuple):
 
 
 def _crc(rows: np.ndarray) -> np.ndarray:
-    """The CRC-8 over each row (0 for a row that ends with its own good CRC)."""
-    crc = np.zeros(len(rows), dtype=np.uint8)
-    for column in rows.T:
-        crc = _TABLE[crc ^ column]
+    """The CRC-8 over each row (0 for a row that ends with its own good CRC): two bytes a lookup,
+    down contiguous columns of big-endian byte pairs, the odd last byte alone."""
+    even = rows.shape[1] & ~1
+    crc = np.zeros(len(rows), dtype=np.uint16)
+    for pair in np.ascontiguousarray(rows[:, :even].view(">u2").T):
+        crc = _PAIRS.take(crc << 8 ^ pair)
+    if even < rows.shape[1]:
+        crc = _TABLE.take(crc ^ rows[:, even])
     return crc
 
 
@@ -81,56 +82,53 @@ def _checked_command_codes(rows: np.ndarray) -> np.ndarray:
     return np.where(_crc(rows) != 0, _CRC, _command_codes(rows))
 
 
-def _telemetry_builder(ninth: str, cls: type) -> Callable[[np.ndarray], list[Any]]:
-    layout = np.dtype([("h", "u1"), ("left", "u1"), ("right", "u1"), ("front", "u1"), ("back", "u1"),
-                       ("imu", "<i2"), ("button", "u1"), ("event", "u1"), ("ninth", ninth), ("battery", "u1"),
-                       ("crc", "u1")])
-    new, events = unchecked(cls), np.array(tuple(Event), dtype=object)
-
-    def build(rows: np.ndarray) -> list[Any]:
-        r = rows.view(layout).ravel()
-        return list(map(new, r["left"].tolist(), r["right"].tolist(), r["front"].tolist(), r["back"].tolist(),
-                        r["imu"].tolist(), r["button"].tolist(), events[r["event"]].tolist(),
-                        r["ninth"].tolist(), r["battery"].tolist()))
-
-    return build
-
-
-def _command_builder(size: int) -> Callable[[np.ndarray], list[Any]]:
-    layout = np.dtype([("h", "u1"), ("action", "u1"), ("arg", "<i4")] + [("crc", "u1")] * (size == 7))
-    new, actions = unchecked(Command), np.array(tuple(Action), dtype=object)
-
-    def build(rows: np.ndarray) -> list[Any]:
-        r = rows.view(layout).ravel()
-        return list(map(new, actions[r["action"]].tolist(), r["arg"].tolist()))
-
-    return build
-
-
-_BULK: dict[int, tuple[Callable[[np.ndarray], np.ndarray], Callable[[np.ndarray], list[Any]]]] = {
-    TELEMETRY_HEADER: (_telemetry_codes, _telemetry_builder("i1", Telemetry)),
-    CHECKED_TELEMETRY_HEADER: (_telemetry_codes, _telemetry_builder("u1", CheckedTelemetry)),
-    COMMAND_HEADER: (_command_codes, _command_builder(6)),
-    CHECKED_COMMAND_HEADER: (_checked_command_codes, _command_builder(7)),
+_CODES: dict[int, Callable[[np.ndarray], np.ndarray]] = {
+    TELEMETRY_HEADER: _telemetry_codes,
+    CHECKED_TELEMETRY_HEADER: _telemetry_codes,
+    COMMAND_HEADER: _command_codes,
+    CHECKED_COMMAND_HEADER: _checked_command_codes,
 }
 
 
-def _rows(data: np.ndarray, starts: np.ndarray, size: int) -> np.ndarray:
-    """The `size` bytes at each of `starts`, one row each (a fresh, contiguous array)."""
-    return data[starts[:, None] + np.arange(size)]
+def records(buf: bytes, starts: np.ndarray, size: int) -> np.ndarray:
+    """The `size` bytes at each of `starts` in `buf`, one opaque record each (a fresh array, to view
+    as a layout): gathered from a view of `buf` with a record at every byte offset, one copy each
+    (a structured dtype's gather would copy field by field, ten times slower)."""
+    opaque = np.dtype((np.void, size))
+    every = np.ndarray((max(0, len(buf) - size + 1),), dtype=opaque, buffer=buf, strides=(1,))
+    return every[starts]
+
+
+def _rows(buf: bytes, starts: np.ndarray, size: int) -> np.ndarray:
+    """The `size` bytes at each of `starts`, one row each."""
+    return records(buf, starts, size).view(np.uint8).reshape(len(starts), size)
 
 
 def _chain(valid: np.ndarray, sizes: np.ndarray) -> np.ndarray:
     """Indices into `valid` (sorted offsets) of the packets the greedy walk accepts."""
-    following = np.searchsorted(valid, valid + sizes)  # the first valid candidate after each one's packet
     count = len(valid)
-    if not count or (following == np.arange(1, count + 1)).all():
+    if (valid[1:] >= valid[:-1] + sizes[:-1]).all():  # none overlaps the next (a clean stream): all of them
         return np.arange(count)
+    following = np.searchsorted(valid, valid + sizes)  # the first valid candidate after each one's packet
     chain, index, after = [], 0, following.tolist()
     while index < count:
         chain.append(index)
         index = after[index]
     return np.array(chain, dtype=np.int64)
+
+
+def _codes(buf: bytes, frames: Sequence[Frame], starts: np.ndarray, kinds: np.ndarray) -> np.ndarray:
+    """Each candidate's verdict (`_OK`, `_CRC`, ...): at once when the forms are read alike (one size,
+    one check: the two telemetry forms), else form by form."""
+    checks = [_CODES[frame.header] for frame in frames]
+    if len({frame.size for frame in frames}) == 1 and len(set(checks)) == 1:
+        return checks[0](_rows(buf, starts, frames[0].size))
+    codes = np.zeros(len(starts), dtype=np.int8)
+    for k, (frame, check) in enumerate(zip(frames, checks, strict=True)):
+        mine = np.flatnonzero(kinds == k)
+        if len(mine):
+            codes[mine] = check(_rows(buf, starts[mine], frame.size))
+    return codes
 
 
 def scan(buf: bytes, frames: Sequence[Frame]) -> Scan | None:
@@ -139,18 +137,15 @@ def scan(buf: bytes, frames: Sequence[Frame]) -> Scan | None:
         return None
     data = np.frombuffer(buf, dtype=np.uint8)
     end = len(buf)
-    found = [np.flatnonzero(data == frame.header) for frame in frames]
-    starts = np.concatenate(found)
-    kinds = np.concatenate([np.full(len(f), k, dtype=np.int8) for k, f in enumerate(found)])
-    order = np.argsort(starts, kind="stable")
-    starts, kinds = starts[order], kinds[order]
-    sizes = np.array([f.size for f in frames])[kinds]
-    fit = int(np.searchsorted(~(starts + sizes <= end), True))  # sizes 1 apart: those that fit come first
-    codes = np.zeros(fit, dtype=np.int8)
+    kind_of = np.full(256, -1, dtype=np.int8)  # by byte: the index in `frames` of the form it heads
     for k, frame in enumerate(frames):
-        mine = np.flatnonzero(kinds[:fit] == k)
-        if len(mine):
-            codes[mine] = _BULK[frame.header][0](_rows(data, starts[mine], frame.size))
+        kind_of[frame.header] = k
+    kinds = kind_of.take(data)
+    starts = np.flatnonzero(kinds >= 0)
+    kinds = kinds.take(starts)
+    sizes = np.array([f.size for f in frames]).take(kinds)
+    fit = int(np.searchsorted(~(starts + sizes <= end), True))  # sizes 1 apart: those that fit come first
+    codes = _codes(buf, frames, starts[:fit], kinds[:fit])
     good = codes == _OK
     valid, valid_sizes, valid_kinds = starts[:fit][good], sizes[:fit][good], kinds[:fit][good]
     chain = _chain(valid, valid_sizes)
@@ -167,21 +162,6 @@ def scan(buf: bytes, frames: Sequence[Frame]) -> Scan | None:
     pos = int(late[stop]) if stop < len(late) else end
     tally = np.bincount(counted_codes, minlength=4)
     rejects = {reason: int(tally[code]) for code, reason in enumerate(_REASONS) if reason is not None}
-    return Scan(_build(data, frames, accepted, accepted_kinds), accepted.tolist(), pos,
-                pos - int(accepted_sizes.sum()), rejects,
+    return Scan(accepted, pos, pos - int(accepted_sizes.sum()), rejects,
                 frames[int(accepted_kinds[-1])].form if len(accepted) else None)
 
-
-def _build(data: np.ndarray, frames: Sequence[Frame], starts: np.ndarray, kinds: np.ndarray) -> list[Any]:
-    """The packets at `starts` (of the forms `kinds`), in order."""
-    parts = []
-    for k, frame in enumerate(frames):
-        mine = np.flatnonzero(kinds == k)
-        if len(mine):
-            parts.append((mine, _BULK[frame.header][1](_rows(data, starts[mine], frame.size))))
-    if len(parts) == 1:
-        return parts[0][1]
-    out = np.empty(len(starts), dtype=object)
-    for mine, packets in parts:
-        out[mine] = packets
-    return out.tolist()

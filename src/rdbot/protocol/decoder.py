@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Generic, TypeVar
+from typing import TYPE_CHECKING, Any, Generic, TypeVar
 
 from rdbot.protocol._fast import FRAMES, Frame, Reject, refusing
 from rdbot.protocol.packets import Command, Form, Telemetry
+
+if TYPE_CHECKING:
+    from rdbot.protocol.batch import Batch
 
 P = TypeVar("P", Command, Telemetry)
 _RUN = 256  # candidates checked per run of back-to-back headers
@@ -57,7 +60,7 @@ class Decoder(Generic[P]):
     path cannot know where, inside a large buffer, the latch closes).
     """
 
-    __slots__ = ("_frames", "_by_header", "_one_size", "_singles", "_pending", "_offset", "_bytes",
+    __slots__ = ("_kind", "_frames", "_by_header", "_one_size", "_singles", "_pending", "_offset", "_bytes",
                  "_packets", "_dropped", "_rejects", "_form",
                  "_bulk", "_latch_form")
 
@@ -65,7 +68,7 @@ class Decoder(Generic[P]):
         frames = FRAMES.get(packet_type)
         if frames is None:
             raise TypeError(f"Decoder takes Telemetry or Command, got {packet_type!r}")
-        self._frames = frames
+        self._kind, self._frames = packet_type, frames
         # `feed` parses a chunk of exactly one packet of this size without a scan (the seed form's size).
         self._one_size = frames[0].size
         self._bulk = not latch
@@ -153,6 +156,21 @@ class Decoder(Generic[P]):
         packets = self._scan(chunk, offsets)
         return list(zip(offsets, packets, strict=True))
 
+    def feed_batch(self, chunk: bytes) -> Batch:
+        """Like `feed`, the packets as a columnar `rdbot.protocol.batch.Batch` (numpy arrays of the
+        fields, a row a packet, with their offsets and the counters), their values built only if
+        asked: the way to read a large buffer (a capture, a recording), where building a value for
+        each packet is most of the cost. The same packets and counters as `feed`, for any chunk."""
+        from rdbot.protocol import batch
+
+        buf, base = self._buffer(chunk), self._offset
+        bulk = self._bulk_batch(buf)
+        if bulk is not None:
+            return bulk
+        offsets: list[int] = []
+        packets = self._loop(buf, offsets)
+        return batch.read(self._kind, buf, [offset - base for offset in offsets], base, self.stats, packets)
+
     def _one(self, chunk: bytes) -> list[P] | None:
         """A chunk that is exactly one valid packet, as a live line mostly brings, parsed without the scan."""
         frame = self._by_header[chunk[0]]
@@ -169,15 +187,45 @@ class Decoder(Generic[P]):
             self._close_latch()
         return packets
 
-    def _scan(self, chunk: bytes, offsets: list[int] | None) -> list[P]:
+    def _buffer(self, chunk: bytes) -> bytes:
+        """The pending bytes and `chunk`, as one bytes object to scan (counting the chunk's bytes in)."""
         if type(chunk) is not bytes:
             chunk = bytes(memoryview(chunk))
-        buf = self._pending + chunk if self._pending else chunk
         self._bytes += len(chunk)
-        if len(buf) >= _BULK_BYTES and self._bulk:
-            found = _bulk().scan(buf, self._frames)
-            if found is not None:
-                return self._took(buf, found, offsets)
+        return self._pending + chunk if self._pending else chunk
+
+    def _scan(self, chunk: bytes, offsets: list[int] | None) -> list[P]:
+        buf = self._buffer(chunk)
+        bulk = self._bulk_batch(buf)
+        if bulk is None:
+            return self._loop(buf, offsets)
+        if offsets is not None:
+            offsets.extend(bulk.offsets.tolist())
+        return bulk.packets()
+
+    def _bulk_batch(self, buf: bytes) -> Batch | None:
+        """All of `buf` read by the bulk path, as a batch; None where the loop must read it (a short
+        buffer, a latching decoder, forms the bulk path cannot promise to read as the loop does)."""
+        if len(buf) < _BULK_BYTES or not self._bulk:
+            return None
+        found = _bulk().scan(buf, self._frames)
+        if found is None:
+            return None
+        from rdbot.protocol import batch
+
+        base = self._offset
+        for reason, count in found.rejects.items():
+            self._rejects[reason] += count
+        if found.last is not None:
+            self._form = found.last
+        self._packets += len(found.starts)
+        self._dropped += found.dropped
+        self._offset += found.pos
+        self._pending = buf[found.pos:]
+        return batch.read(self._kind, buf, found.starts, base, self.stats)
+
+    def _loop(self, buf: bytes, offsets: list[int] | None) -> list[P]:
+        """The per-candidate scan of `buf`: its packets (their stream offsets to `offsets`, if given)."""
         end = len(buf)
         find, by_header = buf.find, self._by_header
         # The next offset of each header at or after `pos` (end: none left), found again once passed.
@@ -233,20 +281,6 @@ class Decoder(Generic[P]):
         self._offset += pos
         self._pending = buf[pos:]
         return packets
-
-    def _took(self, buf: bytes, found: Any, offsets: list[int] | None) -> list[P]:
-        """Account for what the bulk path found in `buf` (a `_bulk.Scan`), as the loop does."""
-        if offsets is not None:
-            offsets.extend(self._offset + start for start in found.starts)
-        for reason, count in found.rejects.items():
-            self._rejects[reason] += count
-        if found.last is not None:
-            self._form = found.last
-        self._packets += len(found.packets)
-        self._dropped += found.dropped
-        self._offset += found.pos
-        self._pending = buf[found.pos:]
-        return found.packets
 
 
 def _bulk() -> Any:
