@@ -1,7 +1,9 @@
 """The decoder's bulk path (large chunks, numpy) against its loop (small chunks), byte for byte."""
 
+import dataclasses
 import random
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -25,9 +27,9 @@ PIECES = st.one_of(
 )
 
 
-def _decoded(data: bytes, kind: type, chunk: int) -> tuple:
+def _decoded(data: bytes, kind: type, chunk: int, *, latch: bool = False) -> tuple:
     """Everything a decoder says about `data` fed `chunk` bytes at a time (and the last byte alone)."""
-    decoder = Decoder(kind)
+    decoder = Decoder(kind, latch=latch)
     located = []
     body, last = data[:-1], data[-1:]
     for start in range(0, len(body), chunk):
@@ -52,3 +54,63 @@ def test_a_large_chunk_of_packets_is_read_whole_with_its_counters():
     assert decoder.feed(data) == TELEMETRY * 30
     assert (decoder.stats.packets, decoder.pending, decoder.last_form) == (1200, 2, Form.SEED)
     assert decoder.stats.dropped_bytes + decoder.stats.crc_failures >= 2
+
+
+def _columns_match_packets(batch) -> None:
+    """Every column of `batch` holds, row by row, the fields of the packet that row is."""
+    packets = batch.packets()
+    assert len(packets) == len(batch) == len(batch.offsets) == len(batch.checked)
+    for row, packet in enumerate(packets):
+        assert type(packet) is batch.types[int(batch.checked[row])]
+        values = [getattr(packet, field.name) for field in dataclasses.fields(packet)]
+        assert [int(batch[name][row]) for name in batch.names] == values
+
+
+def _batched(data: bytes, kind: type, chunk: int, *, latch: bool = False) -> tuple:
+    """`_decoded`, through `feed_batch`: the packets of each batch's rows, with their offsets."""
+    decoder = Decoder(kind, latch=latch)
+    located = []
+    body, last = data[:-1], data[-1:]
+    for piece in [body[start : start + chunk] for start in range(0, len(body), chunk)] + [last]:
+        batch = decoder.feed_batch(piece)
+        _columns_match_packets(batch)
+        assert batch.stats == decoder.stats
+        located += zip(batch.offsets.tolist(), batch.packets(), strict=True)
+    return located, decoder.stats, decoder.pending, decoder.last_form
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(PIECES, min_size=1, max_size=200), st.sampled_from([Telemetry, Command]),
+       st.sampled_from([7, 600, 1 << 20]))
+def test_a_batch_holds_exactly_what_feed_returns_for_any_chunking(pieces, kind, chunk):
+    piece = b"".join(pieces) or b"\xbb"
+    data = piece * (1 + _BULK_BYTES // len(piece))
+    assert _batched(data, kind, chunk) == _decoded(data, kind, 7)
+
+
+def test_a_latching_decoder_batches_as_it_feeds():
+    heard = b"".join(c.to_bytes(Form.CHECKED) for c in COMMANDS[:3])
+    data = heard + b"".join(c.to_bytes() for c in COMMANDS) * 20  # seed commands after the latch closed
+    batched = _batched(data, Command, len(data), latch=True)
+    assert batched == _decoded(data, Command, 7, latch=True)
+    located, stats, _, _ = batched
+    assert [offset for offset, _ in located] == [0, 7, 14]
+    assert stats.seed_refused == len(COMMANDS) * 20
+
+
+def test_a_batch_of_mixed_forms_reads_byte_9_as_each_form_does():
+    seed = Telemetry(1, 2, 3, 4, -5, 1, Event.OBSTACLE, -7, 255)
+    checked = CheckedTelemetry(1, 2, 3, 4, -5, 1, Event.OBSTACLE, 249, 50)
+    batch = Decoder(Telemetry).feed_batch((seed.to_bytes() + checked.to_bytes()) * 40)
+    assert batch["distance_cm"].tolist()[:2] == [-7, 249]
+    assert batch.checked.tolist()[:2] == [False, True]
+    assert batch.packets()[:2] == [seed, checked]
+    _columns_match_packets(batch)
+
+
+def test_an_empty_batch_has_empty_columns_and_names_its_columns_when_asked_for_another():
+    batch = Decoder(Command).feed_batch(b"\x00" * 1000)
+    assert (len(batch), batch.packets(), batch["arg"].tolist()) == (0, [], [])
+    assert batch.stats.dropped_bytes == 1000
+    with pytest.raises(KeyError, match="the columns action, arg; got 'left'"):
+        batch["left"]
