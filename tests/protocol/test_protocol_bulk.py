@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rdbot.protocol import Action, CheckedTelemetry, Command, Decoder, Event, Form, Telemetry
+from rdbot.protocol.capture import batch_fields
 from rdbot.protocol.decoder import _BULK_BYTES
 
 RNG = random.Random(17)
@@ -57,13 +58,15 @@ def test_a_large_chunk_of_packets_is_read_whole_with_its_counters():
 
 
 def _columns_match_packets(batch) -> None:
-    """Every column of `batch` holds, row by row, the fields of the packet that row is."""
+    """Every column of `batch` holds, row by row, the fields of the packet that row is (and
+    `batch_fields`, what `rdbot wire decode` prints, says the same by name)."""
     packets = batch.packets()
     assert len(packets) == len(batch) == len(batch.offsets) == len(batch.checked)
-    for row, packet in enumerate(packets):
+    for row, (packet, fields) in enumerate(zip(packets, batch_fields(batch), strict=True)):
         assert type(packet) is batch.types[int(batch.checked[row])]
-        values = [getattr(packet, field.name) for field in dataclasses.fields(packet)]
-        assert [int(batch[name][row]) for name in batch.names] == values
+        values = {field.name: getattr(packet, field.name) for field in dataclasses.fields(packet)}
+        assert [int(batch[name][row]) for name in batch.names] == list(values.values())
+        assert fields == {name: getattr(value, "name", value) for name, value in values.items()}
 
 
 def _batched(data: bytes, kind: type, chunk: int, *, latch: bool = False) -> tuple:

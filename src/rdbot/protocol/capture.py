@@ -9,26 +9,31 @@ from __future__ import annotations
 
 import bisect
 import dataclasses
-import enum
 import re
+from typing import TYPE_CHECKING
 
 from rdbot.protocol.decoder import Decoder
 from rdbot.protocol.packets import (
-    CHECKED_COMMAND_HEADER,
     CHECKED_COMMAND_SIZE,
-    CHECKED_TELEMETRY_HEADER,
     COMMAND_SIZE,
     TELEMETRY_SIZE,
+    Action,
     Command,
+    Event,
     Form,
     Telemetry,
 )
+
+if TYPE_CHECKING:
+    from rdbot.protocol.batch import Batch
 
 _HEX_DIGITS = frozenset(b"0123456789abcdefABCDEF")
 _HEX_TEXT = _HEX_DIGITS | frozenset(b" \t\r\n")
 _TEXT = frozenset(range(0x20, 0x7F)) | frozenset(b"\t\r\n")
 _TEXT_SHARE = 0.95  # a capture this much printable, with hex digits and spaces, was meant as hex text
 _TOKEN = re.compile(rb"\S+")
+_FORMS = (str(Form.SEED), str(Form.CHECKED))  # by `Batch.checked`
+_ENUM_NAMES = {"event": tuple(e.name for e in Event), "action": tuple(a.name for a in Action)}  # by value
 
 
 class CaptureError(ValueError):
@@ -64,23 +69,20 @@ def decode_capture(data: bytes, kind: str, form: str) -> tuple[list[dict[str, ob
     telemetry_starts: list[int] = []
     if kind in ("both", "telemetry"):
         decoder = Decoder(Telemetry)
-        for offset, packet in decoder.feed_located(data):
+        for offset, checked, fields in _located(decoder.feed_batch(data)):
             telemetry_starts.append(offset)
-            found = _form(data[offset], CHECKED_TELEMETRY_HEADER)
-            records.append((offset, {"offset": offset, "packet": "telemetry", "form": found,
-                                     **packet_fields(packet)}))
+            records.append((offset, {"offset": offset, "packet": "telemetry", "form": _FORMS[checked],
+                                     **fields}))
         summary["telemetry"] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
     if kind in ("both", "command"):
         decoder = Decoder(Command)
         inside = 0
-        for offset, packet in decoder.feed_located(data):
-            found = _form(data[offset], CHECKED_COMMAND_HEADER)
-            size = CHECKED_COMMAND_SIZE if found == Form.CHECKED else COMMAND_SIZE
-            if _inside(telemetry_starts, offset, size):
+        for offset, checked, fields in _located(decoder.feed_batch(data)):
+            if _inside(telemetry_starts, offset, CHECKED_COMMAND_SIZE if checked else COMMAND_SIZE):
                 inside += 1
                 continue
-            records.append((offset, {"offset": offset, "packet": "command", "form": found,
-                                     **packet_fields(packet)}))
+            records.append((offset, {"offset": offset, "packet": "command", "form": _FORMS[checked],
+                                     **fields}))
         summary["command"] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
         if kind == "both":
             summary["commands_inside_telemetry"] = inside
@@ -88,10 +90,22 @@ def decode_capture(data: bytes, kind: str, form: str) -> tuple[list[dict[str, ob
     return [fields for _, fields in records], summary
 
 
-def packet_fields(packet: Command | Telemetry) -> dict[str, object]:
-    """A packet's fields by name, enums as their names (for JSON)."""
-    values = {field.name: getattr(packet, field.name) for field in dataclasses.fields(packet)}
-    return {name: value.name if isinstance(value, enum.Enum) else value for name, value in values.items()}
+def batch_fields(batch: Batch) -> list[dict[str, object]]:
+    """Each packet's fields by name, enums as their names (for JSON), read from the batch's columns
+    (`Decoder.feed_batch`) without building the packets: one dict a row, in the batch's order."""
+    names = [tuple(field.name for field in dataclasses.fields(form)) for form in batch.types]
+    columns = []
+    for name in batch.names:
+        values = batch[name].tolist()
+        enum_names = _ENUM_NAMES.get(name)
+        columns.append([enum_names[value] for value in values] if enum_names else values)
+    return [dict(zip(names[checked], row, strict=True))
+            for checked, row in zip(batch.checked.tolist(), zip(*columns, strict=True), strict=True)]
+
+
+def _located(batch: Batch) -> list[tuple[int, bool, dict[str, object]]]:
+    """Each packet of `batch` as its stream offset, whether it is in the checked form, and its fields."""
+    return list(zip(batch.offsets.tolist(), batch.checked.tolist(), batch_fields(batch), strict=True))
 
 
 def _looks_like_hex(raw: bytes) -> bool:
@@ -103,10 +117,6 @@ def _looks_like_hex(raw: bytes) -> bool:
     printable = sum(byte in _TEXT for byte in raw)
     has_digit = any(byte in _HEX_DIGITS for byte in raw)
     return printable >= _TEXT_SHARE * len(raw) and has_digit and any(byte in b" \t\n" for byte in raw.strip())
-
-
-def _form(header: int, checked_header: int) -> str:
-    return str(Form.CHECKED if header == checked_header else Form.SEED)
 
 
 def _inside(telemetry_starts: list[int], offset: int, size: int) -> bool:

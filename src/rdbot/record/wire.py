@@ -8,7 +8,7 @@ import dataclasses
 import json
 
 from rdbot.protocol import Command, Decoder, Telemetry
-from rdbot.protocol.capture import packet_fields
+from rdbot.protocol.capture import batch_fields
 from rdbot.record import topics as t
 from rdbot.record.reader import Recording
 from rdbot.record.replay import offset_ns
@@ -36,10 +36,10 @@ def decode_recording(recording: Recording, path: str, kind: str) -> str:
             chunks.append(data)
             size += len(data)
         decoder = Decoder(packet_type)
-        for offset, packet in decoder.feed_located(b"".join(chunks)):
+        batch = decoder.feed_batch(b"".join(chunks))
+        for offset, fields in zip(batch.offsets.tolist(), batch_fields(batch), strict=True):
             at = times[bisect.bisect_right(starts, offset) - 1]
-            line = {"time_s": round((at - zero) / 1e9, 6), "offset": offset, "packet": name,
-                    **packet_fields(packet)}
+            line = {"time_s": round((at - zero) / 1e9, 6), "offset": offset, "packet": name, **fields}
             lines.append((at, order, json.dumps(line)))
         summary[name] = {**dataclasses.asdict(decoder.stats), "pending_bytes": decoder.pending}
     if recording.damage is not None:
