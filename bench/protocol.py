@@ -3,10 +3,14 @@
 Run: python bench/protocol.py [--packets N]. Prints packets/s, the multiple of the line rate
 (115200 baud, 10 bits a byte, 12-byte telemetry: 960 packets/s), and each row's ratio to ours.
 The 10 % garbage is spread between every pair of packets (a fifth of it stray 0xBB headers), the
-hardest case for resynchronisation. Peers: a naive per-byte state-machine decoder (the usual
-firmware-style parser, CRC byte by byte, validated constructor) and raw struct.iter_unpack (no CRC,
-no objects): an upper bound. The checked forms (0xAC commands, 0xBC telemetry) are measured beside
-the seed's, and a second table shows what each command form lets through of damaged packets at two
+hardest case for resynchronisation. Ours is measured returning packets (`feed`) and returning
+columns (`feed_batch`, each column read once: `rdbot.protocol.batch`). Peers: a per-byte decoder
+with a table CRC, building the packets (issue 17's peer: ours on 64 KiB chunks >= 4x it, printed
+below the table) and keeping only each packet's tuple of fields (the least a per-byte decoder can
+hand a consumer); a naive per-byte state-machine decoder (the usual firmware-style parser, CRC
+byte by byte, validated constructor); raw struct.iter_unpack (no CRC, no objects): an upper
+bound. The checked forms (0xAC commands, 0xBC telemetry) are measured beside the seed's, and a
+second table shows what each command form lets through of damaged packets at two
 bit error rates (every packet hit by at least one flip; see rdbot.protocol.damage), read as the
 base reads them: the checked packets by a base whose latch a good 0xAC has closed, so a 0xAA inside
 a damaged one is refused (the last column counts those refusals); the seed ones without the latch,
@@ -247,13 +251,13 @@ def main() -> None:
 def _target(rates: dict[str, float]) -> None:
     """Issue 17's ratio: ours on 64 KiB chunks against the per-byte table-CRC peer (target >= 4)."""
     print("\nissue 17: ours on 64 KiB chunks / the per-byte table-CRC peer, same run (target >= 4)")
-    for stream, peer_stream in (("clean", "clean"), ("10 % garbage", "10 % garbage")):
-        peer = rates[f"decode  peer: per byte, table CRC, {peer_stream}"]
-        tuples = rates[f"decode  peer: per byte, table CRC, tuples, {stream.split()[-1]}"]
+    for stream, short in (("clean", "clean"), ("10 % garbage", "garbage")):
+        peer = rates[f"decode  peer: per byte, table CRC, {stream}"]
+        tuples = rates[f"decode  peer: per byte, table CRC, tuples, {short}"]
         batch = rates[f"decode  ours, batch, {stream}, 64 KiB chunks"]
         packets = rates[f"decode  ours, {stream}, 64 KiB chunks"]
-        print(f"{stream:<13} batch / peer {batch / peer:5.2f}   batch / peer into tuples {batch / tuples:5.2f}"
-              f"   packets (feed) / peer {packets / peer:5.2f}")
+        print(f"{stream:<13} batch / peer {batch / peer:5.2f}   batch / peer into tuples"
+              f" {batch / tuples:5.2f}   packets (feed) / peer {packets / peer:5.2f}")
 
 
 def _corruption(count: int) -> None:
