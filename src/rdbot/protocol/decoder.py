@@ -164,7 +164,7 @@ class Decoder(Generic[P]):
         from rdbot.protocol import batch
 
         buf, base = self._buffer(chunk), self._offset
-        bulk = self._bulk_batch(buf)
+        bulk = self._bulk_batch(buf) if len(buf) >= _BULK_BYTES and self._bulk else None
         if bulk is not None:
             return bulk
         offsets: list[int] = []
@@ -196,18 +196,17 @@ class Decoder(Generic[P]):
 
     def _scan(self, chunk: bytes, offsets: list[int] | None) -> list[P]:
         buf = self._buffer(chunk)
-        bulk = self._bulk_batch(buf)
-        if bulk is None:
-            return self._loop(buf, offsets)
-        if offsets is not None:
-            offsets.extend(bulk.offsets.tolist())
-        return bulk.packets()
+        if len(buf) >= _BULK_BYTES and self._bulk:
+            bulk = self._bulk_batch(buf)
+            if bulk is not None:
+                if offsets is not None:
+                    offsets.extend(bulk.offsets.tolist())
+                return bulk.packets()
+        return self._loop(buf, offsets)
 
     def _bulk_batch(self, buf: bytes) -> Batch | None:
-        """All of `buf` read by the bulk path, as a batch; None where the loop must read it (a short
-        buffer, a latching decoder, forms the bulk path cannot promise to read as the loop does)."""
-        if len(buf) < _BULK_BYTES or not self._bulk:
-            return None
+        """All of `buf` (long, the decoder not latching) read by the bulk path, as a batch; None if the
+        bulk path cannot promise to read these forms as the loop does."""
         found = _bulk().scan(buf, self._frames)
         if found is None:
             return None
