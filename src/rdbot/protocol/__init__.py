@@ -33,6 +33,7 @@ from rdbot.protocol.packets import (
 
 __all__ = [
     "BATTERY_UNKNOWN",
+    "Batch",
     "CHECKED_COMMAND_SIZE",
     "COMMAND_SIZE",
     "CRUISE_PWM",
@@ -73,8 +74,10 @@ __all__ = [
     "pty_pair",
 ]
 
-# Loaded on first use: the links need pyserial and numpy, which `rdbot --help` should not wait for.
+# Loaded on first use: the links and the batch need pyserial or numpy, which `rdbot --help` should not
+# wait for.
 lazy_exports(__name__, {
+    "batch": ("Batch",),
     "links": ("DEFAULT_BAUD", "Link", "LinkError", "PtyLink", "SerialLink", "pty_pair"),
     "memory_link": ("LineStats", "LinkFaults", "MemoryLink", "memory_pair", "parse_faults"),
 })
