@@ -8,6 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rdbot.protocol import Action, CheckedTelemetry, Command, Decoder, Event, Form, Telemetry
+from rdbot.protocol._fast import FRAMES
 from rdbot.protocol.capture import batch_fields
 from rdbot.protocol.decoder import _BULK_BYTES
 
@@ -55,6 +56,11 @@ def test_a_large_chunk_of_packets_is_read_whole_with_its_counters():
     assert decoder.feed(data) == TELEMETRY * 30
     assert (decoder.stats.packets, decoder.pending, decoder.last_form) == (1200, 2, Form.SEED)
     assert decoder.stats.dropped_bytes + decoder.stats.crc_failures >= 2
+
+
+def test_every_direction_s_forms_are_at_most_a_byte_apart_as_the_bulk_path_needs():
+    for frames in FRAMES.values():
+        assert max(f.size for f in frames) - min(f.size for f in frames) <= 1
 
 
 def _columns_match_packets(batch) -> None:

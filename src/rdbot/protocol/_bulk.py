@@ -14,9 +14,9 @@ found in a few array passes:
 4. what is returned is where the packets start: `rdbot.protocol.batch` reads their fields from
    there a column at a time, and builds the values only if asked.
 
-`scan` returns None when it cannot promise the loop's answer (forms whose sizes differ by more
-than one byte, where a candidate that does not fit may precede one that does); the decoder then
-uses the loop. The two are checked against each other byte for byte (tests/protocol).
+`scan` promises the loop's answer only for forms at most one byte apart in size (else a candidate
+that does not fit may precede one that does): those of `_fast.FRAMES`, as a test asserts. The two
+are checked against each other byte for byte (tests/protocol).
 """
 
 from __future__ import annotations
@@ -131,10 +131,8 @@ def _codes(buf: bytes, frames: Sequence[Frame], starts: np.ndarray, kinds: np.nd
     return codes
 
 
-def scan(buf: bytes, frames: Sequence[Frame]) -> Scan | None:
-    """Scan all of `buf` as the decoder's loop does; None if the forms' sizes rule the bulk path out."""
-    if max(f.size for f in frames) - min(f.size for f in frames) > 1:
-        return None
+def scan(buf: bytes, frames: Sequence[Frame]) -> Scan:
+    """Scan all of `buf` as the decoder's loop does (`frames` at most a byte apart in size)."""
     data = np.frombuffer(buf, dtype=np.uint8)
     end = len(buf)
     kind_of = np.full(256, -1, dtype=np.int8)  # by byte: the index in `frames` of the form it heads

@@ -163,12 +163,14 @@ class Decoder(Generic[P]):
         each packet is most of the cost. The same packets and counters as `feed`, for any chunk."""
         from rdbot.protocol import batch
 
-        buf, base = self._buffer(chunk), self._offset
-        bulk = self._bulk_batch(buf) if len(buf) >= _BULK_BYTES and self._bulk else None
-        if bulk is not None:
-            return bulk
+        if type(chunk) is not bytes:
+            chunk = bytes(memoryview(chunk))
+        buf, base = self._pending + chunk, self._offset
+        if len(buf) >= _BULK_BYTES and self._bulk:
+            self._bytes += len(chunk)
+            return self._bulk_batch(buf)
         offsets: list[int] = []
-        packets = self._loop(buf, offsets)
+        packets = self._scan(chunk, offsets)  # the loop: a short buffer, or a latching decoder
         return batch.read(self._kind, buf, [offset - base for offset in offsets], base, self.stats, packets)
 
     def _one(self, chunk: bytes) -> list[P] | None:
@@ -187,44 +189,16 @@ class Decoder(Generic[P]):
             self._close_latch()
         return packets
 
-    def _buffer(self, chunk: bytes) -> bytes:
-        """The pending bytes and `chunk`, as one bytes object to scan (counting the chunk's bytes in)."""
+    def _scan(self, chunk: bytes, offsets: list[int] | None) -> list[P]:
         if type(chunk) is not bytes:
             chunk = bytes(memoryview(chunk))
+        buf = self._pending + chunk if self._pending else chunk
         self._bytes += len(chunk)
-        return self._pending + chunk if self._pending else chunk
-
-    def _scan(self, chunk: bytes, offsets: list[int] | None) -> list[P]:
-        buf = self._buffer(chunk)
         if len(buf) >= _BULK_BYTES and self._bulk:
             bulk = self._bulk_batch(buf)
-            if bulk is not None:
-                if offsets is not None:
-                    offsets.extend(bulk.offsets.tolist())
-                return bulk.packets()
-        return self._loop(buf, offsets)
-
-    def _bulk_batch(self, buf: bytes) -> Batch | None:
-        """All of `buf` (long, the decoder not latching) read by the bulk path, as a batch; None if the
-        bulk path cannot promise to read these forms as the loop does."""
-        found = _bulk().scan(buf, self._frames)
-        if found is None:
-            return None
-        from rdbot.protocol import batch
-
-        base = self._offset
-        for reason, count in found.rejects.items():
-            self._rejects[reason] += count
-        if found.last is not None:
-            self._form = found.last
-        self._packets += len(found.starts)
-        self._dropped += found.dropped
-        self._offset += found.pos
-        self._pending = buf[found.pos:]
-        return batch.read(self._kind, buf, found.starts, base, self.stats)
-
-    def _loop(self, buf: bytes, offsets: list[int] | None) -> list[P]:
-        """The per-candidate scan of `buf`: its packets (their stream offsets to `offsets`, if given)."""
+            if offsets is not None:
+                offsets.extend(bulk.offsets.tolist())
+            return bulk.packets()
         end = len(buf)
         find, by_header = buf.find, self._by_header
         # The next offset of each header at or after `pos` (end: none left), found again once passed.
@@ -280,6 +254,22 @@ class Decoder(Generic[P]):
         self._offset += pos
         self._pending = buf[pos:]
         return packets
+
+    def _bulk_batch(self, buf: bytes) -> Batch:
+        """All of `buf` (long; the decoder not latching) read by the bulk path, as a batch."""
+        from rdbot.protocol import batch
+
+        found = _bulk().scan(buf, self._frames)
+        base = self._offset
+        for reason, count in found.rejects.items():
+            self._rejects[reason] += count
+        if found.last is not None:
+            self._form = found.last
+        self._packets += len(found.starts)
+        self._dropped += found.dropped
+        self._offset += found.pos
+        self._pending = buf[found.pos:]
+        return batch.read(self._kind, buf, found.starts, base, self.stats)
 
 
 def _bulk() -> Any:
