@@ -115,6 +115,8 @@ def test_a_batch_of_mixed_forms_reads_byte_9_as_each_form_does():
     assert batch.checked.tolist()[:2] == [False, True]
     assert batch.packets()[:2] == [seed, checked]
     _columns_match_packets(batch)
+    with pytest.raises(ValueError, match="read-only"):
+        batch["left"][0] = 9
 
 
 def test_an_empty_batch_has_empty_columns_and_names_its_columns_when_asked_for_another():

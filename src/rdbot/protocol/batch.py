@@ -57,7 +57,8 @@ _KINDS = {
 
 
 class Batch:
-    """The packets one `Decoder.feed_batch` call completed, in stream order, as columns.
+    """The packets one `Decoder.feed_batch` call completed, in stream order, as columns (read-only
+    numpy arrays).
 
     - `len(batch)`: the packets; `batch.names`: the columns;
     - `batch[name]`: a field's column, named as the packet's field: telemetry `left`, `right`,
@@ -118,7 +119,10 @@ def read(kind: type, buf: bytes, starts: np.ndarray | list[int], base: int, stat
     if kind is Telemetry:
         ninth = columns["distance_cm"]
         columns["distance_cm"] = np.where(checked, ninth, ninth.view(np.int8))
-    return Batch(shape, starts + base, checked, columns, stats, packets)
+    offsets = starts + base
+    for array in (offsets, checked, *columns.values()):
+        array.flags.writeable = False  # a value: what `packets()` builds stays what the rows say
+    return Batch(shape, offsets, checked, columns, stats, packets)
 
 
 def _values(batch: Batch) -> list[Any]:
