@@ -33,6 +33,12 @@ def _glide(world: World, seconds: float, span: float) -> None:
         world.advance_to(min(end, world.now + span))
 
 
+def _fixed(world: World, seconds: float, dt: float) -> None:
+    end = world.now + seconds
+    while world.now < end - 1e-12:
+        world.step(min(dt, end - world.now))
+
+
 def test_the_motion_over_a_span_does_not_depend_on_how_it_is_cut():
     poses = []
     for span in (0.003, 0.05, 0.25):
@@ -46,22 +52,25 @@ def test_the_motion_over_a_span_does_not_depend_on_how_it_is_cut():
         assert abs(pose.theta - first.theta) < 1e-9 and abs(other_length - length) < 1e-9
 
 
-def test_the_fixed_step_converges_on_the_exact_motion():
-    exact = _world()
+def test_a_fixed_step_of_any_length_is_the_exact_motion_with_the_same_noise():
+    """The fixed step integrates as a span does, and the slip and the gyro's noise live on the 5 ms grid
+    whatever the step: 10, 5, 3 (across the grid's cells) and 1 ms steps end where 0.1 s spans do."""
+    exact = _world(params=WorldParams())  # slip, gain errors and gyro noise drawn from seed 2
     exact.drive(FULL, TURNING)
     _glide(exact, 2.0, 0.1)
-    errors = []
-    for dt in (0.01, 0.005, 0.001):
-        world = _world()
+    assert exact.truth.y - Y0 > 0.1, "the arc turned"
+    for dt in (0.01, 0.005, 0.003, 0.001):
+        world = _world(params=WorldParams())
         world.drive(FULL, TURNING)
-        for _ in range(round(2.0 / dt)):
-            world.step(dt)
-        errors.append(math.hypot(world.truth.x - exact.truth.x, world.truth.y - exact.truth.y))
-    assert errors[0] > errors[1] > errors[2] and errors[2] < 2e-4, errors
+        _fixed(world, 2.0, dt)
+        pose, other = world.truth, exact.truth
+        assert math.hypot(pose.x - other.x, pose.y - other.y) < 1e-9, dt
+        assert abs(pose.theta - other.theta) < 1e-9 and abs(world.distance_m - exact.distance_m) < 1e-9, dt
+        assert world.gyro_bias_dps == exact.gyro_bias_dps, "the same bias walk"
 
 
-def _fixed_xs(seconds: float) -> list[float]:
-    """Where the robot's centre is after each 5 ms step, driving straight at full speed."""
+def _sampled_xs(seconds: float) -> list[float]:
+    """Where the robot's centre is on the 5 ms grid, driving straight at full speed (nothing in its way)."""
     world = _world()
     world.drive(FULL, FULL)
     xs = []
@@ -71,22 +80,25 @@ def _fixed_xs(seconds: float) -> list[float]:
     return xs
 
 
-def test_a_thin_obstacle_a_fixed_step_jumps_over_is_hit_by_the_sweep():
-    xs = _fixed_xs(6.0)
+def test_a_thin_obstacle_between_two_sampled_positions_stops_both_steppings():
+    """A 4 mm pole grazed by 1 µm between two of the 5 ms grid's positions: a step that only looked at
+    where it ends would never touch it; the sweep (fixed step and event span alike) stops the robot on it."""
+    xs = _sampled_xs(6.0)
     k = next(i for i, x in enumerate(xs) if x > 3.0)  # well after the wheels reached full speed
     assert xs[k] - xs[k - 1] > 2.2e-3, "a 5 ms step at full speed covers more than 2.2 mm"
     pole = Disc((xs[k - 1] + xs[k]) / 2, Y0 + 0.22 + 0.002 - 1e-6, 0.002)  # 4 mm wide, overlapping by 1 µm
-    fixed = _world((pole,))
-    fixed.drive(FULL, FULL)
-    for _ in range(len(xs)):
-        fixed.step(0.005)
-    assert fixed.collisions == [] and fixed.min_clearance_m > 0, "the fixed step never sees it"
-    swept = _world((pole,))
-    swept.drive(FULL, FULL)
+    gaps = [math.hypot(x - pole.x, Y0 - pole.y) - pole.radius - 0.22 for x in xs]
+    assert min(gaps) > 0, "no position on the 5 ms grid touches it"
+    fixed, swept = _world((pole,)), _world((pole,))
+    for world in (fixed, swept):
+        world.drive(FULL, FULL)
+    _fixed(fixed, 6.0, 0.005)
     _glide(swept, 6.0, 0.05)
-    assert [c.what for c in swept.collisions] == [Contact.OBSTACLE]
-    assert swept.collisions[0].x == pytest.approx(pole.x, abs=0.01), "stopped where it touched"
-    assert swept.truth.x < pole.x and swept.wheel_speeds == (0.0, 0.0)
+    for world in (fixed, swept):
+        assert [c.what for c in world.collisions] == [Contact.OBSTACLE]
+        assert world.collisions[0].x == pytest.approx(pole.x, abs=0.01), "stopped where it touched"
+        assert world.truth.x < pole.x and world.wheel_speeds == (0.0, 0.0)
+    assert math.hypot(fixed.truth.x - swept.truth.x, fixed.truth.y - swept.truth.y) < 1e-9, "the same place"
 
 
 def test_a_body_against_a_wall_stays_held_and_backs_away_freely():

@@ -26,7 +26,7 @@ BRAIN_KERNELS = ("rdbot.nav.jps:search", "rdbot.nav.alt:_dijkstra_kernel", "rdbo
                  "rdbot.locate.walls:_march")
 """The brain's compiled entry points (planner and localiser): all cached means a warm start."""
 
-SIM_KERNELS = BRAIN_KERNELS + ("rdbot.sim.kernels.body:advance", "rdbot.sim.kernels.edt:_squared_edt",
+SIM_KERNELS = BRAIN_KERNELS + ("rdbot.sim.kernels.glide:glide", "rdbot.sim.kernels.edt:_squared_edt",
                                "rdbot.sim.kernels.walkers:walk", "rdbot.sim.kernels.rangers:read",
                                "rdbot.sim.kernels.geometry:trace", "rdbot.sim.kernels.routes:route",
                                "rdbot.sim.sensors:_in_view")

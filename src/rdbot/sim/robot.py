@@ -5,12 +5,11 @@ Wheel speeds follow the PWM through the motor model the base's odometry assumes 
 first-order lag (`motor_lag_s`, `brake_lag_s` when braking) and a slowly varying ground slip, so
 dead reckoning drifts as on a real floor. Heading θ grows clockwise seen from above (SPEC §3):
 a faster left wheel turns the robot clockwise. `Wheels` and `Battery` keep their figures and set
-the inputs of the body state that `kernels.body.advance` integrates every step.
+the inputs of the body state that `kernels.glide` integrates over each step or span.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -49,12 +48,11 @@ class BodyParams:
 class Wheels:
     """Both drive wheels: what their drivers are told, and the speeds that gives (in the body `state`).
 
-    `drive` and `prepare` set the inputs of `kernels.body.advance`, which integrates the wheels each step
-    (and those of `kernels.glide.glide`, which integrates them over a span of any length).
+    `drive` sets the inputs of `kernels.glide.glide`, which integrates the wheels over a step or a span
+    of any length (each wheel's speed an exponential toward its target).
     """
 
-    __slots__ = ("params", "left_gain", "right_gain", "load", "_state", "_left", "_right", "_dt", "_run_a",
-                 "_brake_a")
+    __slots__ = ("params", "left_gain", "right_gain", "load", "_state", "_left", "_right")
 
     def __init__(self, params: BodyParams, noise: NoiseStream, state: np.ndarray) -> None:
         self.params = params
@@ -63,8 +61,6 @@ class Wheels:
         self.right_gain = 1.0 + params.gain_error_std * noise.normal()
         self.load = 0.0  # how hard the motors work, 0 (idle) .. 1 (both at full PWM), for the battery
         self._left = self._right = WheelDrive()
-        self._dt = -1.0
-        self._run_a = self._brake_a = 0.0
         state[layout.WHEELBASE] = params.wheelbase_m
         state[layout.SLIP_TIME], state[layout.SLIP_STD] = params.slip_time_s, params.slip_std
         self._lags()
@@ -87,23 +83,8 @@ class Wheels:
         speed = self.params.full_speed_mps * (duty - self.params.dead_pwm) / (255 - self.params.dead_pwm)
         return speed if wheel.forward else -speed
 
-    def prepare(self, dt: float) -> None:
-        """Steps of `dt` seconds from now on: the motor lag's and the slip's coefficients per step."""
-        if dt == self._dt:
-            return
-        p, state = self.params, self._state
-        self._dt = dt
-        self._run_a = 1.0 - math.exp(-dt / p.motor_lag_s)
-        self._brake_a = 1.0 - math.exp(-dt / p.brake_lag_s)
-        keep = math.exp(-dt / p.slip_time_s)
-        state[layout.SLIP_KEEP] = keep
-        state[layout.SLIP_NOISE] = p.slip_std * math.sqrt(1.0 - keep * keep)
-        self._lags()
-
     def _lags(self) -> None:
         state, p = self._state, self.params
-        state[layout.LEFT_LAG] = self._brake_a if self._left.brake else self._run_a
-        state[layout.RIGHT_LAG] = self._brake_a if self._right.brake else self._run_a
         state[layout.LEFT_TAU] = p.brake_lag_s if self._left.brake else p.motor_lag_s
         state[layout.RIGHT_TAU] = p.brake_lag_s if self._right.brake else p.motor_lag_s
 

@@ -102,25 +102,18 @@ class GyroParams:
 
 
 class Gyro:
-    """The gyro Z's bias (wandering) and noise, in the body state; `kernels.body.gyro_reading` reads it."""
+    """The gyro Z's bias (wandering) and noise, in the body state; `kernels.glide` reads it."""
 
-    __slots__ = ("params", "_state", "_dt")
+    __slots__ = ("params", "_state")
 
     def __init__(self, params: GyroParams, noise: NoiseStream, state: np.ndarray) -> None:
         self.params = params
         self._state = state
-        self._dt = -1.0
         bias = params.bias_std_dps * noise.normal() if params.bias_dps is None else params.bias_dps
         state[layout.BIAS] = bias
         state[layout.GYRO_NOISE] = params.noise_dps
         state[layout.LSB_PER_DPS] = params.lsb_per_dps
         state[layout.BIAS_RATE] = params.bias_walk_dps
-
-    def prepare(self, dt: float) -> None:
-        """Steps of `dt` seconds from now on: how far the bias walks per step (per standard draw)."""
-        if dt != self._dt:
-            self._dt = dt
-            self._state[layout.BIAS_WALK] = self.params.bias_walk_dps * math.sqrt(dt)
 
     @property
     def bias_dps(self) -> float:

@@ -7,11 +7,13 @@
 
 - `step(dt, outputs=None)`: applies `outputs` (wheels, hatch servo, LCD) if given, then advances
   the body, the people, the sensors and the battery by `dt` (0 < dt <= `max_step_s`, 10 ms):
-  the people choose where to go (10 Hz), then `kernels.body.advance` moves everything in one
-  compiled call; the rangers and the camera sample at their own rates.
+  the people choose where to go (10 Hz), then `kernels.glide` moves everything in one compiled
+  call, the body's motion integrated exactly over the step and swept for contact; the rangers and
+  the camera sample at their own rates.
 - `advance_to(t, outputs=None)`: the same over one span of any length up to `MAX_SPAN_S` (event
-  stepping, `rdbot.run.lockstep`): the body's motion integrated exactly and swept for contact
-  (`kernels.glide`); `next_event_s` is when the rangers, the camera or the people are next due.
+  stepping, `rdbot.run.lockstep`): the same physics, only fewer calls; `next_event_s` is when the
+  rangers, the camera or the people are next due. The noise lives on a 5 ms grid from time 0
+  (`glide.SAMPLE_S`) whatever the steps, so a run stepped either way is the same motion.
 - `readings()`: the base's sensor sample now (`rdbot.base.hal.Readings`). Rangers and the
   battery gauge refresh at 20 Hz and hold their value between refreshes; the gyro is sampled
   every step.
@@ -52,7 +54,7 @@ SONAR_NAMES = ("left", "right", "front", "back")
 _BLANK_LCD = (" " * 16, " " * 16)
 MAX_SPAN_S = 0.25  # the longest span `advance_to` takes at once
 _SPAN_CELLS = math.ceil(MAX_SPAN_S / SAMPLE_S) + 1  # the most cells of the noise grid a span begins
-_DRAW_STEPS = 512  # steps of noise drawn at a time (the same draws, in the same order, as one by one)
+_DRAW_CELLS = 512  # cells of noise drawn at a time (the same draws, in the same order, as one by one)
 
 
 @dataclass(frozen=True, slots=True)
@@ -152,7 +154,6 @@ class World:
         self._crowd.populate(people, avoid=(x, y))
         self.collisions: list[Collision] = []
         self._speed = 0.0
-        self._dt = -1.0
         self.button = False
         self.dock = start if dock is None else dock
         self.plugged_in = False
@@ -160,8 +161,8 @@ class World:
         self.servo_deg = 0.0
         self.lcd = _BLANK_LCD
         draws, at = self._gyro_noise.reserve(2)
-        self._gyro_raw = body.gyro_reading(state, 0.0, 0.0, draws[at], draws[at + 1])
-        self._draws = np.zeros((0, layout.DRAWS))  # the coming steps' draws, one row a step
+        self._gyro_raw = body.gyro_reading(state, draws[at + 1])
+        self._draws = np.zeros((0, layout.DRAWS))  # the coming cells' draws, one row a cell of the grid
         self._draw_row = 0
         self._sonar_reach = radius + params.sonar.max_cm / 100.0  # from the robot's centre, m
         near = self._crowd.around(x, y, self._sonar_reach, 0.0)
@@ -174,6 +175,7 @@ class World:
         self._applied: Outputs | None = None
         self._scene = (floor.field.distances, floor.discs, floor.boxes)
         state[layout.CELL], state[layout.ACCEL] = floor.field.cell_m, params.crowd.accel_mps2
+        state[layout.STEP] = SAMPLE_S  # the people step once a cell of the noise grid
         body.track(state, floor.scene, self._crowd.walkers, x, y)
 
     def _pose(self) -> tuple[float, float, float]:
@@ -208,14 +210,11 @@ class World:
     # -- time ----------------------------------------------------------------------------------
 
     def step(self, dt: float, outputs: Outputs | None = None) -> None:
-        """Apply `outputs` if given, then advance everything by `dt` seconds (a fixed step)."""
+        """Apply `outputs` if given, then advance everything by `dt` seconds (a fixed step): the body's
+        motion over it integrated exactly and swept for contact (`kernels.glide`), as `advance_to`."""
         if not 0 < dt <= self.params.max_step_s:
             raise ValueError(f"dt must be in (0, {self.params.max_step_s}] s, got {dt!r}: use smaller steps")
-        if dt != self._dt:
-            self._dt = self._state[layout.STEP] = dt
-            self._wheels.prepare(dt)
-            self._gyro.prepare(dt)
-        self._advance(dt, self.now + dt, outputs, False)
+        self._advance(dt, self.now + dt, outputs)
 
     def advance_to(self, until: float, outputs: Outputs | None = None) -> None:
         """Apply `outputs` if given, then advance everything to the time `until`, in one span (event
@@ -224,8 +223,7 @@ class World:
         span = until - self.now
         if not 0 < span <= MAX_SPAN_S:
             raise ValueError(f"advance_to: the span must be in (0, {MAX_SPAN_S}] s, got {span!r}")
-        self._dt = -1.0  # the fixed step's coefficients are stale now
-        self._advance(span, until, outputs, True)
+        self._advance(span, until, outputs)
 
     @property
     def next_event_s(self) -> float:
@@ -236,7 +234,7 @@ class World:
             think = self.now + self.params.crowd.think_s
         return min(self._next_sonar, self._next_frame, think)
 
-    def _advance(self, dt: float, until: float, outputs: Outputs | None, exact: bool) -> None:
+    def _advance(self, dt: float, until: float, outputs: Outputs | None) -> None:
         if outputs is not None and outputs is not self._applied:
             self.apply(outputs)
             self._applied = outputs
@@ -247,15 +245,10 @@ class World:
         if self.plugged_in and not self.at_dock:
             self.unplug()  # driven out of the cable's reach: the plug comes out
         row = self._draw_row
-        if row + (_SPAN_CELLS if exact else 1) > len(self._draws):  # the rest, then fresh: the same draws
+        if row + _SPAN_CELLS > len(self._draws):  # the rest, then fresh: the same draws
             self._draws, row = np.vstack((self._draws[row:], self._next_draws())), 0
-        if exact:
-            contact, self._gyro_raw, self._speed, self._draw_row = glide(
-                state, self._draws, row, *self._scene, crowd.walkers, now, until)
-        else:
-            self._draw_row = row + 1
-            contact, self._gyro_raw, self._speed = body.advance(
-                state, self._draws, row, *self._scene, crowd.walkers)
+        contact, self._gyro_raw, self._speed, self._draw_row = glide(
+            state, self._draws, row, *self._scene, crowd.walkers, now, until)
         if contact >= 0:
             self.collisions.append(Collision(now, float(state[layout.X]), float(state[layout.Y]),
                                              _KINDS[contact]))
@@ -274,11 +267,11 @@ class World:
             self._detections += self._camera.see(floor, x, y, theta, near)
 
     def _next_draws(self) -> np.ndarray:
-        """The next _DRAW_STEPS steps' noise: each row the body's two draws, then the gyro's two."""
-        body, body_at = self._body_noise.reserve(2 * _DRAW_STEPS)
-        gyro, gyro_at = self._gyro_noise.reserve(2 * _DRAW_STEPS)
-        return np.hstack((body[body_at : body_at + 2 * _DRAW_STEPS].reshape(_DRAW_STEPS, 2),
-                          gyro[gyro_at : gyro_at + 2 * _DRAW_STEPS].reshape(_DRAW_STEPS, 2)))
+        """The next _DRAW_CELLS cells' noise: each row the body's two draws, then the gyro's two."""
+        body, body_at = self._body_noise.reserve(2 * _DRAW_CELLS)
+        gyro, gyro_at = self._gyro_noise.reserve(2 * _DRAW_CELLS)
+        return np.hstack((body[body_at : body_at + 2 * _DRAW_CELLS].reshape(_DRAW_CELLS, 2),
+                          gyro[gyro_at : gyro_at + 2 * _DRAW_CELLS].reshape(_DRAW_CELLS, 2)))
 
     def _move_servo(self, dt: float) -> None:
         reach = self.params.servo_dps * dt

@@ -20,7 +20,7 @@ than the gap could close in the time (the bilinear wall field changes at most �
 disc's distance at most 1 per metre of relative motion) and no shorter than `_LEAST_MOVE_M` (10 µm,
 so a body sliding along a wall does not creep), so nothing is stepped over. The first time the gap
 falls to `_TOUCH` (or below, by at most 10 µm) the body stops there and its wheels stall (as
-`body.advance` does on a touching step); a body already touching moves only away.
+`body.track` says of a touching point); a body already touching moves only away.
 """
 
 from __future__ import annotations
@@ -66,7 +66,6 @@ from rdbot.sim.kernels.layout import (
     SLIP_R_DRAW,
     SLIP_STD,
     SLIP_TIME,
-    STEP,
     THETA,
     TOUCHING,
     VX,
@@ -230,14 +229,14 @@ def glide(
     state: np.ndarray, draws: np.ndarray, row: int, field: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
     walkers: np.ndarray, now: float, until: float,
 ) -> tuple[int, int, float, int]:
-    """Advance everything from `now` to `until` (any span > 0). Returns what `body.advance` does (the
+    """Advance everything from `now` to `until` (any span > 0: a fixed step or an event span). Returns the
     kind of a contact that begins, else HELD or NO_CONTACT; the gyro's raw reading; the body's ground
-    speed) and the next unused row of `draws` (one a cell of the noise grid begun)."""
+    speed; and the next unused row of `draws` (one a cell of the noise grid begun). The people step
+    state[STEP] (SAMPLE_S) at each cell's end."""
     scene = (field, state[CELL], discs, boxes)
     theta0 = state[THETA]
     contact = NO_CONTACT
     offsets = 0.0  # the gyro's bias and noise, integrated over the span, ° (÷ span: the mean)
-    state[STEP] = SAMPLE_S  # the people's step
     t = now
     while t < until:
         if t >= state[GRID_NEXT] - _ON_GRID:

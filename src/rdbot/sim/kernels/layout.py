@@ -11,7 +11,7 @@ numba reads these module-level integers as compile-time constants, so `state[X]`
 - `walkers` (n, WALKER_COLUMNS): each person's disc, then their motion. Every kernel that takes
   `people` reads only the disc columns, so the walkers array is passed as it is.
 - the body `state` (STATE_SIZE,): the robot's pose, wheels, gyro and battery, and its figures.
-- `draws` (steps, DRAWS): each step's standard-normal draws.
+- `draws` (cells, DRAWS): each cell of the noise grid's standard-normal draws (`kernels.glide`).
 - `manner` (MANNER_SIZE,): how the crowd foresees the robot (`kernels.foresight`).
 - `echo` (ECHO_SIZE,): the rangers' figures (`kernels.rangers`).
 """
@@ -43,34 +43,31 @@ SLIP_L, SLIP_R = 5, 6  # fractional slip of each wheel (an Ornstein-Uhlenbeck pr
 DISTANCE = 7  # the true path length, m
 MIN_GAP = 8  # the smallest gap seen between the body and anything, m
 TOUCHING = 9  # 1.0 during a contact episode
-# What the motor drivers are told, per step of the current length (set by `robot.Wheels`):
+# What the motor drivers are told (set by `robot.Wheels`):
 LEFT_TARGET, RIGHT_TARGET = 10, 11  # the speeds the drive asks for, m/s, gains included
-LEFT_LAG, RIGHT_LAG = 12, 13  # the share of the gap to its target each wheel closes in a step
-SLIP_KEEP, SLIP_NOISE = 14, 15  # the slip's decay and noise per step
+LEFT_TAU, RIGHT_TAU = 12, 13  # each wheel's motor lag now (the braking lag while its brake is on), s
 # Gyro and battery:
-BIAS = 16  # the gyro's zero-rate offset, °/s
-BIAS_WALK = 17  # its random walk per step, °/s
-ENERGY = 18  # the battery's charge, Wh
-WATTS = 19  # the power drawn now, net of the charger, W
-# Figures that never change, or only with the step's length:
-WHEELBASE, RADIUS, RELEASE = 20, 21, 22  # m; RELEASE: the gap that ends a contact episode
-GYRO_NOISE, LSB_PER_DPS, CAPACITY = 23, 24, 25
-STEP = 26  # the step's length, s
-CELL = 27  # the floor's distance-field cell, m
-ACCEL = 28  # the walkers' bounded acceleration, m/s²
-# What event stepping (`kernels.glide`) integrates over spans of any length, in seconds, not per step:
-LEFT_TAU, RIGHT_TAU = 29, 30  # each wheel's motor lag now (the braking lag while its brake is on), s
-SLIP_TIME, SLIP_STD = 31, 32  # the slip's time constant, s, and its standard deviation
-BIAS_RATE = 33  # the gyro bias's random walk, °/s per √s
-GRID_NEXT = 34  # when the noise grid's current cell ends (and the people step), s
-GRID_NOISE = 35  # the gyro's bias and white noise in the current cell, °/s
-STATE_SIZE = 36
+BIAS = 14  # the gyro's zero-rate offset, °/s
+ENERGY = 15  # the battery's charge, Wh
+WATTS = 16  # the power drawn now, net of the charger, W
+# Figures that never change:
+WHEELBASE, RADIUS, RELEASE = 17, 18, 19  # m; RELEASE: the gap that ends a contact episode
+GYRO_NOISE, LSB_PER_DPS, CAPACITY = 20, 21, 22
+STEP = 23  # the people's step (the noise grid's cell, `glide.SAMPLE_S`), s
+CELL = 24  # the floor's distance-field cell, m
+ACCEL = 25  # the walkers' bounded acceleration, m/s²
+SLIP_TIME, SLIP_STD = 26, 27  # the slip's time constant, s, and its standard deviation
+BIAS_RATE = 28  # the gyro bias's random walk, °/s per √s
+# The noise grid (`kernels.glide`):
+GRID_NEXT = 29  # when the noise grid's current cell ends (and the people step), s
+GRID_NOISE = 30  # the gyro's bias and white noise in the current cell, °/s
+STATE_SIZE = 31
 
-# Columns of the per-step draws (one row a step): the body's stream, then the gyro's.
+# Columns of the noise grid's draws (one row a cell): the body's stream, then the gyro's.
 SLIP_L_DRAW, SLIP_R_DRAW, BIAS_DRAW, GYRO_DRAW = 0, 1, 2, 3
 DRAWS = 4
 
-# What `body.track` and `body.advance` say of contact, besides the kind of one that begins.
+# What `body.track` and `glide.glide` say of contact, besides the kind of one that begins.
 NO_CONTACT = -1  # the body is free
 HELD = -2  # it still touches what it touched before (no new contact episode)
 

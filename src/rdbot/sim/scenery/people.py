@@ -157,7 +157,7 @@ class Crowd:
     """Every person in the world: `think` chooses where each wants to go; `walkers` (one row a person,
     columns `kernels.layout.DISC_X`...: their disc, velocity, wanted velocity, how near each comes to
     the robot's centre, clearance known; views `velocities`, `wanted`) is the array
-    `kernels.body.advance` moves them in."""
+    `kernels.glide` moves them in."""
 
     def __init__(self, floor: Floor, params: CrowdParams, noise: NoiseStream, robot_radius_m: float) -> None:
         self.floor = floor
@@ -286,7 +286,7 @@ class Crowd:
 
     def think(self, now: float, robot: tuple[float, float, float, float]) -> None:
         """Everyone looks around and chooses the velocity they want, the robot at (x, y, θ) driving at v m/s
-        (< 0: back); due again at `next_think_s`. `kernels.body.advance` moves them toward it step by step."""
+        (< 0: back); due again at `next_think_s`. `kernels.glide` moves them toward it, a step a 5 ms cell."""
         self.next_think_s = now + self.params.think_s
         if not self._people:
             return
