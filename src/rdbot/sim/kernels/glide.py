@@ -1,18 +1,19 @@
-"""Event stepping's physics, compiled: the body over a span of any length, integrated exactly, and swept.
+"""The world's physics, compiled: the body over a fixed step or an event span of any length, integrated
+exactly, and swept (`World.step` and `World.advance_to` both call `glide`).
 
-Between two events the motor drivers' targets are constant, so each wheel's speed is a known
-exponential toward its target (`robot.Wheels`: the motor lag, or the braking lag while the brake
-is on), and with the slip held the heading is closed-form. The position is the integral of
-speed · (cos θ, sin θ) along it, taken by 5-point Gauss-Legendre quadrature: exact to rounding on
-a line or an arc (the wheels at their targets), and within 1e-12 m over 0.1 s while they are
+Over a step or between two events the motor drivers' targets are constant, so each wheel's speed
+is a known exponential toward its target (`robot.Wheels`: the motor lag, or the braking lag while
+the brake is on), and with the slip held the heading is closed-form. The position is the integral
+of speed · (cos θ, sin θ) along it, taken by 5-point Gauss-Legendre quadrature: exact to rounding
+on a line or an arc (the wheels at their targets), and within 1e-12 m over 0.1 s while they are
 still closing on them.
 
-The noise and the people live on a grid of `SAMPLE_S` cells from time 0, the fixed step's: each cell
-takes the draws the fixed step of that time takes (the slip's Ornstein-Uhlenbeck update, the gyro
-bias's walk and its white noise, from the same rows of the same streams), and the people take their
-step at each cell's end. So an event-stepped run and a fixed-step one see the same noise. A span is
-cut where cells begin (the slip changes there); the gyro reads the span's mean turn rate plus the
-mean of its cells' bias and noise, what the fixed step's readings add up to over the same time.
+The noise and the people live on a grid of `SAMPLE_S` cells from time 0, whatever the steps: each
+cell takes its draws (the slip's Ornstein-Uhlenbeck update, the gyro bias's walk and its white
+noise) from the next row of the same streams, and the people take their step at each cell's end.
+So an event-stepped run and a fixed-step one see the same noise. A step or a span is cut where
+cells begin (the slip changes there); the gyro reads its mean turn rate plus the mean of its
+cells' bias and noise, rounded to a whole LSB.
 
 Contact is found by sweeping the robot's disc along each piece of the path against the scene and
 the people (each extrapolated along their velocity): conservative advancement, each move no longer
