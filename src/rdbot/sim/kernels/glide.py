@@ -1,18 +1,19 @@
-"""Event stepping's physics, compiled: the body over a span of any length, integrated exactly, and swept.
+"""The world's physics, compiled: the body over a fixed step or an event span of any length, integrated
+exactly, and swept (`World.step` and `World.advance_to` both call `glide`).
 
-Between two events the motor drivers' targets are constant, so each wheel's speed is a known
-exponential toward its target (`robot.Wheels`: the motor lag, or the braking lag while the brake
-is on), and with the slip held the heading is closed-form. The position is the integral of
-speed · (cos θ, sin θ) along it, taken by 5-point Gauss-Legendre quadrature: exact to rounding on
-a line or an arc (the wheels at their targets), and within 1e-12 m over 0.1 s while they are
+Over a step or between two events the motor drivers' targets are constant, so each wheel's speed
+is a known exponential toward its target (`robot.Wheels`: the motor lag, or the braking lag while
+the brake is on), and with the slip held the heading is closed-form. The position is the integral
+of speed · (cos θ, sin θ) along it, taken by 5-point Gauss-Legendre quadrature: exact to rounding
+on a line or an arc (the wheels at their targets), and within 1e-12 m over 0.1 s while they are
 still closing on them.
 
-The noise and the people live on a grid of `SAMPLE_S` cells from time 0, the fixed step's: each cell
-takes the draws the fixed step of that time takes (the slip's Ornstein-Uhlenbeck update, the gyro
-bias's walk and its white noise, from the same rows of the same streams), and the people take their
-step at each cell's end. So an event-stepped run and a fixed-step one see the same noise. A span is
-cut where cells begin (the slip changes there); the gyro reads the span's mean turn rate plus the
-mean of its cells' bias and noise, what the fixed step's readings add up to over the same time.
+The noise and the people live on a grid of `SAMPLE_S` cells from time 0, whatever the steps: each
+cell takes its draws (the slip's Ornstein-Uhlenbeck update, the gyro bias's walk and its white
+noise) from the next row of the same streams, and the people take their step at each cell's end.
+So an event-stepped run and a fixed-step one see the same noise. A step or a span is cut where
+cells begin (the slip changes there); the gyro reads its mean turn rate plus the mean of its
+cells' bias and noise, rounded to a whole LSB.
 
 Contact is found by sweeping the robot's disc along each piece of the path against the scene and
 the people (each extrapolated along their velocity): conservative advancement, each move no longer
@@ -20,7 +21,7 @@ than the gap could close in the time (the bilinear wall field changes at most �
 disc's distance at most 1 per metre of relative motion) and no shorter than `_LEAST_MOVE_M` (10 µm,
 so a body sliding along a wall does not creep), so nothing is stepped over. The first time the gap
 falls to `_TOUCH` (or below, by at most 10 µm) the body stops there and its wheels stall (as
-`body.advance` does on a touching step); a body already touching moves only away.
+`body.track` says of a touching point); a body already touching moves only away.
 """
 
 from __future__ import annotations
@@ -66,7 +67,6 @@ from rdbot.sim.kernels.layout import (
     SLIP_R_DRAW,
     SLIP_STD,
     SLIP_TIME,
-    STEP,
     THETA,
     TOUCHING,
     VX,
@@ -230,14 +230,14 @@ def glide(
     state: np.ndarray, draws: np.ndarray, row: int, field: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
     walkers: np.ndarray, now: float, until: float,
 ) -> tuple[int, int, float, int]:
-    """Advance everything from `now` to `until` (any span > 0). Returns what `body.advance` does (the
+    """Advance everything from `now` to `until` (any span > 0: a fixed step or an event span). Returns the
     kind of a contact that begins, else HELD or NO_CONTACT; the gyro's raw reading; the body's ground
-    speed) and the next unused row of `draws` (one a cell of the noise grid begun)."""
+    speed; and the next unused row of `draws` (one a cell of the noise grid begun). The people step
+    state[STEP] (SAMPLE_S) at each cell's end."""
     scene = (field, state[CELL], discs, boxes)
     theta0 = state[THETA]
     contact = NO_CONTACT
     offsets = 0.0  # the gyro's bias and noise, integrated over the span, ° (÷ span: the mean)
-    state[STEP] = SAMPLE_S  # the people's step
     t = now
     while t < until:
         if t >= state[GRID_NEXT] - _ON_GRID:
