@@ -42,6 +42,7 @@ the yaw, the odometry and the centering law; the time is taken in whole microsec
 from __future__ import annotations
 
 import enum
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from rdbot.base.centering import CenteringRule, WallCentering
@@ -216,9 +217,16 @@ class BaseController:
 
     # -- the loop ----------------------------------------------------------------------------------
 
-    def tick(self, now: float, received: bytes, readings: Readings) -> Outputs:
+    def tick(
+        self, now: float, received: bytes, readings: Readings, gyro_samples: Sequence[Sequence[float]] = (),
+    ) -> Outputs:
         """Advance to `now` (seconds, monotonic) with the bytes received since the last tick and a sensor
-        sample; returns what to send and how to drive the actuators until the next tick."""
+        sample; returns what to send and how to drive the actuators until the next tick.
+
+        `gyro_samples`, if given, are the gyro's readings since the last tick, oldest first, as
+        (end time s, raw), the last ending at `now` (an IMU's FIFO; the event-stepped simulator's
+        `World.gyro_samples`): each is integrated over its own time, in place of
+        `readings.gyro_z_raw` over the whole interval."""
         now_us = round(now * 1_000_000)  # every comparison of times is exact, in whole µs
         if self._t0_us is None:
             self._t_last = now
@@ -226,7 +234,14 @@ class BaseController:
         if now < self._t_last:
             raise ValueError(f"tick time went backwards: {now} s after {self._t_last} s; pass monotonic time")
         self._t_last = now
-        self._integrate(now_us - self._t_last_us, readings.gyro_z_raw)
+        if gyro_samples:
+            last_us = self._t_last_us
+            for end_s, raw in gyro_samples:
+                end_us = round(end_s * 1_000_000)
+                self._integrate(end_us - last_us, int(raw))
+                last_us = end_us
+        else:
+            self._integrate(now_us - self._t_last_us, readings.gyro_z_raw)
         self._t_last_us = now_us
 
         maximum = self._maximum

@@ -241,7 +241,7 @@ class Simulation:
         """The base ticks now, then the world goes on, in one span, to the next moment anything happens."""
         base, world, link, now = self.base, self.world, self.base_link, self.now
         assert isinstance(base, BaseController)  # `events`
-        outputs = base.tick(now, link.read(), world.readings())
+        outputs = base.tick(now, link.read(), world.readings(), world.gyro_samples)
         if outputs.tx:
             link.write(outputs.tx)
         agenda = self._agenda.next_s if self._agenda is not None else math.inf

@@ -164,6 +164,8 @@ class World:
         self._gyro_raw = body.gyro_reading(state, draws[at + 1])
         self._draws = np.zeros((0, layout.DRAWS))  # the coming cells' draws, one row a cell of the grid
         self._draw_row = 0
+        self._samples = np.zeros((_SPAN_CELLS + 2, 2))  # the last step's gyro samples: (end s, raw)
+        self._pieces = 0  # how many of them there are
         self._sonar_reach = radius + params.sonar.max_cm / 100.0  # from the robot's centre, m
         near = self._crowd.around(x, y, self._sonar_reach, 0.0)
         self._ranges = self._sonars.sample(floor, *self._pose(), near)
@@ -247,8 +249,8 @@ class World:
         row = self._draw_row
         if row + _SPAN_CELLS > len(self._draws):  # the rest, then fresh: the same draws
             self._draws, row = np.vstack((self._draws[row:], self._next_draws())), 0
-        contact, self._gyro_raw, self._speed, self._draw_row = glide(
-            state, self._draws, row, *self._scene, crowd.walkers, now, until)
+        contact, self._gyro_raw, self._speed, self._draw_row, self._pieces = glide(
+            state, self._draws, row, *self._scene, crowd.walkers, now, until, self._samples)
         if contact >= 0:
             self.collisions.append(Collision(now, float(state[layout.X]), float(state[layout.Y]),
                                              _KINDS[contact]))
@@ -294,8 +296,15 @@ class World:
 
     @property
     def gyro_raw(self) -> int:
-        """The gyro Z's latest raw reading."""
+        """The gyro Z's raw reading over the last step or span."""
         return self._gyro_raw
+
+    @property
+    def gyro_samples(self) -> list[list[float]]:
+        """The gyro Z's readings over the last step or span, one per piece of it on the noise grid, oldest
+        first, each as [end time s, raw]: what the MPU6050's FIFO holds (`BaseController.tick` takes
+        them, so a base ticked once a span integrates what one ticked every 5 ms does)."""
+        return self._samples[: self._pieces].tolist()
 
     @property
     def gyro_bias_dps(self) -> float:

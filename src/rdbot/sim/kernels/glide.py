@@ -13,7 +13,9 @@ cell takes its draws (the slip's Ornstein-Uhlenbeck update, the gyro bias's walk
 noise) from the next row of the same streams, and the people take their step at each cell's end.
 So an event-stepped run and a fixed-step one see the same noise. A step or a span is cut where
 cells begin (the slip changes there); the gyro reads its mean turn rate plus the mean of its
-cells' bias and noise, rounded to a whole LSB.
+cells' bias and noise, rounded to a whole LSB, and each piece's own reading the same way: the
+samples the MPU6050 takes over the span, which a base ticking once a span integrates one by one
+(so its yaw is the one a base ticking every cell gets, to the bit).
 
 Contact is found by sweeping the robot's disc along each piece of the path against the scene and
 the people (each extrapolated along their velocity): conservative advancement, each move no longer
@@ -228,18 +230,23 @@ def _segment(state: np.ndarray, span: float, scene: tuple, walkers: np.ndarray, 
 @numba.njit(cache=True)
 def glide(
     state: np.ndarray, draws: np.ndarray, row: int, field: np.ndarray, discs: np.ndarray, boxes: np.ndarray,
-    walkers: np.ndarray, now: float, until: float,
-) -> tuple[int, int, float, int]:
+    walkers: np.ndarray, now: float, until: float, samples: np.ndarray,
+) -> tuple[int, int, float, int, int]:
     """Advance everything from `now` to `until` (any span > 0: a fixed step or an event span). Returns the
-    kind of a contact that begins, else HELD or NO_CONTACT; the gyro's raw reading; the body's ground
-    speed; and the next unused row of `draws` (one a cell of the noise grid begun). The people step
+    kind of a contact that begins, else HELD or NO_CONTACT; the gyro's raw reading over the span; the
+    body's ground speed; the next unused row of `draws` (one a cell of the noise grid begun); and how
+    many rows of `samples` it filled: the gyro's reading over each piece of the span (cut where cells
+    begin), as (end time, raw), what the MPU6050's FIFO holds of the span. The people step
     state[STEP] (SAMPLE_S) at each cell's end."""
     scene = (field, state[CELL], discs, boxes)
     theta0 = state[THETA]
     contact = NO_CONTACT
     offsets = 0.0  # the gyro's bias and noise, integrated over the span, ° (÷ span: the mean)
+    lsb = state[LSB_PER_DPS]
+    pieces = 0
     t = now
     while t < until:
+        before = state[THETA]
         if t >= state[GRID_NEXT] - _ON_GRID:
             _begin_cell(state, draws[row])
             row += 1
@@ -250,13 +257,20 @@ def glide(
         kind = _segment(state, end - t, scene, walkers, max(ago, 0.0))
         if kind >= 0 and contact < 0 or kind == HELD and contact == NO_CONTACT:
             contact = kind
-        offsets += state[GRID_NOISE] * (end - t)
+        piece = end - t
+        offset = state[GRID_NOISE] * piece
+        offsets += offset
+        if pieces < samples.shape[0]:  # each piece's reading as the span's own over one piece reads
+            dps = math.degrees(state[THETA] - before) / piece + offset / piece
+            samples[pieces, 0] = end
+            samples[pieces, 1] = min(INT16_MAX, max(INT16_MIN, round(dps * lsb)))
+            pieces += 1
         t = end
         if t >= state[GRID_NEXT] - _ON_GRID and walkers.shape[0]:
             walk(walkers, scene, state)  # the cell ends: the people take their step
     span = until - now
     dps = math.degrees(state[THETA] - theta0) / span + offsets / span
-    raw = min(INT16_MAX, max(INT16_MIN, round(dps * state[LSB_PER_DPS])))
+    raw = min(INT16_MAX, max(INT16_MIN, round(dps * lsb)))
     state[ENERGY] = min(state[CAPACITY], max(0.0, state[ENERGY] - state[WATTS] * span / 3600.0))
     speed, _ = _at(_motion(state), 0.0)
-    return contact, raw, speed, row
+    return contact, raw, speed, row, pieces
