@@ -70,3 +70,24 @@ def test_calibration_length_is_configurable(make_rig):
     rig = make_rig(BaseConfig(calibration_samples=20))
     rig.run(20)
     assert rig.controller.calibrated
+
+
+def test_a_tick_given_the_gyro_s_samples_integrates_each_as_a_tick_per_sample_would(make_rig):
+    """The event-stepped simulator ticks the base once a span and hands it the span's 5 ms gyro
+    samples (an IMU's FIFO): its yaw must be the one a base ticking every 5 ms gets, dead band and all,
+    where one reading held over the span (their rounded mean) comes out differently."""
+    rates = np.random.default_rng(9).normal(BIAS + 131, 131, 40).round().astype(int)  # about 1 °/s
+    every, fifo, held = (calibrate_with_bias(make_rig) for _ in range(3))
+    start = every.ms
+    for raw in rates:
+        every.set(gyro_z_raw=int(raw))
+        every.run(5)
+    samples = [((start + 5 * (i + 1)) / 1000, int(raw)) for i, raw in enumerate(rates)]
+    for rig in (fifo, held):
+        rig.ms = start + 5 * len(rates)
+        rig.set(gyro_z_raw=round(rates.mean()))
+    fifo.controller.tick(fifo.now, b"", fifo.readings, samples)
+    held.tick()
+    assert every.controller.yaw_deg != 0
+    assert fifo.controller.yaw_deg == every.controller.yaw_deg
+    assert held.controller.yaw_deg != every.controller.yaw_deg
