@@ -249,15 +249,33 @@ def _taught() -> Localiser:
     return loc
 
 
-def test_one_noisy_sighting_moves_a_scale_several_drives_have_taught_by_little():
-    # Issue 12: a sighting 13 cm short after 6 m taught the scale 1.3 % wrong in one go (0.6 of the
-    # 2.2 % it showed); 30 m without a marker then made that 0.4 m. Weighed against four drives, it
-    # moves the scale by a fraction of that.
+def _noisy_pass(good_sightings: int) -> float:
+    """After four taught drives, 6 m more (reported exactly) to a first sighting 13 cm short, then
+    `good_sightings` true ones as the robot passes the marker, then 2 m on: the scale taught."""
     loc = _taught()
     for _ in range(60):
         feed(loc, 0, 10, 10.0)
     loc.recalibrate(Detection(7, 1.0 - 0.13, 0.0, 0.0), REGISTRY, 10.0)
-    assert 1.0 < loc.odometry_scale < 1.004
+    for sighting in range(good_sightings):
+        loc.recalibrate(Detection(7, 1.0, 0.0, 0.0), REGISTRY, 10.25 + 0.25 * sighting)
+    for _ in range(20):  # the pass is over once the robot is 1.5 m past its last fix
+        feed(loc, 0, -10, 13.0)
+    return loc.odometry_scale
+
+
+def test_one_noisy_sighting_moves_a_scale_several_drives_have_taught_by_little():
+    # Issue 12: a sighting 13 cm short after 6 m taught the scale 1.3 % wrong in one go (0.6 of the
+    # 2.2 % it showed); 30 m without a marker then made that 0.4 m. Weighed against four drives, it
+    # moves the scale by a fraction of that.
+    assert 1.0 < _noisy_pass(0) < 1.004
+
+
+def test_a_drive_is_judged_by_where_its_pass_of_sightings_settles_not_by_its_first_sighting():
+    # Issue 17: a pass's first sightings are far (2-2.5 m) and some 10 cm off; seed 5150's taught the
+    # scale 0.997 where the wheels had 1.015, and 20-35 m without a marker then ended 0.36-0.7 m short.
+    # The sightings that follow as the robot passes the marker settle the estimate, and judge the drive.
+    alone, passed = _noisy_pass(0), _noisy_pass(8)
+    assert abs(passed - 1.0) < (alone - 1.0) / 3
 
 
 def test_a_lesson_far_off_what_the_drives_taught_is_not_taught():

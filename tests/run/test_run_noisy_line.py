@@ -29,15 +29,8 @@ MIXES = {
     "finding": ("flip=0.002", "drop=0.02", "drop=0.02,flip=0.002,cut=60+5"),
     "standard": ("drop=0.02,flip=0.002,cut=60+5",),
 }
-# Since the fixed step integrates exactly (issue 17) the finding's seed drives another way, and under
-# these two mixes the brain loses its place for a while: mean error 0.086 and 0.139 m, max 0.59 and
-# 0.86 m, against 0.045 and 0.353 m clean (event stepping, the same physics: 0.042 and 0.045 m against
-# 0.058 clean). A localisation weakness to find, not a tolerance to widen: strict, so it shows when fixed.
-ASTRAY = pytest.mark.xfail(strict=True, raises=AssertionError,
-                           reason="seed 5150 loses its place under this mix since the fixed step is exact")
 CASES = [
-    pytest.param(name, mix, id=f"{name}-{mix}",
-                 marks=ASTRAY if (name, mix) in {("finding", "flip=0.002"), ("finding", "drop=0.02")} else ())
+    pytest.param(name, mix, id=f"{name}-{mix}")
     for name, mixes in MIXES.items() for mix in mixes
 ]
 

@@ -15,6 +15,7 @@ from rdbot.locate.markers import (
     sighted_heading,
     sighted_position,
 )
+from rdbot.locate.scale import Leg, OdometryScale
 
 _NO_COAST = (0.0, 0.0, 0.0)  # no provisional drive (`Localiser.coast`): dx, dy, metres
 
@@ -35,7 +36,8 @@ class LocaliserConfig:
     scale_sigma_floor: float = 0.002  # the scale's sigma never falls below this: it goes on learning
     slip_m_per_sqrt_m: float = 0.01  # wheel slip: a drive's distance is off by this times sqrt(metres)
     scale_gate: float = 3.0  # a lesson this many sigmas from the scale is an outlier, not taught
-    scale_min_travel_m: float = 4.0  # a fix teaches the scale only after this much driving
+    scale_min_travel_m: float = 3.0  # a fix teaches the scale only after this much driving
+    scale_pass_m: float = 1.5  # a drive is judged by its end's pass of fixes, over this far past the last
     scale_bounds: tuple[float, float] = (0.85, 1.15)
     # A restarted brain resumes from the last saved estimate; the robot may have moved meanwhile.
     restart_position_m: float = 0.5
@@ -142,9 +144,9 @@ class Localiser:
         self._turned_since_fix = 0.0
         self._fix_time = now
         self._now = 0.0 if now is None else now
-        self._scale = 1.0
-        self._scale_var = self._config.scale_sigma**2
+        self._scale = OdometryScale(self._config)
         self._driven = (0.0, 0.0)  # the odometry's displacement since the last fix, metres
+        self._fixed_at = (self._pose.x, self._pose.y)  # the estimate the last fix left
         self._bias = 0.0  # the gyro's residual bias while the base turns, radians per second
         self._packet_at: float | None = None  # the last telemetry packet's time
         self._moved_at: float | None = None  # when the IMU reading last changed
@@ -183,7 +185,7 @@ class Localiser:
     @property
     def odometry_scale(self) -> float:
         """True metres per metre the base reports, learnt from marker fixes (1.0 until then)."""
-        return self._scale
+        return self._scale.scale
 
     @property
     def gyro_bias_dps(self) -> float:
@@ -212,7 +214,7 @@ class Localiser:
         """
         c = self._config
         position_allowance, heading_allowance = self._allowance
-        distance = 0.0 if distance_m is None else distance_m * self._scale
+        distance = 0.0 if distance_m is None else distance_m * self._scale.scale
         mid = self._pose.theta + turn / 2.0
         self._pose = Pose(
             self._pose.x + distance * math.cos(mid),
@@ -224,6 +226,7 @@ class Localiser:
             self._sigma_fix_m += c.position_per_m * abs(distance) + _READING_M - position_allowance
             position_allowance = 0.0
         self._allowance = (position_allowance, 0.0)
+        self._fixed_at = (self._pose.x, self._pose.y)  # what the base did unseen is no drive to learn from
         return self._pose
 
     def saved(self) -> SavedPose:
@@ -244,13 +247,15 @@ class Localiser:
             self._turning_s += turning_s
             turn -= self._bias * turning_s
         if guessed_m:
-            self._guessed_m += abs(guessed_m) * self._scale
-        distance = distance_m * self._scale
+            self._guessed_m += abs(guessed_m) * self._scale.scale
+        distance = distance_m * self._scale.scale
         pose = self._pose
         mid = pose.theta + turn / 2.0
         dx, dy = distance * math.cos(mid), distance * math.sin(mid)
         self._pose = pose = Pose(pose.x + dx, pose.y + dy, wrap_angle(pose.theta + turn))
         self._since_fix_m += abs(distance)
+        if self._scale.judging and self._since_fix_m > self._config.scale_pass_m:
+            self._scale.end_pass()
         ex, ey = self._driven
         self._driven = (ex + dx, ey + dy)
         self._turned_since_fix += abs(turn)
@@ -268,7 +273,7 @@ class Localiser:
         brings the lost distance), a marker fix keeps the pose it sets.
         """
         self._uncoast()
-        distance = distance_m * self._scale
+        distance = distance_m * self._scale.scale
         p = self._pose
         dx, dy = distance * math.cos(p.theta), distance * math.sin(p.theta)
         self._pose = Pose(p.x + dx, p.y + dy, p.theta)
@@ -318,6 +323,7 @@ class Localiser:
         c = self._config
         if detection.range_m is None:
             self._pose = marker.pose
+            self._scale.fixed(self._leg(), (*self._fixed_at, self._sigma_fix_m), None)
             self._fix(c.id_only_position_m, c.id_only_heading, when)
             return Recalibration(detection.marker_id, RecalKind.ID_ONLY, before, self._pose)
         prior = self.uncertainty
@@ -330,9 +336,10 @@ class Localiser:
             self._learn_bias(wrap_angle(theta - before.theta))
         x, y = sighted_position(detection, marker, theta)
         gain = _gain(prior.position_m, c.measured_position_m + detection.range_m * sigma_heading)
-        self._pose = Pose(before.x + gain * (x - before.x), before.y + gain * (y - before.y), theta)
-        self._learn_scale(x - before.x, y - before.y)
-        self._fix(prior.position_m * math.sqrt(1.0 - gain), sigma_heading, when)
+        self._pose = after = Pose(before.x + gain * (x - before.x), before.y + gain * (y - before.y), theta)
+        sigma = prior.position_m * math.sqrt(1.0 - gain)
+        self._scale.fixed(self._leg(), (*self._fixed_at, self._sigma_fix_m), (after.x, after.y, sigma))
+        self._fix(sigma, sigma_heading, when)
         return Recalibration(detection.marker_id, RecalKind.RANGE_BEARING, before, self._pose)
 
     def _turning(self, turn: float, now: float) -> float:
@@ -365,44 +372,18 @@ class Localiser:
         self._turning_s = 0.0
         self._corrected = 0.0
 
-    def _learn_scale(self, dx: float, dy: float) -> None:
-        """A measured fix's along-track error after a straight drive is a lesson for the scale.
-
-        Only after a mostly straight drive (the displacement at least 80 % of the distance driven): a
-        fix ahead of the estimate along that drive means the base under-reports its distance. The
-        lesson, the scale that drive shows, is weighed against the scale learnt so far by their
-        variances (a scalar Kalman update): its error is that of the estimate where the drive began
-        (the last fix's sigma), the sighting's range (`measured_position_m`: the drive runs toward
-        the marker), the wheels' slip, any guessed distance, and the heading's error over the part
-        of the drive that was not straight, all over the drive's length. So one far, noisy sighting
-        after a short drive moves a scale several drives have taught by little, and a lesson further
-        off than `scale_gate` sigmas (a bump, a wrong wall match) is not taught at all.
-        """
-        c = self._config
-        travelled = self._since_fix_m
+    def _leg(self) -> Leg:
+        """The odometry since the last fix, for the scale's lessons (`rdbot.locate.scale`)."""
         ex, ey = self._driven
-        straight = math.hypot(ex, ey)
-        if travelled < c.scale_min_travel_m or straight < 0.8 * travelled:
-            return
-        along = (dx * ex + dy * ey) / straight
-        lesson = self._scale * (1.0 + along / straight)
-        noise_m = math.hypot(
-            self._sigma_fix_m, c.measured_position_m, c.slip_m_per_sqrt_m * math.sqrt(travelled),
-            self._guessed_m, self.uncertainty.heading * (travelled - straight),
-        )
-        lesson_var = (self._scale * noise_m / straight) ** 2
-        innovation = lesson - self._scale
-        if innovation**2 > c.scale_gate**2 * (self._scale_var + lesson_var):
-            return
-        gain = self._scale_var / (self._scale_var + lesson_var)
-        low, high = c.scale_bounds
-        self._scale = max(low, min(high, self._scale + gain * innovation))
-        self._scale_var = max(c.scale_sigma_floor**2, (1.0 - gain) * self._scale_var)
+        travelled = self._since_fix_m
+        bent = travelled - math.hypot(ex, ey)  # the part of the leg that was not straight
+        return Leg(ex, ey, travelled, self._guessed_m, self.uncertainty.heading * bent)
 
     def _fix(self, position_m: float, heading: float, now: float) -> None:
         self._confirmed = True
         self._allowance = (0.0, 0.0)  # the sigmas are the fix's: no restart allowance left in them
         self._driven = (0.0, 0.0)
+        self._fixed_at = (self._pose.x, self._pose.y)
         self._sigma_fix_m = position_m
         self._sigma_fix_heading = heading
         self._since_fix_m = 0.0
