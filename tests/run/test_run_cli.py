@@ -145,7 +145,7 @@ def test_a_pin_is_set_for_a_room_typed_in_any_case_with_the_site_given(capsys, t
 
 def test_a_scenario_cut_short_tells_unfinished_orders_apart_with_their_rooms(capsys, tmp_path: Path):
     out = tmp_path / "summary.json"
-    status = main(["scenario", "run", "--orders", "f032, F-024", "--max-sim-s", "150", "--json", str(out)])
+    status = main(["scenario", "run", "--orders", "f032, F-024", "--max-sim-s", "200", "--json", str(out)])
     shown = capsys.readouterr().out
     result = json.loads(out.read_text())
     assert status == 1
