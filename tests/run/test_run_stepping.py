@@ -1,16 +1,17 @@
-"""Event stepping against the fixed step, its reference: the same scenarios, the same outcomes.
+"""Event stepping against the fixed step, its reference: the same scenarios, the same outcomes (issue 17).
 
-Both modes draw the same noise (the body's, the gyro's, the rangers', the camera's, the people's,
-on the fixed step's 5 ms grid), and event stepping meets every event at the fixed step's tick at
-or after it, so the two runs begin the same to the bit. They part where the fixed step's own
-integration error (the step's end speed held over it) moves a wheel's PWM one step apart, after
-which the brain's plans differ a little: the checks are what must not differ. (The issue's "final
-poses within 2 cm, localisation error within 10 %" is tighter than the fixed step agrees with
-itself: 5 ms against 4 ms steps, seed 3 to F-030, end 11 cm apart.)
+Both modes integrate the body's motion exactly (`kernels.glide`: a fixed step is a 5 ms span), draw
+the same noise on the same 5 ms grid, meet every event at the fixed step's tick at or after it, and
+give the base the same gyro samples (a span hands it one per 5 ms cell, `World.gyro_samples`, which
+it integrates one by one as a base ticking every 5 ms does). So the two runs of a shipped scenario
+are the same run. The issue's checks, on every run of the shipped `standard` suite: the same
+deliveries in the same order, no collision in one that the other lacks, final poses within 2 cm,
+the localisation error's mean and max within 10 %.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from pathlib import Path
@@ -18,48 +19,47 @@ from pathlib import Path
 import pytest
 
 from rdbot.cli import main
-from rdbot.protocol import LinkFaults
+from rdbot.record.suite import load_suite, sim_options
 from rdbot.run import scenario
 from rdbot.run.lockstep import SimOptions
-from rdbot.sites import demo_site
+from rdbot.sites import demo_site, resolve_site
 
 SITE = demo_site()
-HOME = SITE.markers[SITE.kitchen_marker].pose
-CASES = {
-    "F-030": {"seed": 3, "orders": ("F-030",)},
-    "F-024": {"seed": 3, "orders": ("F-024",)},
-    "F-028": {"seed": 3, "orders": ("F-028",)},
-    "people": {"seed": 7, "people": 6, "orders": ("F-032", "F-024")},
-    "faults": {"seed": 5, "orders": ("F-032",), "faults": LinkFaults(drop_rate=0.002, flip_rate=0.0005)},
-}
+STANDARD = {entry.name: entry for entry in load_suite("standard").runs}
 
 
-def _run(tmp_path: Path, stepping: str, options: dict) -> tuple[dict, tuple[float, float]]:
-    sim = scenario.simulation(SITE, tmp_path / stepping, SimOptions(stepping=stepping, **options))
+def _run(folder: Path, stepping: str, name: str) -> tuple[dict, tuple[float, float]]:
+    entry = STANDARD[name]
+    site = resolve_site(entry.site)
+    options = dataclasses.replace(sim_options(site, entry), stepping=stepping)
+    sim = scenario.simulation(site, folder / stepping, options)
     assert sim.events == (stepping == "event")
-    result = scenario.run(sim)
+    result = scenario.run(sim, max_sim_s=entry.max_sim_s)
     truth = sim.world.truth
     sim.close()
     return result, (truth.x, truth.y)
 
 
-@pytest.mark.parametrize("case", list(CASES))
-def test_event_and_fixed_stepping_agree_on_a_shipped_scenario(tmp_path, case):
-    (fixed, fixed_at), (event, event_at) = (_run(tmp_path, mode, CASES[case]) for mode in ("fixed", "event"))
+def _assert_within_10_percent(event: dict, fixed: dict, key: str) -> None:
+    assert abs(event[key] - fixed[key]) <= 0.1 * fixed[key], (key, event[key], fixed[key])
+
+
+@pytest.mark.parametrize("name", list(STANDARD))
+def test_event_and_fixed_stepping_agree_on_every_shipped_scenario(tmp_path, name):
+    (fixed, fixed_at), (event, event_at) = (_run(tmp_path, mode, name) for mode in ("fixed", "event"))
     outcome = [(d["room"], d["status"]) for d in fixed["deliveries"]]
     assert outcome == [(d["room"], d["status"]) for d in event["deliveries"]], "the same deliveries, in order"
-    assert all(status == "delivered" for _, status in outcome)
+    assert outcome and all(status == "delivered" for _, status in outcome)
     assert event["collision_log"] == fixed["collision_log"] == [], "no collision in either"
-    assert event["final_state"] == fixed["final_state"] == "MISSION_IDLE"
-    for x, y in (fixed_at, event_at):
-        assert math.hypot(x - HOME.x, y - HOME.y) < 1.0, "both back home"
-    assert math.dist(fixed_at, event_at) < 0.3, (fixed_at, event_at)
-    assert abs(event["distance_m"] - fixed["distance_m"]) < 0.05 * fixed["distance_m"] + 1.0
-    for key in ("loc_error_mean_m", "loc_error_max_m"):
-        assert event[key] < 0.1 + 2 * fixed[key] and fixed[key] < 0.1 + 2 * event[key], key
+    assert math.dist(fixed_at, event_at) < 0.02, (fixed_at, event_at)
+    _assert_within_10_percent(event, fixed, "loc_error_mean_m")
+    _assert_within_10_percent(event, fixed, "loc_error_max_m")
 
 
-def test_the_two_runs_are_the_same_until_the_robot_first_moves(tmp_path):
+def test_the_two_runs_drive_the_same_to_rounding(tmp_path):
+    """Both integrate the same motion with the same noise at the same ticks, so the first metre of a
+    delivery is the same: the same commands at the same times, the same wheels and ranges, the
+    true pose to rounding."""
     sims = [scenario.simulation(SITE, tmp_path / mode, SimOptions(stepping=mode, seed=3, orders=("F-030",)))
             for mode in ("fixed", "event")]
     seen: list[list[tuple]] = [[], []]
@@ -71,15 +71,15 @@ def test_the_two_runs_are_the_same_until_the_robot_first_moves(tmp_path):
             write(data)
 
         sim.brain_link.write = tapped
-        assert sim.run_for(60.0, until=lambda sim=sim: sim.world.distance_m > 0.0)
     fixed, event = sims
-    assert seen[0] == seen[1], "the brain sent the same commands at the same times"
+    assert event.run_for(120.0, until=lambda: event.world.distance_m > 1.0)
+    assert fixed.run_for(120.0, until=lambda: fixed.now >= event.now)
     assert fixed.now == event.now, "the same tick"
-    assert fixed.base.yaw_deg == event.base.yaw_deg and fixed.base.wheels_pwm == event.base.wheels_pwm
+    assert seen[0] == seen[1] and len(seen[0]) > 10, "the brain sent the same commands at the same times"
+    assert fixed.base.wheels_pwm == event.base.wheels_pwm != (0, 0)
     assert fixed.world.ranges_cm == event.world.ranges_cm
     one, other = fixed.world.truth, event.world.truth
-    moved = math.hypot(one.x - other.x, one.y - other.y)
-    assert 0 < moved < 1e-6, "a step's integration apart"
+    assert math.hypot(one.x - other.x, one.y - other.y) < 1e-9 and abs(one.theta - other.theta) < 1e-9
     for sim in sims:
         sim.close()
 
