@@ -14,6 +14,7 @@ import pytest
 from rdbot.geometry import Pose
 from rdbot.locate import SavedPose
 from rdbot.store import Store, StoreError
+from rdbot.store.sqlite import POSE_FSYNC_S
 from rdbot.vocab import Record
 
 
@@ -100,6 +101,25 @@ os.kill(os.getpid(), signal.SIGKILL)
     assert done.returncode == -signal.SIGKILL, done.stderr
     with Store(path) as successor:
         assert successor.restore_pose().pose == Pose(3.0, 2.0, 0.5)
+
+
+def test_pose_only_commits_are_fsynced_every_POSE_FSYNC_S_and_every_state_change_at_once(tmp_path):
+    """The synchronous setting each commit ran under: FULL (2) fsyncs the WAL, NORMAL (1) does not."""
+    audit = {"id": "a-1", "event": "alert", "order_id": None, "actor": "system", "role": "system",
+             "detail": "x"}
+    pose = _pose(1.0, 2.0).data
+    steps = [  # (record, brain time, the commit's setting)
+        ("pose", 10.0, 2),  # the first commit is fsynced
+        ("pose", 11.0, 1),  # a second later: written, not fsynced
+        ("pose", 10.0 + POSE_FSYNC_S - 0.1, 1),
+        ("pose", 10.0 + POSE_FSYNC_S, 2),  # due
+        ("audit", 10.5 + POSE_FSYNC_S, 2),  # a state change: always fsynced before apply returns
+        ("pose", 11.0 + POSE_FSYNC_S, 1),
+    ]
+    with Store(tmp_path / "rdbot.db") as store:
+        for kind, at, expected in steps:
+            store.apply([Record(kind, audit if kind == "audit" else pose, at)])
+            assert store._db.execute("PRAGMA synchronous").fetchone()[0] == expected, (kind, at)
 
 
 def test_the_base_counters_round_trip_with_the_pose_and_may_be_unknown(tmp_path):

@@ -19,7 +19,7 @@ from rdbot.mission import Order, SavedMission
 from rdbot.vocab import Record
 
 SCHEMA_VERSION = 1
-POSE_FSYNC_S = 1.0  # a durable store fsyncs a pose-only commit at least this often (see Store)
+POSE_FSYNC_S = 10.0  # a durable store fsyncs pose-only commits at most this far apart (see Store)
 ORDER_COLUMNS = tuple(f.name for f in fields(Order))
 AUDIT_COLUMNS = ("id", "event", "order_id", "actor", "role", "detail")
 
@@ -117,12 +117,14 @@ class Store:
     file, only a power cut could lose it. The robot's shells always keep it durable.
 
     Durable: every commit holding an order, audit or mission record is fsynced before `apply`
-    returns (persist before ack). A commit of pose records only (the estimate, replaced twice a
-    second while driving, acknowledged to nobody) is written to the WAL at once, so a brain that
-    crashes or hangs leaves its successor the latest, but fsynced only if `POSE_FSYNC_S` of brain
-    time (the records' `at`) has passed since the last fsync; otherwise the next fsync (WAL
-    order) makes it durable with what follows. A power cut loses at most that much of the
-    pose's history, never a state change.
+    returns (persist before ack). A commit of pose records only (the estimate, a forecast for a
+    restart, replaced about twice a second while driving and acknowledged to nobody) is written
+    to the WAL at once, so a brain that crashes, hangs or is killed leaves its successor the
+    latest (the operating system holds it), but fsynced only if `POSE_FSYNC_S` of brain time
+    (the records' `at`) has passed since the last fsync; otherwise the next fsync (WAL order)
+    makes it durable with what follows. A power cut loses at most that much of the pose's
+    history, never a state change. Why not every save: an fsync costs about 160 us of CPU and
+    4 ms of waiting on the development machine, a third of the brain's whole CPU (docs/missions.md).
     """
 
     def __init__(self, path: str | os.PathLike[str], *, durable: bool = True) -> None:
