@@ -161,3 +161,19 @@ def test_a_bad_counter_is_refused_naming_it(store):
     expected = "saved pose field 'base_odometer_m' must be a finite number, got 'far'"
     with pytest.raises(ValueError, match=expected):
         store.apply([Record("pose", bad, 2.0)])
+
+
+@pytest.mark.parametrize(("field", "value"), [("heading", -0.1), ("x", math.inf), ("base_yaw", math.nan),
+                                              ("position_m", True)])
+def test_a_pose_record_past_the_brains_own_form_is_still_checked(store, field, value):
+    """Records as a brain writes them skip the SavedPose round trip; anything else still takes it."""
+    bad = {"x": 1.0, "y": 1.0, "theta": 0.0, "position_m": 0.2, "heading": 0.1, field: value}
+    with pytest.raises(ValueError, match=f"saved pose field '{field}' must"):
+        store.apply([Record("pose", bad, 2.0)])
+
+
+def test_a_pose_record_in_another_form_is_stored_normalised(store):
+    """Whole numbers become floats and a heading past pi is wrapped, as SavedPose reads them."""
+    store.apply([Record("pose", {"x": 1, "y": 2, "theta": 7.0, "position_m": 0, "heading": 0.1}, 2.0)])
+    saved = store.restore_pose()
+    assert saved.pose == Pose(1.0, 2.0, math.remainder(7.0, math.tau)) and type(saved.pose.x) is float
