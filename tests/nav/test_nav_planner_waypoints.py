@@ -8,6 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from rdbot.nav import MAX_PATH, NoPath, PathTooLong, astar, waypoints
+from rdbot.nav.planner import astar_cells
+from rdbot.nav.waypoints import corners
 
 
 def segment_touches_cell(a: tuple[int, int], b: tuple[int, int], cell: tuple[int, int]) -> bool:
@@ -101,6 +103,18 @@ def test_waypoints_are_path_cells_in_order_and_smoothing_never_touches_a_wall(ca
     assert len(smoothed) <= len(merged)
     for a, b in zip(smoothed, smoothed[1:], strict=False):
         assert_clear(a, b, blocked)
+
+
+@settings(max_examples=100, deadline=None)
+@given(planned_paths())
+def test_the_unchecked_corners_of_astars_array_are_the_checked_waypoints_of_its_list(case):
+    """What the pilot calls (astar_cells, corners: no list, no walk check) answers as astar, waypoints."""
+    blocked, path = case
+    if len(path) > 1:
+        assert astar_cells(blocked, path[0], path[-1]).tolist() == [list(cell) for cell in path]
+    cells = np.asarray(path, dtype=np.int64)
+    for smooth in (False, True):
+        assert corners(cells, blocked, smooth) == waypoints(path, blocked, smooth)
 
 
 def serpentine(corridors: int, width: int = 6) -> tuple[np.ndarray, list[tuple[int, int]]]:

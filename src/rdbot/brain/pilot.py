@@ -20,8 +20,10 @@ from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.safety import HEARTBEAT, STOP, GuardPhase, ObstacleGuard, Ranging
 from rdbot.geometry import Pose, wrap_angle
-from rdbot.nav import FollowerConfig, GridCache, NoPath, PathFollower, astar, waypoints
+from rdbot.nav import FollowerConfig, GridCache, NoPath, PathFollower
 from rdbot.nav.grid import inflate
+from rdbot.nav.planner import astar_cells
+from rdbot.nav.waypoints import corners
 from rdbot.protocol import Action, Command
 
 Point = tuple[float, float]
@@ -296,7 +298,8 @@ class Pilot:
         self._marks.append((now + c.obstacle_memory_s, cells))
 
     def _corners(self, blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
-        return waypoints(astar(blocked, start, goal, self._plans), blocked, smooth=self._config.smooth_path)
+        cells = astar_cells(blocked, start, goal, self._plans)  # a legal walk: corners skips its checks
+        return corners(cells, blocked, smooth=self._config.smooth_path)
 
     def _to_goal(self, pose: Pose) -> float:
         return pose.distance_to(self._goal) if self._goal is not None else 0.0

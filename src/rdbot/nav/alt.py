@@ -38,7 +38,7 @@ def padded_free(grid: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
-    return a.shape == b.shape and np.array_equal(a.view(np.uint8), b.view(np.uint8))
+    return a.shape == b.shape and a.tobytes() == b.tobytes()  # two copies and a memcmp: the fastest way
 
 
 class GridCache:

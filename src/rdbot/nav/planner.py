@@ -93,6 +93,12 @@ def astar(blocked: np.ndarray, start: Cell, goal: Cell, cache: GridCache | None 
     client), from the second query on the same grid landmark distances (built once, about 50 ms
     of CPU at 50,000 cells) make the search faster; results are the same with or without one.
     """
+    cells = astar_cells(blocked, start, goal, cache)
+    return list(zip(cells[:, 0].tolist(), cells[:, 1].tolist(), strict=True))
+
+
+def astar_cells(blocked: np.ndarray, start: Cell, goal: Cell, cache: GridCache | None = None) -> np.ndarray:
+    """`astar`'s path as an (n, 2) int64 array of (row, col), for `waypoints.corners` (no list between)."""
     grid = check_grid(blocked)
     start = _free_cell("start", _cell("start", start, grid.shape), grid)
     goal = _free_cell("goal", _cell("goal", goal, grid.shape), grid)
@@ -112,8 +118,10 @@ def astar(blocked: np.ndarray, start: Cell, goal: Cell, cache: GridCache | None 
         raise NoPath(
             f"no path from start {start} to goal {goal}: walls separate them on this grid"
         )
-    rows, cols = np.divmod(path, width)
-    return list(zip((rows - 1).tolist(), (cols - 1).tolist(), strict=True))
+    cells = np.empty((path.size, 2), np.int64)
+    np.divmod(path, width, out=(cells[:, 0], cells[:, 1]))
+    cells -= 1  # the padded grid's border
+    return cells
 
 
 @dataclass(slots=True)

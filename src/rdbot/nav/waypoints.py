@@ -63,7 +63,13 @@ def waypoints(path: Sequence[Cell], blocked: np.ndarray, smooth: bool = False) -
     legal walk on `blocked` (as `astar` returns).
     """
     grid = check_grid(blocked)
-    cells = _check_path(path, grid)
+    return corners(_check_path(path, grid), grid, smooth)
+
+
+def corners(cells: np.ndarray, blocked: np.ndarray, smooth: bool = False) -> list[Cell]:
+    """`waypoints` of a path known to be a legal walk on `blocked`: `planner.astar_cells`' answer, an
+    (n, 2) int64 array, taken without the walk's checks (a replan every 2 s while driving)."""
+    grid = check_grid(blocked)
     if smooth:
         keep = _shortcuts(grid, cells[:, 0].copy(), cells[:, 1].copy())
     else:
@@ -73,7 +79,8 @@ def waypoints(path: Sequence[Cell], blocked: np.ndarray, smooth: bool = False) -
     if len(keep) > MAX_PATH:
         how = "even after smoothing" if smooth else "after merging collinear cells (try smooth=True)"
         raise PathTooLong(f"the path needs {len(keep)} waypoints {how}, more than MAX_PATH = {MAX_PATH}")
-    return [(int(r), int(c)) for r, c in cells[keep]]
+    kept = cells[keep]
+    return list(zip(kept[:, 0].tolist(), kept[:, 1].tolist(), strict=True))
 
 
 @njit(cache=True, nogil=True)
