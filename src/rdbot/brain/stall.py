@@ -36,6 +36,7 @@ class StallDetector:
 
     def __init__(self, config: BrainConfig) -> None:
         self._config = config
+        self._turn_limit = math.radians(config.stall_turn_deg) + _ROUNDING  # radians turned: not a stall
         self._driving = False
         self._start: tuple[float, Pose, Ranging] | None = None  # the window: since, pose, ranges then
         self._claimed_m = 0.0
@@ -57,7 +58,7 @@ class StallDetector:
         start = self._start
         self._claimed_m += abs(delta_m)
         self._turned += abs(turn)
-        turned = self._turned > math.radians(c.stall_turn_deg) + _ROUNDING
+        turned = self._turned > self._turn_limit
         if start is None or turned or _changed(start[2], ranges, c.stall_noise_m):
             self._restart(now, pose, ranges)
             return None

@@ -238,7 +238,8 @@ class Localiser:
         While the base turns, the learnt gyro bias is taken off the packet's turn. A provisional drive
         (`coast`) is taken back first: the packet says what the base did.
         """
-        self._uncoast()
+        if self._coast is not _NO_COAST:
+            self._uncoast()
         turning_s = self._turning(turn, now)
         if turning_s:
             self._turning_s += turning_s
