@@ -11,6 +11,7 @@ from rdbot.protocol import Action, Command
 
 Point = tuple[float, float]
 
+_STOP, _HEARTBEAT = Command(Action.STOP), Command(Action.HEARTBEAT)  # values: one of each serves
 _EARLY_S = 1e-9  # a step due at t is still taken at t - 1e-9: float sums of 0.2 s land a hair short
 
 
@@ -78,7 +79,12 @@ class PathFollower:
     """
 
     def __init__(self, config: FollowerConfig | None = None) -> None:
-        self.config = config or FollowerConfig()
+        self.config = c = config or FollowerConfig()
+        # Worked out once, not at every step: the thresholds in radians, the commands that take no angle.
+        self._pivot = math.radians(c.pivot_deg)
+        self._repivot = math.radians(c.repivot_deg)
+        self._stall = math.radians(c.stall_deg)
+        self._forward = Command(Action.FWD, c.forward_pwm)
         self._points: tuple[Point, ...] = ()
         self._tail: tuple[float, ...] = ()  # path length from each point to the last
         self._index = 0
@@ -135,19 +141,19 @@ class PathFollower:
         self._last_theta = pose.theta
         if self.done:
             self._pivot_aim = None
-            return Command(Action.STOP)
+            return _STOP
         x, y = points[self._index]
         bearing = math.atan2(y - pose.y, x - pose.x)
         error = wrap_angle(bearing - pose.theta)
-        if abs(error) <= math.radians(self.config.pivot_deg):
+        if abs(error) <= self._pivot:
             self._pivot_aim = None
-            return Command(Action.FWD, self.config.forward_pwm)
+            return self._forward
         if (
             self._pivot_aim is not None
-            and abs(wrap_angle(bearing - self._pivot_aim)) < math.radians(self.config.repivot_deg)
+            and abs(wrap_angle(bearing - self._pivot_aim)) < self._repivot
             and turned is not None
-            and turned >= math.radians(self.config.stall_deg)
+            and turned >= self._stall
         ):
-            return Command(Action.HEARTBEAT)
+            return _HEARTBEAT
         self._pivot_aim = bearing
         return Command(Action.RIGHT if error > 0 else Action.LEFT, round(math.degrees(abs(error))))
