@@ -9,6 +9,8 @@ are checked to be `Request` values here; what they ask is the mission's to judge
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 from rdbot.brain.config import BrainConfig
 from rdbot.protocol.decoder import DecoderStats
 from rdbot.protocol.sensed import Sensed, TelemetryEdge
@@ -20,20 +22,19 @@ _OVERDUE_PERIODS = 1.5  # no telemetry for this many periods: a packet was lost
 class Intake:
     """Telemetry in, and the state of the line; see the module docstring."""
 
-    __slots__ = ("_edge", "_period", "_loss_s", "last", "heard_at", "lost", "started_at")
+    __slots__ = ("_edge", "feed", "_period", "_loss_s", "last", "heard_at", "lost", "started_at")
 
     def __init__(self, config: BrainConfig) -> None:
         self._edge = TelemetryEdge(config.telemetry_period_s)  # the wire's edge: past it, SI units
+        # feed(chunk, now): the packets `chunk` completes, in SI units (not yet taken: see `take`); the
+        # edge's own method, no call between (every packet).
+        self.feed: Callable[[bytes, float], list[Sensed]] = self._edge.feed
         self._period = config.telemetry_period_s
         self._loss_s = config.telemetry_loss_s
         self.last: Sensed | None = None  # the last valid telemetry packet
         self.heard_at: float | None = None  # when it came
         self.lost = False  # no valid telemetry for telemetry_loss_s
         self.started_at: float | None = None  # the first tick
-
-    def feed(self, chunk: bytes, now: float) -> list[Sensed]:
-        """The packets `chunk` completes, in SI units (not yet taken: see `take`)."""
-        return self._edge.feed(chunk, now) if chunk else []
 
     def take(self, packet: Sensed, now: float) -> Sensed | None:
         """`packet` arrived at `now`: it becomes the last one; the one before it (None for the first)."""
