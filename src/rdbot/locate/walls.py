@@ -88,13 +88,18 @@ def _square(
     reading then changes more with the position along the wall than across it, and a person beside
     the robot, nearer than that wall, was taken for it - 0.4 m of sideways "correction" in a second
     (floor-f, seed 5150)."""
+    # Each ray only while the answer is open: a ray with no wall, or two that disagree already (the
+    # spread of three is at least that of two, rounded too), settles it; the longest march is the one
+    # that meets nothing.
     low_angle, high_angle = angle + -cone, angle + cone
     low = _march(walls, mpp, x, y, math.cos(low_angle), math.sin(low_angle), step, reach)
-    mid = _march(walls, mpp, x, y, math.cos(angle), math.sin(angle), step, reach)
-    high = _march(walls, mpp, x, y, math.cos(high_angle), math.sin(high_angle), step, reach)
-    if low < 0 or mid < 0 or high < 0:
+    if low < 0:
         return -1.0
-    if max(low, mid, high) - min(low, mid, high) > square_tolerance:
+    mid = _march(walls, mpp, x, y, math.cos(angle), math.sin(angle), step, reach)
+    if mid < 0 or abs(mid - low) > square_tolerance:
+        return -1.0
+    high = _march(walls, mpp, x, y, math.cos(high_angle), math.sin(high_angle), step, reach)
+    if high < 0 or max(low, mid, high) - min(low, mid, high) > square_tolerance:
         return -1.0
     return mid
 
