@@ -97,3 +97,26 @@ def test_a_wall_met_at_a_slant_is_no_cue():
     square = Pose(5.0, 1.9, math.radians(-3.0))  # nearly along the corridor: the wall still counts
     left, _ = _readings(true_y=1.8)
     assert MATCHER.correction(square, left, NO_ECHO_M) is not None
+
+
+def test_the_squareness_test_marching_only_while_open_answers_as_all_three_rays_would():
+    """`_square` stops at the first ray that settles it; the plain rule (three rays, then the spread) on
+    the demo floor's walls at random poses and angles, walls met squarely, at a slant and not at all."""
+    from rdbot.locate.walls import _march, _square
+    from rdbot.sites import demo_site
+
+    site = demo_site()
+    walls, mpp = site.walls(), site.meters_per_pixel
+    cone, tolerance, step, reach = math.radians(7.5), 0.08, 0.01, 2.82
+    rng = np.random.default_rng(17)
+    height, width = walls.shape
+    answers = set()
+    for _ in range(3000):
+        x, y = rng.uniform(0, width * mpp), rng.uniform(0, height * mpp)
+        angle = rng.uniform(-math.pi, math.pi)
+        rays = [_march(walls, mpp, x, y, math.cos(a), math.sin(a), step, reach)
+                for a in (angle - cone, angle, angle + cone)]
+        plain = -1.0 if min(rays) < 0 or max(rays) - min(rays) > tolerance else rays[1]
+        assert _square(walls, mpp, x, y, angle, cone, tolerance, step, reach) == plain
+        answers.add("none" if min(rays) < 0 else "slant" if plain < 0 else "square")
+    assert answers == {"none", "slant", "square"}
