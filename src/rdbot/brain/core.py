@@ -134,7 +134,8 @@ class BrainCore:
         if now >= self._next_push:
             self._next_push = now + (c.pose_push_s if self._pilot.moving else c.idle_push_s)
             fx.messages.append(self._status.pose_message())
-        self._status.noted(commands, fx.messages, now)
+        if commands or fx.messages:  # most ticks between navigation steps: neither
+            self._status.noted(commands, fx.messages, now)
         for command in commands:
             self._stalls.commanded(command)
         return fx.output(c.wire)

@@ -248,13 +248,14 @@ class Localiser:
             self._guessed_m += abs(guessed_m) * self._scale
         distance = distance_m * self._scale
         pose = self._pose
-        mid = pose.theta + turn / 2.0
-        dx, dy = distance * math.cos(mid), distance * math.sin(mid)
-        self._pose = pose = Pose(pose.x + dx, pose.y + dy, wrap_angle(pose.theta + turn))
-        self._since_fix_m += abs(distance)
-        ex, ey = self._driven
-        self._driven = (ex + dx, ey + dy)
-        self._turned_since_fix += abs(turn)
+        if distance or turn:  # else the robot stands (at a door, in the kitchen): nothing to move
+            mid = pose.theta + turn / 2.0
+            dx, dy = distance * math.cos(mid), distance * math.sin(mid)
+            self._pose = pose = Pose(pose.x + dx, pose.y + dy, wrap_angle(pose.theta + turn))
+            self._since_fix_m += abs(distance)
+            ex, ey = self._driven
+            self._driven = (ex + dx, ey + dy)
+            self._turned_since_fix += abs(turn)
         if now > self._now:
             self._now = now
         if self._fix_time is None:
