@@ -145,23 +145,29 @@ class Decoder(Generic[P]):
     def feed_located(self, chunk: bytes) -> list[tuple[int, P]]:
         """Like `feed`, each packet paired with the stream offset of its header byte."""
         if type(chunk) is bytes and chunk and not self._pending:
-            # A chunk that is exactly one valid packet, as a live line mostly brings: parsed without
-            # the scan (inlined, as in `feed`).
-            frame = self._by_header[chunk[0]]
-            if frame is not None and len(chunk) == frame.size:
-                packets: list[P] = []
-                if frame.parse(chunk, 0, 1, packets.append) is None:
-                    offset = self._offset
-                    self._bytes += frame.size
-                    self._packets += 1
-                    self._offset = offset + frame.size
-                    self._form = frame.form
-                    if frame.form is self._latch_form:
-                        self._close_latch()
-                    return [(offset, packets[0])]
+            offset = self._offset
+            one = self._one(chunk)
+            if one is not None:
+                return [(offset, one[0])]
         offsets: list[int] = []
         packets = self._scan(chunk, offsets)
         return list(zip(offsets, packets, strict=True))
+
+    def _one(self, chunk: bytes) -> list[P] | None:
+        """A chunk that is exactly one valid packet, as a live line mostly brings, parsed without the scan."""
+        frame = self._by_header[chunk[0]]
+        if frame is None or len(chunk) != frame.size:
+            return None
+        packets: list[P] = []
+        if frame.parse(chunk, 0, 1, packets.append) is not None:
+            return None
+        self._bytes += frame.size
+        self._packets += 1
+        self._offset += frame.size
+        self._form = frame.form
+        if frame.form is self._latch_form:
+            self._close_latch()
+        return packets
 
     def _scan(self, chunk: bytes, offsets: list[int] | None) -> list[P]:
         if type(chunk) is not bytes:
