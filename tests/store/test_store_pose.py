@@ -14,6 +14,7 @@ import pytest
 from rdbot.geometry import Pose
 from rdbot.locate import SavedPose
 from rdbot.store import Store, StoreError
+from rdbot.store.sqlite import POSE_FSYNC_S
 from rdbot.vocab import Record
 
 
@@ -102,6 +103,25 @@ os.kill(os.getpid(), signal.SIGKILL)
         assert successor.restore_pose().pose == Pose(3.0, 2.0, 0.5)
 
 
+def test_pose_only_commits_are_fsynced_every_POSE_FSYNC_S_and_every_state_change_at_once(tmp_path):
+    """The synchronous setting each commit ran under: FULL (2) fsyncs the WAL, NORMAL (1) does not."""
+    audit = {"id": "a-1", "event": "alert", "order_id": None, "actor": "system", "role": "system",
+             "detail": "x"}
+    pose = _pose(1.0, 2.0).data
+    steps = [  # (record, brain time, the commit's setting)
+        ("pose", 10.0, 2),  # the first commit is fsynced
+        ("pose", 11.0, 1),  # a second later: written, not fsynced
+        ("pose", 10.0 + POSE_FSYNC_S - 0.1, 1),
+        ("pose", 10.0 + POSE_FSYNC_S, 2),  # due
+        ("audit", 10.5 + POSE_FSYNC_S, 2),  # a state change: always fsynced before apply returns
+        ("pose", 11.0 + POSE_FSYNC_S, 1),
+    ]
+    with Store(tmp_path / "rdbot.db") as store:
+        for kind, at, expected in steps:
+            store.apply([Record(kind, audit if kind == "audit" else pose, at)])
+            assert store._db.execute("PRAGMA synchronous").fetchone()[0] == expected, (kind, at)
+
+
 def test_the_base_counters_round_trip_with_the_pose_and_may_be_unknown(tmp_path):
     path = tmp_path / "rdbot.db"
     both = SavedPose(Pose(1.0, 2.0, 0.5), 0.3, 0.1, base_yaw=math.radians(-93.0), base_odometer_m=2.31)
@@ -141,3 +161,19 @@ def test_a_bad_counter_is_refused_naming_it(store):
     expected = "saved pose field 'base_odometer_m' must be a finite number, got 'far'"
     with pytest.raises(ValueError, match=expected):
         store.apply([Record("pose", bad, 2.0)])
+
+
+@pytest.mark.parametrize(("field", "value"), [("heading", -0.1), ("x", math.inf), ("base_yaw", math.nan),
+                                              ("position_m", True)])
+def test_a_pose_record_past_the_brains_own_form_is_still_checked(store, field, value):
+    """Records as a brain writes them skip the SavedPose round trip; anything else still takes it."""
+    bad = {"x": 1.0, "y": 1.0, "theta": 0.0, "position_m": 0.2, "heading": 0.1, field: value}
+    with pytest.raises(ValueError, match=f"saved pose field '{field}' must"):
+        store.apply([Record("pose", bad, 2.0)])
+
+
+def test_a_pose_record_in_another_form_is_stored_normalised(store):
+    """Whole numbers become floats and a heading past pi is wrapped, as SavedPose reads them."""
+    store.apply([Record("pose", {"x": 1, "y": 2, "theta": 7.0, "position_m": 0, "heading": 0.1}, 2.0)])
+    saved = store.restore_pose()
+    assert saved.pose == Pose(1.0, 2.0, math.remainder(7.0, math.tau)) and type(saved.pose.x) is float

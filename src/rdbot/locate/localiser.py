@@ -241,7 +241,8 @@ class Localiser:
         While the base turns, the learnt gyro bias is taken off the packet's turn. A provisional drive
         (`coast`) is taken back first: the packet says what the base did.
         """
-        self._uncoast()
+        if self._coast is not _NO_COAST:
+            self._uncoast()
         turning_s = self._turning(turn, now)
         if turning_s:
             self._turning_s += turning_s
@@ -250,15 +251,16 @@ class Localiser:
             self._guessed_m += abs(guessed_m) * self._scale.scale
         distance = distance_m * self._scale.scale
         pose = self._pose
-        mid = pose.theta + turn / 2.0
-        dx, dy = distance * math.cos(mid), distance * math.sin(mid)
-        self._pose = pose = Pose(pose.x + dx, pose.y + dy, wrap_angle(pose.theta + turn))
-        self._since_fix_m += abs(distance)
-        if self._scale.judging and self._since_fix_m > self._config.scale_pass_m:
-            self._scale.end_pass()
-        ex, ey = self._driven
-        self._driven = (ex + dx, ey + dy)
-        self._turned_since_fix += abs(turn)
+        if distance or turn:  # else the robot stands (at a door, in the kitchen): nothing to move
+            mid = pose.theta + turn / 2.0
+            dx, dy = distance * math.cos(mid), distance * math.sin(mid)
+            self._pose = pose = Pose(pose.x + dx, pose.y + dy, wrap_angle(pose.theta + turn))
+            self._since_fix_m += abs(distance)
+            if self._scale.judging and self._since_fix_m > self._config.scale_pass_m:
+                self._scale.end_pass()
+            ex, ey = self._driven
+            self._driven = (ex + dx, ey + dy)
+            self._turned_since_fix += abs(turn)
         if now > self._now:
             self._now = now
         if self._fix_time is None:

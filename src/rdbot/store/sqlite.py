@@ -19,7 +19,7 @@ from rdbot.mission import Order, SavedMission
 from rdbot.vocab import Record
 
 SCHEMA_VERSION = 1
-POSE_FSYNC_S = 1.0  # a durable store fsyncs a pose-only commit at least this often (see Store)
+POSE_FSYNC_S = 10.0  # a durable store fsyncs pose-only commits at most this far apart (see Store)
 ORDER_COLUMNS = tuple(f.name for f in fields(Order))
 AUDIT_COLUMNS = ("id", "event", "order_id", "actor", "role", "detail")
 
@@ -45,6 +45,7 @@ INSERT INTO schema_version VALUES ({SCHEMA_VERSION});
 """
 POSE_COLUMNS = ("x", "y", "theta", "position_m", "heading")
 POSE_COUNTERS = ("base_yaw", "base_odometer_m")  # the base's counters at the pose; NULL: unknown
+_POSE_FIELDS = (*POSE_COLUMNS, *POSE_COUNTERS)
 # Added to version 1 stores as they are opened (a store written before it simply has no pose yet),
 # and the counters' columns to a pose table written before them (its row loads with them NULL).
 _POSE_TABLE = f"""
@@ -117,12 +118,14 @@ class Store:
     file, only a power cut could lose it. The robot's shells always keep it durable.
 
     Durable: every commit holding an order, audit or mission record is fsynced before `apply`
-    returns (persist before ack). A commit of pose records only (the estimate, replaced twice a
-    second while driving, acknowledged to nobody) is written to the WAL at once, so a brain that
-    crashes or hangs leaves its successor the latest, but fsynced only if `POSE_FSYNC_S` of brain
-    time (the records' `at`) has passed since the last fsync; otherwise the next fsync (WAL
-    order) makes it durable with what follows. A power cut loses at most that much of the
-    pose's history, never a state change.
+    returns (persist before ack). A commit of pose records only (the estimate, a forecast for a
+    restart, replaced about twice a second while driving and acknowledged to nobody) is written
+    to the WAL at once, so a brain that crashes, hangs or is killed leaves its successor the
+    latest (the operating system holds it), but fsynced only if `POSE_FSYNC_S` of brain time
+    (the records' `at`) has passed since the last fsync; otherwise the next fsync (WAL order)
+    makes it durable with what follows. A power cut loses at most that much of the pose's
+    history, never a state change. Why not every save: an fsync costs about 160 us of CPU and
+    4 ms of waiting on the development machine, a third of the brain's whole CPU (docs/missions.md).
     """
 
     def __init__(self, path: str | os.PathLike[str], *, durable: bool = True) -> None:
@@ -248,7 +251,7 @@ class Store:
 
     def restore_pose(self) -> SavedPose | None:
         """The last pose estimate a brain saved (only the latest is kept), or None if there is none."""
-        names = (*POSE_COLUMNS, *POSE_COUNTERS)
+        names = _POSE_FIELDS
         rows = self._query(f"SELECT {', '.join(names)} FROM pose", ())
         if not rows:
             return None
@@ -306,10 +309,25 @@ def _row(record: Record, stamp: str) -> tuple[str, tuple[Any, ...]]:
             raise ValueError(f"a mission record needs 'state'; got keys {sorted(data)}")
         return _PUT_MISSION, (json.dumps(dict(data), sort_keys=True), stamp)
     if record.kind == "pose":
-        saved = SavedPose.from_data(_mapping(record)).as_data()
-        return _PUT_POSE, (*(saved[c] for c in POSE_COLUMNS), float(record.at), stamp,
-                           *(saved[c] for c in POSE_COUNTERS))
+        values = _pose_values(_mapping(record))
+        return _PUT_POSE, (*values[:5], float(record.at), stamp, *values[5:])
     raise ValueError(f"record kind must be 'order', 'audit', 'mission' or 'pose', got {record.kind!r}")
+
+
+def _pose_values(data: Mapping[str, Any]) -> tuple[Any, ...]:
+    """A pose record's column values (`POSE_COLUMNS`, then `POSE_COUNTERS`). A brain's own record
+    (finite floats, theta already in (-pi, pi], counters floats or None) is taken as it is, without
+    the `SavedPose` round trip, about twice a second; any other goes through it: normalised, or
+    refused with the field named."""
+    values = tuple(data.get(name) for name in _POSE_FIELDS)
+    x, y, theta, position_m, heading, yaw, odometer = values
+    if (all(type(v) is float for v in values[:5]) and math.isfinite(x + y + theta + position_m + heading)
+            and position_m >= 0.0 and heading >= 0.0 and -math.pi < theta <= math.pi
+            and (yaw is None or (type(yaw) is float and math.isfinite(yaw)))
+            and (odometer is None or (type(odometer) is float and math.isfinite(odometer)))):
+        return values
+    saved = SavedPose.from_data(data).as_data()
+    return tuple(saved[name] for name in _POSE_FIELDS)
 
 
 def _mapping(record: Record) -> Mapping[str, Any]:
