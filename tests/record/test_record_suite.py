@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from rdbot.cli import main
-from rdbot.record.suite import comparable, load_suite, shipped_suites
+from rdbot.record.schedule import longest_first
+from rdbot.record.suite import Entry, comparable, load_suite, shipped_suites
 
 TINY = """
 [suite]
@@ -93,6 +94,17 @@ def test_the_shipped_suite_loads():
     assert "standard" in shipped_suites()
     suite = load_suite("standard")
     assert len(suite.runs) >= 5 and len({r.name for r in suite.runs}) == len(suite.runs)
+
+
+def test_the_longest_runs_start_first_and_equal_ones_in_the_suite_order():
+    runs = load_suite("standard").runs
+    names = [runs[i].name for i in longest_first(runs)]
+    assert names[:2] == ["standard-three-deliveries", "three-deliveries-crowd"]  # three round trips each
+    assert names.index("line-cut-mid-run") < names.index("far-room-quiet")  # the same room, a faulty line
+    assert names[-1] == "noisy-line"  # one delivery to a near room
+    capped = Entry("capped", orders=("F-041",), max_sim_s=20.0)
+    crowded = Entry("crowded", orders=("F-041",), people=100)
+    assert longest_first([capped, Entry("near", orders=("F-024",)), crowded]) == [2, 1, 0]
 
 
 @pytest.mark.parametrize(("text", "named"), [

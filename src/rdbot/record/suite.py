@@ -7,9 +7,10 @@ A suite is data (a TOML file, `[[run]]` tables; docs/simulator.md): each run nam
 seed, orders, people, trolleys, link faults, start charge, time limit and camera - the options
 of `rdbot scenario run` - and what its summary must show (`expect`, by default no failed or
 unfinished delivery and no collision, the exit rule of `scenario run`). Runs are independent, so
-`run_suite` hands them to `jobs` processes (`concurrent.futures`) and merges their outcomes in
-the suite's order, whatever order they finish in: the merged result of a seeded suite is the same
-for any `jobs` (but for the wall-clock figures).
+`run_suite` hands them to `jobs` processes (`concurrent.futures`), the longest first
+(`schedule.longest_first`: the workers finish together), and merges their outcomes in the
+suite's order, whatever order they start and finish in: the merged result of a seeded suite is
+the same for any `jobs` (but for the wall-clock figures).
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
+from rdbot.record.schedule import longest_first
 from rdbot.sites.fields import Problems, read_toml
 
 SHIPPED = Path(__file__).with_name("suites")
@@ -204,8 +206,9 @@ def run_suite(suite: Suite, *, jobs: int = 1, report: Path | None = None,
     wall = time.perf_counter()
     outcomes: list[dict[str, Any] | None] = [None] * len(suite.runs)
     with ProcessPoolExecutor(max_workers=min(jobs, len(suite.runs))) as pool:
-        futures = {pool.submit(run_entry, entry, report and report_folder(report, i, entry)): i
-                   for i, entry in enumerate(suite.runs)}
+        runs = suite.runs
+        futures = {pool.submit(run_entry, runs[i], report and report_folder(report, i, runs[i])): i
+                   for i in longest_first(runs)}  # the longest first: the workers finish together
         for future in as_completed(futures):
             entry = suite.runs[futures[future]]
             try:
