@@ -56,7 +56,10 @@ def _disc_sdf(discs: np.ndarray, x: float, y: float) -> tuple[float, int]:
     best = math.inf
     which = -1
     for k in range(discs.shape[0]):
-        d = math.hypot(x - discs[k, DISC_X], y - discs[k, DISC_Y]) - discs[k, DISC_R]
+        dx, dy, r = x - discs[k, DISC_X], y - discs[k, DISC_Y], discs[k, DISC_R]
+        if abs(dx) - r >= best or abs(dy) - r >= best:  # hypot is never below either side: not nearer
+            continue
+        d = math.hypot(dx, dy) - r
         if d < best:
             best = d
             which = k

@@ -45,14 +45,15 @@ def walk(walkers: np.ndarray, scene: tuple, state: np.ndarray) -> None:
     for k in range(walkers.shape[0]):
         dvx = walkers[k, WANT_X] - walkers[k, VX]
         dvy = walkers[k, WANT_Y] - walkers[k, VY]
-        dv = math.hypot(dvx, dvy)
-        if dv > limit:
-            dvx *= limit / dv
-            dvy *= limit / dv
-        walkers[k, VX] += dvx
-        walkers[k, VY] += dvy
+        if dvx != 0.0 or dvy != 0.0:  # at the pace they want (most steps): nothing to change
+            dv = math.hypot(dvx, dvy)
+            if dv > limit:
+                dvx *= limit / dv
+                dvy *= limit / dv
+            walkers[k, VX] += dvx
+            walkers[k, VY] += dvy
         x, y, radius = walkers[k, DISC_X], walkers[k, DISC_Y], walkers[k, DISC_R]
-        was = math.hypot(x - keep_x, y - keep_y)
+        keep_off = walkers[k, KEEP_OFF]
         moved = False
         for attempt in range(3):
             nx = x + walkers[k, VX] * dt if attempt != 2 else x
@@ -62,9 +63,11 @@ def walk(walkers: np.ndarray, scene: tuple, state: np.ndarray) -> None:
                 room = clearance(scene, nx, ny)
                 if room < radius:
                     continue
-            gap = math.hypot(nx - keep_x, ny - keep_y)
-            if gap < walkers[k, KEEP_OFF] and gap <= was:
-                continue
+            # hypot is never below either side: most people are too far for the keep-off disc to matter
+            if abs(nx - keep_x) < keep_off and abs(ny - keep_y) < keep_off:
+                gap = math.hypot(nx - keep_x, ny - keep_y)
+                if gap < keep_off and gap <= math.hypot(x - keep_x, y - keep_y):
+                    continue
             if attempt == 1:
                 walkers[k, VY] = 0.0
             elif attempt == 2:

@@ -22,9 +22,9 @@ A non-yielding person (`yield_chance`, or `yields=False`) instead steps square i
 while it is 0.6 to 1.5 m away, where its front ranger sees them, and stands there for a while
 (`block_s`) before giving way; caught beside its front, out of the ranger's sight, they give way.
 People do not avoid one another. Each think costs O(people): `kernels.minds.routine` settles at
-once everyone far from the robot with nothing new to decide, and only the others go through the
-rules here; the robot's sensors meet only the people near it (`around`, a `cells.CellList`
-rebuilt at each think).
+once everyone with nothing new to decide (far from the robot, or near it and already yielding or
+behind it: their foresight compiled too), and only the others go through the rules here; the
+robot's sensors meet only the people near it (`around`, a `cells.CellList` rebuilt at each think).
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ from __future__ import annotations
 import enum
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -136,14 +137,27 @@ _STEP_IN_MPS = 0.4  # how fast a blocker steps square in front of the robot
 _CELL_M = 2.0  # the people's cell list: about the reach of the robot's rangers and camera
 
 
+class _Sight(NamedTuple):
+    """The robot as people see it at a think: where, its heading, the velocity they expect of it."""
+
+    x: float
+    y: float
+    cos: float
+    sin: float
+    going_x: float  # its velocity, or, standing still, robot_expected_mps ahead
+    going_y: float
+    speed: float  # its own, m/s (< 0: backing)
+
+
 class _Person:
-    __slots__ = ("plan", "speed", "route", "leg", "activity", "until", "encounter", "stuck_since", "last_x",
-                 "last_y")
+    __slots__ = ("plan", "speed", "route", "fresh", "leg", "activity", "until", "encounter", "stuck_since",
+                 "last_x", "last_y")
 
     def __init__(self, plan: Pedestrian) -> None:
         self.plan = plan
         self.speed = plan.speed_mps
         self.route: list[tuple[float, float]] = list(plan.route)
+        self.fresh = True  # a new route, not yet in the crowd's `routes` array
         self.leg = 0
         self.activity = Activity.WAITING
         self.until = plan.start_s
@@ -168,6 +182,7 @@ class Crowd:
         self._people: list[_Person] = []
         self.walkers = np.zeros((0, layout.WALKER_COLUMNS))
         self._minds = np.zeros((0, layout.MIND_COLUMNS))  # what `kernels.minds.routine` reads of each
+        self._routes = np.zeros((0, 16, 2))  # the corners of each one's way (x, y; room grows as needed)
         self._flags = np.zeros(0, dtype=np.bool_)  # who needs the rules below at this think
         self._cells = CellList(floor.width_m, _CELL_M)  # rebuilt at every think
         self._fastest = max(params.side_speed_mps, _STEP_IN_MPS)  # nobody walks faster than this, m/s
@@ -196,6 +211,7 @@ class Crowd:
         row[0, layout.KEEP_OFF], row[0, layout.ROOM] = self._keep_off_m, -math.inf
         self.walkers = np.vstack([self.walkers, row])
         self._minds = np.vstack([self._minds, np.zeros((1, layout.MIND_COLUMNS))])
+        self._routes = np.concatenate([self._routes, np.zeros((1, *self._routes.shape[1:]))])
         self._flags = np.zeros(len(self._people), dtype=np.bool_)
         self._minds[-1, layout.MIND_SPEED] = person.speed
         self._fastest = max(self._fastest, person.speed)
@@ -206,15 +222,29 @@ class Crowd:
         """Write what `kernels.minds.routine` reads of `person` into their row of `_minds`."""
         mind = self._minds[k]
         mind[layout.MIND_ACTIVITY], mind[layout.MIND_UNTIL] = _CODES[person.activity], person.until
-        mind[layout.MIND_TARGET_X], mind[layout.MIND_TARGET_Y] = (
-            person.route[person.leg] if person.leg < len(person.route) else (math.nan, math.nan))
+        if person.fresh:
+            self._store_route(person.route, k)
+            person.fresh = False
+        mind[layout.MIND_LEG], mind[layout.MIND_LEGS] = person.leg, len(person.route)
         mind[layout.MIND_LAST_X], mind[layout.MIND_LAST_Y] = person.last_x, person.last_y
         mind[layout.MIND_STUCK_SINCE] = person.stuck_since
         mind[layout.MIND_ENCOUNTER] = _ENCOUNTERS[person.encounter]
 
+    def _store_route(self, route: list[tuple[float, float]], k: int) -> None:
+        """Write a new route into row k of `_routes`, making room for it if it is the longest yet."""
+        room = self._routes.shape[1]
+        if len(route) > room:
+            grown = np.zeros((len(self._routes), max(len(route), 2 * room), 2))
+            grown[:, :room] = self._routes
+            self._routes = grown
+        if route:
+            self._routes[k, : len(route)] = route
+
     def _load(self, person: _Person, k: int) -> None:
-        """Take back what `kernels.minds.routine` changed of `person`: their headway and encounter."""
+        """Take back what `kernels.minds.routine` changed of `person`: the corner they head for, their
+        headway and encounter."""
         mind = self._minds[k]
+        person.leg = int(mind.item(layout.MIND_LEG))
         person.last_x, person.last_y = mind.item(layout.MIND_LAST_X), mind.item(layout.MIND_LAST_Y)
         person.stuck_since, encounter = mind.item(layout.MIND_STUCK_SINCE), mind.item(layout.MIND_ENCOUNTER)
         person.encounter = None if encounter < 0 else encounter > 0
@@ -270,7 +300,7 @@ class Crowd:
             self._places = [self._random_place() for _ in range(self.params.places)]
         for _ in range(5):
             goal = self._places[int(self._noise.uniform() * len(self._places))]
-            person.route = self._grid.route(goal, x, y)
+            person.route, person.fresh = self._grid.route(goal, x, y), True
             if person.route:
                 break
         person.leg = 0
@@ -293,8 +323,12 @@ class Crowd:
         self._cells.rebuild(self.walkers, now, self._fastest)
         self._binned = len(self._people)
         p, walkers = self.params, self.walkers
-        if not minds.routine(walkers, self._minds, robot[0], robot[1], now, p.waypoint_m, p.notice_m,
-                             self._flags):
+        rx, ry, rth, speed = robot
+        hx, hy = math.cos(rth), math.sin(rth)
+        going = speed if speed < 0 else max(speed, p.robot_expected_mps)  # a robot standing still will go on
+        seen = _Sight(rx, ry, hx, hy, going * hx, going * hy, speed)
+        if not minds.routine(walkers, self._minds, self._routes, seen[:6], now, p.waypoint_m, p.notice_m,
+                             p.side_speed_mps, self._manner, self.floor.scene, self._flags):
             return
         for k in np.flatnonzero(self._flags).tolist():
             person = self._people[k]
@@ -302,7 +336,7 @@ class Crowd:
             w = walkers[k]
             x, y = w.item(layout.DISC_X), w.item(layout.DISC_Y)
             velocity = w.item(layout.VX), w.item(layout.VY)
-            w[layout.WANT_X], w[layout.WANT_Y] = self._think(person, x, y, velocity, now, robot)
+            w[layout.WANT_X], w[layout.WANT_Y] = self._think(person, x, y, velocity, now, seen)
             self._store(person, k)
 
     def _span(self, bounds: tuple[float, float]) -> float:
@@ -310,7 +344,7 @@ class Crowd:
         return low + (high - low) * self._noise.uniform()
 
     def _think(self, person: _Person, x: float, y: float, velocity: tuple[float, float], now: float,
-               robot: tuple[float, float, float, float]) -> tuple[float, float]:
+               robot: _Sight) -> tuple[float, float]:
         if person.activity in (Activity.WAITING, Activity.PAUSED) and now >= person.until:
             person.activity = Activity.WALKING
             person.stuck_since = now
@@ -343,16 +377,15 @@ class Crowd:
 
     def _around_robot(
         self, person: _Person, x: float, y: float, velocity: tuple[float, float], walk: tuple[float, float],
-        now: float, robot: tuple[float, float, float, float],
+        now: float, robot: _Sight,
     ) -> tuple[float, float]:
-        """What a person wants to do, from their velocity and `walk`, the robot at (x, y, θ) doing v m/s."""
+        """What a person wants to do, from their velocity and `walk`, the robot as they see it."""
         p = self.params
-        rx, ry, rth, speed = robot
+        rx, ry, hx, hy, going_x, going_y, speed = robot
         relx, rely = x - rx, y - ry
         if math.hypot(relx, rely) > p.notice_m:
             person.encounter = None
             return walk
-        hx, hy = math.cos(rth), math.sin(rth)
         ahead = relx * hx + rely * hy
         lateral = hx * rely - hy * relx  # > 0: on the robot's right
         if person.encounter is None and ahead > 0:
@@ -366,9 +399,8 @@ class Crowd:
                 return -hy * shift, hx * shift
             if ahead > p.block_within_m and abs(lateral) < self._touch_m + p.passing_gap_m:
                 return walk  # in its path and coming to stand there
-        going = speed if speed < 0 else max(speed, p.robot_expected_mps)  # a robot standing still will go on
         return foresight.choose((x, y, *velocity), walk, max(person.speed, p.side_speed_mps),
-                                (rx, ry, going * hx, going * hy), self._manner, self.floor.scene)
+                                (rx, ry, going_x, going_y), self._manner, self.floor.scene)
 
     def _blocks(self, person: _Person, ahead: float, lateral: float, now: float) -> bool:
         """Whether a person who chose not to yield stands in the robot's way now (starting or going on)."""
