@@ -37,7 +37,8 @@ def walk(walkers: np.ndarray, scene: tuple, state: np.ndarray) -> None:
     along x or y alone, and stops the walker if both are blocked. Walker k never comes closer than
     its KEEP_OFF to the robot, unless it is already that close and moving away. The scene is only
     measured when its ROOM, the clearance known less what the walker has moved since, no longer
-    proves a move free: the same moves, without a field lookup on most steps.
+    proves a move free: the same moves, without a field lookup on most steps; someone standing who
+    wants to stand, their room known, is passed over (the step would leave them as they are).
     """
     dt = state[STEP]
     keep_x, keep_y = state[X], state[Y]
@@ -45,6 +46,9 @@ def walk(walkers: np.ndarray, scene: tuple, state: np.ndarray) -> None:
     for k in range(walkers.shape[0]):
         dvx = walkers[k, WANT_X] - walkers[k, VX]
         dvy = walkers[k, WANT_Y] - walkers[k, VY]
+        if walkers[k, VX] == 0.0 and walkers[k, VY] == 0.0 and dvx == 0.0 and dvy == 0.0 and (
+                walkers[k, ROOM] >= walkers[k, DISC_R]):
+            continue  # standing, and staying: this step would change nothing of theirs
         if dvx != 0.0 or dvy != 0.0:  # at the pace they want (most steps): nothing to change
             dv = math.hypot(dvx, dvy)
             if dv > limit:
