@@ -1,8 +1,14 @@
-"""Lazy package exports: a package's names load their module on first use (keeps `rdbot --help` fast)."""
+"""Lazy imports: a package's names, or a whole module, loaded on first use (keeps start-up fast).
+
+`lazy_exports` lends a package the names of its submodules (`rdbot --help` imports no numpy);
+`lazy_module` stands for a module until its first attribute is read (`rdbot sim` serves its
+dashboard before the simulator's numba kernels load).
+"""
 
 from __future__ import annotations
 
 import importlib
+import importlib.util
 import sys
 import types
 from collections.abc import Mapping
@@ -33,8 +39,31 @@ def lazy_exports(package: str, exports: Mapping[str, tuple[str, ...]]) -> None:
             return sorted({*super().__dir__(), *home})
 
         def __setattr__(self, name: str, value: Any) -> None:
-            if isinstance(value, types.ModuleType) and home.get(name) == value.__name__:
+            if name in home and isinstance(value, types.ModuleType) and home[name] == value.__name__:
                 value = getattr(value, name)  # the import system binding the submodule: keep the export
             super().__setattr__(name, value)
 
     sys.modules[package].__class__ = _LazyPackage
+
+
+def lazy_module(name: str) -> types.ModuleType:
+    """The module `name`, run on the first read of one of its attributes rather than now.
+
+    `world = lazy_module("rdbot.sim.world")` at the top of a module, then `world.World(...)` where
+    it is needed: the import (and what it imports: numba) happens at that first read, and later
+    reads are plain attribute reads. Already imported, it is returned as it is.
+    """
+    if name in sys.modules:
+        return sys.modules[name]
+    spec = importlib.util.find_spec(name)
+    if spec is None or spec.loader is None:
+        raise ModuleNotFoundError(f"no module named {name!r}", name=name)
+    loader = importlib.util.LazyLoader(spec.loader)
+    spec.loader = loader
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    loader.exec_module(module)
+    parent, _, child = name.rpartition(".")
+    if parent:
+        setattr(sys.modules[parent], child, module)  # as the import system binds a submodule
+    return module

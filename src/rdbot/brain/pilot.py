@@ -12,7 +12,7 @@ import enum
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
@@ -20,9 +20,12 @@ from rdbot.brain.config import BrainConfig
 from rdbot.brain.events import NavEvent, NavNotice
 from rdbot.brain.safety import HEARTBEAT, STOP, GuardPhase, ObstacleGuard, Ranging
 from rdbot.geometry import Pose, wrap_angle
-from rdbot.nav import FollowerConfig, GridCache, NoPath, PathFollower, astar, waypoints
+from rdbot.nav import FollowerConfig, PathFollower
 from rdbot.nav.grid import inflate
 from rdbot.protocol import Action, Command
+
+if TYPE_CHECKING:
+    from rdbot.nav.alt import GridCache
 
 Point = tuple[float, float]
 Cell = tuple[int, int]
@@ -92,7 +95,7 @@ class Pilot:
         self, grid: GridLike, config: BrainConfig | None = None, follower: FollowerLike | None = None
     ) -> None:
         self._grid = grid
-        self._plans = GridCache()  # landmarks of the grids planned on again
+        self._plans: GridCache | None = None  # landmarks of the grids planned on again (from the first plan)
         self._config = c = config or BrainConfig()
         margins = (c.clearance_m, c.clearance_m / 2)  # widest first: the path keeps to corridor middles
         wide = [inflate(grid.walls, (grid.robot_radius_m + m) / grid.cell_size_m) for m in margins]
@@ -273,6 +276,8 @@ class Pilot:
         if self._marks:
             met = np.logical_or.reduce([cells for _, cells in self._marks])
             grids = [blocked | met for blocked in self._grids] + grids
+        from rdbot.nav.planner import NoPath  # the planner (numba) loads with the first plan, not at start
+
         *first, last = grids
         for blocked in first:
             try:
@@ -296,6 +301,12 @@ class Pilot:
         self._marks.append((now + c.obstacle_memory_s, cells))
 
     def _corners(self, blocked: np.ndarray, start: Cell, goal: Cell) -> list[Cell]:
+        from rdbot.nav.alt import GridCache
+        from rdbot.nav.planner import astar
+        from rdbot.nav.waypoints import waypoints
+
+        if self._plans is None:
+            self._plans = GridCache()
         return waypoints(astar(blocked, start, goal, self._plans), blocked, smooth=self._config.smooth_path)
 
     def _to_goal(self, pose: Pose) -> float:

@@ -25,9 +25,12 @@ import math
 from dataclasses import dataclass, fields
 
 import numpy as np
-from numba import njit
 
+from rdbot._lazy import lazy_module
 from rdbot.geometry import Pose
+
+# The compiled rays (numba) load with the first reading matched, not when the brain starts.
+_rays = lazy_module("rdbot.locate.wallrays")
 
 
 @dataclass(frozen=True, slots=True)
@@ -57,101 +60,6 @@ class WallFix:
     dtheta: float = 0.0
 
 
-@njit(cache=True)
-def _march(
-    walls: np.ndarray, mpp: float, x: float, y: float, dx: float, dy: float, step: float, reach: float
-) -> float:
-    """Metres along (dx, dy) from (x, y) to the first wall pixel (off the plan counts), or -1."""
-    height, width = walls.shape
-    n = int(reach / step) + 1
-    for i in range(n):
-        d = i * step
-        px = (x + d * dx) / mpp
-        py = (y + d * dy) / mpp
-        if px < 0 or py < 0:
-            return d
-        col, row = int(px), int(py)
-        if row >= height or col >= width or walls[row, col]:
-            return d
-    return -1.0
-
-
-@njit(cache=True)
-def _square(
-    walls: np.ndarray, mpp: float, x: float, y: float, angle: float, cone: float, square_tolerance: float,
-    step: float, reach: float,
-) -> float:
-    """The plan's distance from (x, y) along `angle` to the wall there if that wall faces the ranger
-    squarely (the plan agrees, within `square_tolerance`, across the beam `cone` either side), else -1.
-
-    A wall met at a slant (the robot crossing a corridor, turning into one, at a corner) is no cue: the
-    reading then changes more with the position along the wall than across it, and a person beside
-    the robot, nearer than that wall, was taken for it - 0.4 m of sideways "correction" in a second
-    (floor-f, seed 5150)."""
-    low_angle, high_angle = angle + -cone, angle + cone
-    low = _march(walls, mpp, x, y, math.cos(low_angle), math.sin(low_angle), step, reach)
-    mid = _march(walls, mpp, x, y, math.cos(angle), math.sin(angle), step, reach)
-    high = _march(walls, mpp, x, y, math.cos(high_angle), math.sin(high_angle), step, reach)
-    if low < 0 or mid < 0 or high < 0:
-        return -1.0
-    if max(low, mid, high) - min(low, mid, high) > square_tolerance:
-        return -1.0
-    return mid
-
-
-@njit(cache=True)
-def _match(
-    walls: np.ndarray, mpp: float, step: float, reach: float, settings: tuple[float, ...],
-    x: float, y: float, theta: float, left_m: float, right_m: float, front_m: float,
-    driven_m: float, along_tolerance_m: float,
-) -> tuple[bool, float, float, float]:
-    """`WallMatcher.correction` in one compiled call: (found, dx, dy, dtheta); see the module docstring.
-
-    `settings` is `WallMatchConfig`'s fields in order. Readings outside a ranger's span place no wall.
-    """
-    (offset, max_range, width_tolerance, side_tolerance, gain, heading_gain, lone_share, front_max,
-     along_gain, along_max, cone, square_tolerance) = settings
-    has_left = 0.02 <= left_m <= max_range
-    has_right = 0.02 <= right_m <= max_range
-    if not has_left and not has_right:
-        return False, 0.0, 0.0, 0.0
-    left, right = left_m + offset, right_m + offset
-    plan_left = plan_right = -1.0
-    if has_left:
-        plan_left = _square(walls, mpp, x, y, theta + -math.pi / 2, cone, square_tolerance, step, reach)
-    if has_right:
-        plan_right = _square(walls, mpp, x, y, theta + math.pi / 2, cone, square_tolerance, step, reach)
-    # sideways: metres the robot truly is to the right of the estimate
-    if has_left and has_right and plan_left >= 0 and plan_right >= 0:
-        if abs((left + right) - (plan_left + plan_right)) > width_tolerance:
-            return False, 0.0, 0.0, 0.0
-        sideways = ((left - right) - (plan_left - plan_right)) / 2.0
-    elif has_left and plan_left >= 0 and abs(left - plan_left) <= side_tolerance:
-        sideways = left - plan_left
-    elif has_right and plan_right >= 0 and abs(right - plan_right) <= side_tolerance:
-        sideways = plan_right - right
-    else:
-        return False, 0.0, 0.0, 0.0  # not in a stretch of wall the plan agrees on: a wall ahead could be any
-    corridor = has_left and has_right  # both walls: the heading cue is trustworthy
-    turn_gain = heading_gain * (1.0 if corridor else lone_share)
-    # along the way: metres the robot truly is ahead of the estimate, from a wall ahead
-    along = 0.0
-    if 0.02 <= front_m <= front_max:
-        front = front_m + offset
-        plan = _square(walls, mpp, x, y, theta, cone, square_tolerance, step, reach)
-        if plan >= 0 and abs(plan - front) <= min(along_tolerance_m, along_max):
-            along = plan - front
-    right_angle = theta + math.pi / 2
-    step_side = gain * sideways
-    step_ahead = along_gain * along
-    return (
-        True,
-        step_side * math.cos(right_angle) + step_ahead * math.cos(theta),
-        step_side * math.sin(right_angle) + step_ahead * math.sin(theta),
-        turn_gain * sideways * max(0.0, driven_m),
-    )
-
-
 class WallMatcher:
     """Sideways corrections from the left and right readings against a wall raster (True = wall)."""
 
@@ -168,7 +76,7 @@ class WallMatcher:
     def distance(self, x: float, y: float, angle: float) -> float | None:
         """From (x, y) along `angle`, metres to the first wall pixel; None if none within reach."""
         dx, dy = math.cos(angle), math.sin(angle)
-        found = _march(self._walls, self._mpp, x, y, dx, dy, self._step, self._reach)
+        found = _rays.march(self._walls, self._mpp, x, y, dx, dy, self._step, self._reach)
         return None if found < 0 else found
 
     def correction(
@@ -187,7 +95,7 @@ class WallMatcher:
         `along_tolerance_m` is how far a wall ahead may be from where the plan puts it and still be
         taken for the same wall: the estimate's own position uncertainty is a good figure.
         """
-        found, dx, dy, dtheta = _match(
+        found, dx, dy, dtheta = _rays.match(
             self._walls, self._mpp, self._step, self._reach, self._settings,
             pose.x, pose.y, pose.theta, left_m, right_m, front_m, driven_m, along_tolerance_m,
         )

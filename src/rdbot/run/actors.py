@@ -14,12 +14,15 @@ import itertools
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from rdbot.geometry import Pose
-from rdbot.sim.world import World
 from rdbot.vocab import Actor, Message, Request, Role
+
+if TYPE_CHECKING:
+    from rdbot.sim.world import World
 
 Submit = Callable[[Request], None]
 

@@ -31,10 +31,11 @@ from collections import deque
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from rdbot._lazy import lazy_module
 from rdbot.base.controller import BaseConfig, BaseController
 from rdbot.base.simavr import SimavrBase
 from rdbot.brain.core import BrainCore
@@ -43,13 +44,16 @@ from rdbot.protocol import LinkFaults, memory_pair
 from rdbot.run.actors import Agenda, Delays, People, WardHands
 from rdbot.run.service import BrainService
 from rdbot.run.simworld import SavedWorld
-from rdbot.sim.floor import Floor
-from rdbot.sim.hardware import step_base
 from rdbot.sim.scenery.obstacles import Box
-from rdbot.sim.world import MAX_SPAN_S, World, WorldParams
 from rdbot.sites import Site
 from rdbot.store import Store
 from rdbot.vocab import Actor, Message, Request, Role
+
+if TYPE_CHECKING:
+    from rdbot.sim.world import WorldParams
+
+# The world and its compiled kernels (numba) load when the world is built: `rdbot sim` serves first.
+sim_floor, sim_hardware, sim_world = (lazy_module(f"rdbot.sim.{n}") for n in ("floor", "hardware", "world"))
 
 NURSE = Actor(Role.STAFF, "infirmier")
 _WORLD_SAVE_S = 1.0  # simulated seconds between two saves of the world (`world_path`)
@@ -134,15 +138,15 @@ class Simulation:
             return
         site, opts, saved = self.site, self.options, self._saved
         home = site.markers[site.kitchen_marker].pose
-        params = opts.world or WorldParams()
+        params = opts.world or sim_world.WorldParams()
         battery_pct = saved.battery_pct if saved is not None else opts.battery_pct
         if battery_pct is not None:
             params = replace(params, battery=replace(params.battery, start_pct=battery_pct))
         if opts.camera_frames:
             camera = replace(params.camera, frames=True, marker_side_m=site.marker_side_m)
             params = replace(params, camera=camera)
-        floor = Floor(site.walls(), site.meters_per_pixel, opts.obstacles)
-        self.world = World(
+        floor = sim_floor.Floor(site.walls(), site.meters_per_pixel, opts.obstacles)
+        self.world = sim_world.World(
             floor, self._start, markers=site.markers.values(), params=params, seed=self.seed,
             people=opts.people, dock=home,
         )
@@ -227,7 +231,7 @@ class Simulation:
         if self.events:
             self._step_to_next_event()
         else:
-            step_base(self.base, self.world, self.base_link, self.options.step_s)
+            sim_hardware.step_base(self.base, self.world, self.base_link, self.options.step_s)
         self.now = self.world.now
         self._hands(self.now)  # type: ignore[misc]  # built by build_world() before any step
         if self._world_path is not None and self.now >= self._next_world_save:
@@ -243,7 +247,7 @@ class Simulation:
             link.write(outputs.tx)
         agenda = self._agenda.next_s if self._agenda is not None else math.inf
         step = self.options.step_s
-        until = now + MAX_SPAN_S
+        until = now + sim_world.MAX_SPAN_S
         for due in (base.next_tick_s(step), world.next_event_s, link.next_arrival_s,
                     self.brain_link.next_arrival_s, self._next_brain, agenda):
             if now < due < until:  # what is due now or past (a hung brain's period) is met now

@@ -23,7 +23,7 @@ import tempfile
 from pathlib import Path
 
 BRAIN_KERNELS = ("rdbot.nav.jps:search", "rdbot.nav.alt:_dijkstra_kernel", "rdbot.nav.waypoints:_shortcuts",
-                 "rdbot.locate.walls:_march", "rdbot.locate.walls:_match")
+                 "rdbot.locate.wallrays:march", "rdbot.locate.wallrays:match")
 """The brain's compiled entry points (planner and localiser): all cached means a warm start."""
 
 SIM_KERNELS = BRAIN_KERNELS + ("rdbot.sim.kernels.body:advance", "rdbot.sim.kernels.edt:_squared_edt",
