@@ -5,9 +5,13 @@ Each start is a real process (`python -m rdbot ...` of the tree under test, PYTH
 timed in wall seconds from its launch to the first `200` from `GET /health` and to the moment it
 printed its dashboard URL, and the CPU seconds it and its children had used when it served (the
 figure to compare across machines and loads). "cold" is a first start: an empty numba cache
-(NUMBA_CACHE_DIR pointing at a new folder; Python's own .pyc files are kept) and a new data
-folder. "warm" is the next start on the same folders, the cache completed in between by a short
-lock-step delivery with the tree's own code, so that every kernel is cached for both trees alike.
+(NUMBA_CACHE_DIR pointing at a new folder) and a new data folder; Python's own .pyc files are
+kept, as an installed package has them: each tree's are written once, by a start of each command
+before the measured ones, into a folder of the run's own (PYTHONPYCACHEPREFIX; an environment's
+PYTHONDONTWRITEBYTECODE is dropped), so neither tree compiles its sources in a measured start
+(`--no-keep-pyc`: as the environment has it). "warm" is the next start on the same folders, the
+cache completed in between by a short lock-step delivery with the tree's own code, so that every
+kernel is cached for both trees alike.
 
 The brain is `rdbot brain --virtual-base` on one end of a null modem, with its supervisor, as a
 user runs it; once it serves, `rdbot base` is started on the other end and the brain worker's
@@ -68,8 +72,15 @@ def _free_port() -> int:
         return probe.getsockname()[1]
 
 
+_PYCACHE: dict[Path, Path] = {}  # tree -> the folder its .pyc files are kept in (--keep-pyc)
+
+
 def _env(tree: Path, cache: Path) -> dict[str, str]:
-    return {**os.environ, "PYTHONPATH": str(tree / "src"), "NUMBA_CACHE_DIR": str(cache)}
+    env = {**os.environ, "PYTHONPATH": str(tree / "src"), "NUMBA_CACHE_DIR": str(cache)}
+    if tree in _PYCACHE:
+        env.pop("PYTHONDONTWRITEBYTECODE", None)
+        env["PYTHONPYCACHEPREFIX"] = str(_PYCACHE[tree])
+    return env
 
 
 def _time_start(proc: subprocess.Popen, port: int, out: Path, began: float) -> Start:
@@ -115,8 +126,9 @@ def _memory(pid: int) -> tuple[float, float]:
     return int(fields["VmRSS"].split()[0]) / 1024, int(fields["VmHWM"].split()[0]) / 1024
 
 
-def start_sim(tree: Path, cache: Path, work: Path, data: Path) -> Start:
-    """`rdbot sim` on a free port and the data folder `data`, until /health answers; then stopped."""
+def start_sim(tree: Path, cache: Path, work: Path, data: Path, *, memory: bool = True) -> Start:
+    """`rdbot sim` on a free port and the data folder `data`, until /health answers (with `memory`,
+    its RSS then and once its world steps); then stopped."""
     port, out = _free_port(), work / "sim.out"
     began = time.monotonic()
     proc = subprocess.Popen([sys.executable, "-m", "rdbot", "sim", "--port", str(port), "--data", str(data)],
@@ -124,6 +136,8 @@ def start_sim(tree: Path, cache: Path, work: Path, data: Path) -> Start:
     try:
         start = _time_start(proc, port, out, began)
         start.rss_mb["served"] = _memory(proc.pid)[0]
+        if not memory:
+            return start
         time.sleep(SIM_RUNNING_S)  # the world built and stepping (after the first start's warm-up)
         start.rss_mb[f"{SIM_RUNNING_S:.0f} s later"] = _memory(proc.pid)[0]
         return start
@@ -203,6 +217,20 @@ def _fill_cache(tree: Path, cache: Path) -> None:
                    stdout=subprocess.DEVNULL)
 
 
+def compile_python(tree: Path, commands: list[str]) -> None:
+    """Unmeasured runs of `tree`'s code, so that the measured starts find its .pyc files: the cache
+    filling (which imports the simulator), then one start of each command on that warm cache."""
+    with tempfile.TemporaryDirectory(prefix="rdbot-startup-pyc-") as tmp:
+        cache, data = Path(tmp) / "numba", Path(tmp) / "data"
+        cache.mkdir()
+        _fill_cache(tree, cache)
+        for what in commands:
+            if what == "sim":
+                start_sim(tree, cache, Path(tmp), data, memory=False)
+            else:
+                start_brain(tree, cache, Path(tmp), data, "", memory=False)
+
+
 def measure(tree: Path, what: str, *, memory: bool) -> tuple[Start, Start]:
     """A first start of `what` ("sim" or "brain") from `tree` (an empty numba cache, a new data folder),
     then a second one (the cache and the folder the first one left): cold and warm."""
@@ -240,9 +268,21 @@ def main() -> None:
     parser.add_argument("--baseline", type=Path, default=None, metavar="TREE",
                         help="also measure this source tree (a checkout of the old commit) in the same run")
     parser.add_argument("--only", choices=("sim", "brain"), default=None, help="measure one command")
+    parser.add_argument("--keep-pyc", action=argparse.BooleanOptionalAction, default=True,
+                        help="keep each tree's .pyc files between starts, as an install does (default)")
     args = parser.parse_args()
     trees = {"this tree": HERE} | ({"baseline": args.baseline.resolve()} if args.baseline else {})
     commands = [args.only] if args.only else ["sim", "brain"]
+    with tempfile.TemporaryDirectory(prefix="rdbot-startup-pycache-") as pycache:
+        if args.keep_pyc:
+            for index, tree in enumerate(trees.values()):
+                _PYCACHE[tree] = Path(pycache) / str(index)
+                compile_python(tree, commands)
+        _report(args, trees, commands)
+
+
+def _report(args: argparse.Namespace, trees: dict[str, Path], commands: list[str]) -> None:
+    """Measure each tree's commands `args.runs` times, interleaved, and print the figures."""
     results: dict[tuple[str, str, str], list[Start]] = {}
     for index in range(args.runs):
         for what in commands:
@@ -253,7 +293,9 @@ def main() -> None:
                 print(f"run {index + 1}: {name} {what}: cold {cold.served_s:.2f} s, "
                       f"warm {warm.served_s:.2f} s", file=sys.stderr, flush=True)
     load = os.getloadavg()[0]
-    print(f"start to a served /health (wall seconds, median of {args.runs}; load average {load:.1f})")
+    pyc = "kept" if args.keep_pyc else "as the environment has them"
+    print(f"start to a served /health (wall seconds, median of {args.runs}; load average {load:.1f};"
+          f" .pyc files {pyc})")
     for (name, what, temp), starts in results.items():
         print(_row(f"{name}: rdbot {what} {temp}", starts))
     for what in commands:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -58,6 +59,13 @@ def register(subparsers: Any) -> None:
 
 
 def _sim(args: argparse.Namespace) -> int:
+    from rdbot.web.ready import collector_paused
+
+    with collector_paused() as served:  # start-up builds what lives for good (site, app): frozen once served
+        return _serve(args, served)
+
+
+def _serve(args: argparse.Namespace, served: Callable[[], None]) -> int:
     import asyncio
 
     from rdbot.run.simserve import serve_sim
@@ -80,9 +88,13 @@ def _sim(args: argparse.Namespace) -> int:
 
         recorders.append(start_recording(Recorder.for_simulation(sim), args, say))
 
+    def ready(text: str) -> None:
+        say(text)
+        served()
+
     try:
         asyncio.run(serve_sim(site, data, host=args.host, port=args.port, speed=args.speed, seed=args.seed,
-                              people=args.people, demo_orders=demo, exposure=exposure, on_ready=say,
+                              people=args.people, demo_orders=demo, exposure=exposure, on_ready=ready,
                               started=record if recording else None, tls=tls, camera=camera,
                               camera_frames=args.camera == "frames"))
     except OSError as exc:

@@ -12,7 +12,6 @@ supervised process: `serve_brain` with the heartbeat, the ready signal and the G
 from __future__ import annotations
 
 import asyncio
-import gc
 import os
 import sys
 import time
@@ -30,7 +29,7 @@ from rdbot.sites import Site
 from rdbot.store import Store
 from rdbot.vision.camera import CameraModel
 from rdbot.web.certs import tls_config
-from rdbot.web.ready import until_serving
+from rdbot.web.ready import collector_paused, until_serving
 from rdbot.web.serving import LOCAL, Exposure, server_config
 
 
@@ -195,8 +194,6 @@ async def serve_brain(
     exposure = exposure.with_certificate(tls)
     app = create_app(service, accounts, allowed_hosts=exposure.hosts(host), camera=camera)
     server = uvicorn.Server(server_config(app, host, port, exposure, lifespan="on", **tls_config(tls)))
-    gc.collect()
-    gc.freeze()  # what start-up built (site, grid, app) lives forever: no full collection walks it again
     tasks = {asyncio.create_task(ticker()), asyncio.create_task(server.serve()), failed}
     pad = keypad(lambda key: loop.call_soon_threadsafe(submit_key, key)) if keypad is not None else None
     if pad is not None:
@@ -246,13 +243,16 @@ def run_brain_worker(
         pins = keypad_pins
         keypad = lambda on_key: GpioKeypad(pins, on_key)  # noqa: E731 (built inside the brain's loop)
 
-    def ready(text: str) -> None:
-        beat.ready()
-        print(text, flush=True)
+    with collector_paused() as served:  # start-up builds what lives for good (site, grid, app): frozen
 
-    asyncio.run(serve_brain(site, link, data_dir, host=host, port=port, heartbeat=beat, simulation=simulation,
-                            exposure=exposure, keypad=keypad, on_ready=ready, started=started, tls=tls,
-                            camera=camera))
+        def ready(text: str) -> None:
+            beat.ready()
+            print(text, flush=True)
+            served()
+
+        asyncio.run(serve_brain(site, link, data_dir, host=host, port=port, heartbeat=beat,
+                                simulation=simulation, exposure=exposure, keypad=keypad, on_ready=ready,
+                                started=started, tls=tls, camera=camera))
 
 
 async def _warm_up(log: Callable[[str], None]) -> None:

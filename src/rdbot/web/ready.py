@@ -8,13 +8,22 @@ returns the port once any HTTP answer comes back:
     port = await until_serving(server, tasks, https=tls is not None)
     if port is not None:
         print(f"dashboard on http://127.0.0.1:{port}/")
+
+`collector_paused` keeps Python's garbage collector off while a server starts: its imports and
+its app are objects that live for good, which each full collection would walk again for nothing
+(about a tenth of a warm start's CPU). Once it serves, one collection, then `gc.freeze()`:
+
+    with collector_paused() as served:
+        ...build, serve; once it answers: served()
 """
 
 from __future__ import annotations
 
 import asyncio
+import contextlib
+import gc
 import ssl
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Iterator
 from typing import Any
 
 _ANY_ADDRESS = {"0.0.0.0": "127.0.0.1", "::": "::1", "": "127.0.0.1"}
@@ -63,3 +72,30 @@ async def _answers(host: str, port: int, path: str, https: bool) -> bool:
         return False
     finally:
         writer.close()
+
+
+@contextlib.contextmanager
+def collector_paused() -> Iterator[Callable[[], None]]:
+    """The garbage collector off until the `served()` it yields is called, or the block ends.
+
+    `served()` collects once, freezes what start-up built (no later full collection walks it
+    again) and turns the collector back on; it does nothing the second time.
+    """
+    enabled = gc.isenabled()
+    paused = True
+    gc.disable()
+
+    def served() -> None:
+        nonlocal paused
+        if paused:
+            paused = False
+            gc.collect()
+            gc.freeze()
+            if enabled:
+                gc.enable()
+
+    try:
+        yield served
+    finally:
+        if enabled:
+            gc.enable()
