@@ -51,7 +51,9 @@ def lazy_module(name: str) -> types.ModuleType:
 
     `world = lazy_module("rdbot.sim.world")` at the top of a module, then `world.World(...)` where
     it is needed: the import (and what it imports: numba) happens at that first read, and later
-    reads are plain attribute reads. Already imported, it is returned as it is.
+    reads are plain attribute reads. Already imported, it is returned as it is. Not for a module
+    that two threads may read first at once: `importlib.util.LazyLoader`, under it, shows the
+    second one a module half run (Python 3.11); import it in the function that needs it instead.
     """
     if name in sys.modules:
         return sys.modules[name]

@@ -113,7 +113,6 @@ def test_the_flags_make_an_exposure(flags, expected):
     add_exposure_args(parser)
     exposure = exposure_from_args(parser.parse_args(flags))
     assert exposure == expected
-    assert exposure_from_args(parser.parse_args(exposure.argv())) == exposure
 
 
 @pytest.mark.parametrize(("flags", "named"), [

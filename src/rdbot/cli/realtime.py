@@ -105,19 +105,17 @@ def _brain(args: argparse.Namespace) -> int:
     check_tls(args.tls), load_camera_file(args.camera_file)
     if args.no_supervisor:
         return _brain_worker(args, site, data)
-    return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
+    return supervise(lambda: _forked_worker(args, site, data), watchdog_s=args.watchdog_s)
 
 
-def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
-    argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
-            "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor",
-            *exposure_from_args(args).argv()]
-    argv += ["--record", str(args.record), "--record-limits", args.record_limits] if args.record else []
-    argv += ["--record-camera-hz", str(args.record_camera_hz)]
-    argv += ["--foxglove", str(args.foxglove), "--foxglove-host", args.foxglove_host] if args.foxglove else []
-    argv += ["--tls", *map(str, args.tls)] if args.tls else []
-    argv += ["--camera-file", str(args.camera_file)] if args.camera_file else []
-    return argv + (["--virtual-base"] if args.virtual_base else []) + ["--keypad", args.keypad]
+def _forked_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
+    """The supervisor's worker, a fork of it: the brain on the site and data checked once, above; a
+    mistake met only now (the port taken meanwhile) is one line and status 2, as `rdbot.cli.main` has it."""
+    try:
+        return _brain_worker(args, site, data)
+    except CliError as exc:
+        print(f"rdbot: error: {exc}", file=sys.stderr)
+        return 2
 
 
 def _keypad_pins(site: Any) -> Any:

@@ -26,11 +26,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
-from rdbot._lazy import lazy_module
 from rdbot.geometry import Pose
-
-# The compiled rays (numba) load with the first reading matched, not when the brain starts.
-_rays = lazy_module("rdbot.locate.wallrays")
 
 
 @dataclass(frozen=True, slots=True)
@@ -75,8 +71,10 @@ class WallMatcher:
 
     def distance(self, x: float, y: float, angle: float) -> float | None:
         """From (x, y) along `angle`, metres to the first wall pixel; None if none within reach."""
+        from rdbot.locate.wallrays import march  # numba loads with the first reading, not at start
+
         dx, dy = math.cos(angle), math.sin(angle)
-        found = _rays.march(self._walls, self._mpp, x, y, dx, dy, self._step, self._reach)
+        found = march(self._walls, self._mpp, x, y, dx, dy, self._step, self._reach)
         return None if found < 0 else found
 
     def correction(
@@ -95,7 +93,9 @@ class WallMatcher:
         `along_tolerance_m` is how far a wall ahead may be from where the plan puts it and still be
         taken for the same wall: the estimate's own position uncertainty is a good figure.
         """
-        found, dx, dy, dtheta = _rays.match(
+        from rdbot.locate.wallrays import match  # numba loads with the first reading, not at start
+
+        found, dx, dy, dtheta = match(
             self._walls, self._mpp, self._step, self._reach, self._settings,
             pose.x, pose.y, pose.theta, left_m, right_m, front_m, driven_m, along_tolerance_m,
         )

@@ -5,6 +5,11 @@ loop turn. Before ready, start-up may take up to `startup_s`; after, `watchdog_s
 hang: SIGKILL and restart. The supervisor tells systemd READY on the worker's ready and feeds
 systemd's watchdog with the worker's beats. A worker that exits with status 2 (a user mistake:
 a bad site, a missing port) is not restarted; the mistake would only repeat.
+
+The worker is a command (`argv`, a new program) or a function: then each worker is a fork of the
+supervisor, running that function and exiting with the status it returns. `rdbot brain` forks:
+its worker starts with what the supervisor already loaded (the interpreter, numpy, the checked
+site), not from nothing, and nothing of an old worker survives in a new one.
 """
 
 from __future__ import annotations
@@ -15,6 +20,7 @@ import signal
 import subprocess
 import sys
 import time
+import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -70,16 +76,74 @@ class Exit:
     hung: bool
 
 
+Worker = Sequence[str] | Callable[[], int]
+"""A worker: the command to run, or the function a forked process runs (its result: the exit status)."""
+
+
+class _Forked:
+    """A fork of this process running `work()` with the heartbeat pipe `beat_fd`; Popen's few methods."""
+
+    def __init__(self, work: Callable[[], int], beat_fd: int, read_fd: int) -> None:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        self.returncode: int | None = None
+        self.pid = os.fork()
+        if self.pid == 0:
+            _run_forked(work, beat_fd, read_fd)
+
+    def poll(self) -> int | None:
+        if self.returncode is None:
+            pid, status = os.waitpid(self.pid, os.WNOHANG)
+            if pid:
+                self.returncode = os.waitstatus_to_exitcode(status)
+        return self.returncode
+
+    def wait(self) -> int:
+        if self.returncode is None:
+            self.returncode = os.waitstatus_to_exitcode(os.waitpid(self.pid, 0)[1])
+        return self.returncode
+
+    def kill(self) -> None:
+        if self.returncode is None:
+            os.kill(self.pid, signal.SIGKILL)
+
+
+def _run_forked(work: Callable[[], int], beat_fd: int, read_fd: int) -> None:
+    """The forked worker's whole life: `work()`, then exit with its status (1 if it raised)."""
+    status = 1
+    try:
+        os.close(read_fd)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the supervisor's handlers are not the worker's
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+        os.environ.pop("NOTIFY_SOCKET", None)  # the supervisor speaks to systemd, not the worker
+        os.environ[HEARTBEAT_ENV] = str(beat_fd)
+        status = work()
+    except SystemExit as exc:
+        status = exc.code if isinstance(exc.code, int) else 1
+    except KeyboardInterrupt:
+        status = 130
+    except BaseException:
+        traceback.print_exc()
+    finally:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(status)
+
+
 def run_once(
-    argv: Sequence[str], watchdog_s: float, notifier: Notifier, log: Callable[[str], None],
+    worker: Worker, watchdog_s: float, notifier: Notifier, log: Callable[[str], None],
     startup_s: float = 120.0,
 ) -> Exit:
     """Start the worker, feed systemd while it beats, SIGKILL it if it is silent for too long."""
     read_fd, write_fd = os.pipe()
     os.set_blocking(write_fd, False)
-    env = {**os.environ, HEARTBEAT_ENV: str(write_fd)}
-    env.pop("NOTIFY_SOCKET", None)  # the supervisor speaks to systemd, not the worker
-    child = subprocess.Popen(list(argv), pass_fds=(write_fd,), env=env)
+    child: subprocess.Popen[bytes] | _Forked
+    if callable(worker):
+        child = _Forked(worker, write_fd, read_fd)
+    else:
+        env = {**os.environ, HEARTBEAT_ENV: str(write_fd)}
+        env.pop("NOTIFY_SOCKET", None)  # the supervisor speaks to systemd, not the worker
+        child = subprocess.Popen(list(worker), pass_fds=(write_fd,), env=env)
     os.close(write_fd)
     ready = False
     last_beat = time.monotonic()
@@ -112,14 +176,14 @@ def run_once(
 
 
 def supervise(
-    argv: Sequence[str],
+    worker: Worker,
     *,
     watchdog_s: float = 30.0,
     startup_s: float = 120.0,
     max_restarts: int | None = None,
     log: Callable[[str], None] = lambda text: print(f"rdbot supervisor: {text}", file=sys.stderr),
 ) -> int:
-    """Run `argv` until it exits cleanly, restarting it after a crash or a hang.
+    """Run `worker` until it exits cleanly, restarting it after a crash or a hang.
 
     Returns the worker's last exit status. SIGTERM/SIGINT to the supervisor stop the worker too.
     The pause before a restart grows with quick successive failures and resets after a worker
@@ -139,7 +203,7 @@ def supervise(
         while True:
             started = time.monotonic()
             try:
-                result = run_once(argv, watchdog_s, notifier, log, startup_s)
+                result = run_once(worker, watchdog_s, notifier, log, startup_s)
             except KeyboardInterrupt:
                 return 0
             if stopping or (result.returncode in (0, USER_MISTAKE) and not result.hung):

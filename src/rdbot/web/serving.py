@@ -50,11 +50,6 @@ class Exposure:
 
         return dataclasses.replace(self, tls_names=certificate_names(tls[0]))
 
-    def argv(self) -> list[str]:
-        """The command-line flags that give this exposure (for a supervised worker's command)."""
-        flags = [flag for name in self.allowed_hosts for flag in ("--allowed-host", name)]
-        return flags + (["--proxy", self.proxy] if self.proxy else [])
-
 
 LOCAL = Exposure()
 """The default: the served address and the machine's own names, no proxy."""
