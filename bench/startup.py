@@ -42,6 +42,7 @@ STAFF = {"user": "infirmier", "pass": "soins123"}
 URL = re.compile(r"https?://127\.0\.0\.1:\d+/")
 LIMIT_S = 600.0
 SIM_RUNNING_S = 10.0
+CALL_S = 30.0  # a hang guard for each API call of the drive (a loaded machine answers slowly), not a timing
 
 
 @dataclass
@@ -187,12 +188,12 @@ def _drive(start: Start, tree: Path, env: dict[str, str], port: int, serial: str
     procs.append(subprocess.Popen(base, stdout=log, stderr=subprocess.STDOUT, env=env))
     time.sleep(5.0)
     start.rss_mb["idle"] = _memory(pid)[0]
-    staff = api_call(url, "POST", "/auth?role=staff", form=STAFF, timeout=5)[1]["token"]
+    staff = api_call(url, "POST", "/auth?role=staff", form=STAFF, timeout=CALL_S)[1]["token"]
     order = {"room": "F-032", "id": "bench-1"}
-    status, answer = api_call(url, "POST", "/orders", staff, body=order, timeout=5)
+    status, answer = api_call(url, "POST", "/orders", staff, body=order, timeout=CALL_S)
     assert status < 300 and answer["ok"], (status, answer)
     time.sleep(8.0)
-    state = api_call(url, "GET", "/status", staff, timeout=5)[1]["state"]
+    state = api_call(url, "GET", "/status", staff, timeout=CALL_S)[1]["state"]
     start.rss_mb["driving"], start.rss_mb["peak"] = _memory(pid)
     start.rss_mb[f"state {state}"] = 0.0
 
