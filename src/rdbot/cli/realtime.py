@@ -93,7 +93,15 @@ def _brain(args: argparse.Namespace) -> int:
 
     if args.watchdog_s <= 0:
         raise CliError(f"--watchdog-s must be positive, got {args.watchdog_s}")
-    site = site_arg(args.site)  # every user mistake is refused here, once, not in a restart loop
+    if args.no_supervisor:
+        return _brain_worker(args, *_checked(args))
+    # every user mistake is refused by the supervisor, once, not in a restart loop
+    return supervise(lambda: _forked_worker(args), watchdog_s=args.watchdog_s, checks=lambda: _checked(args))
+
+
+def _checked(args: argparse.Namespace) -> tuple[Any, Path]:
+    """The site and the data folder of `rdbot brain`, every option checked; a one-line CliError if not."""
+    site = site_arg(args.site)
     exposure_from_args(args)
     data = data_folder(args.data)
     open_serial(args.serial).close()
@@ -103,16 +111,22 @@ def _brain(args: argparse.Namespace) -> int:
         _keypad_pins(site)
     check_record(args)
     check_tls(args.tls), load_camera_file(args.camera_file)
-    if args.no_supervisor:
-        return _brain_worker(args, site, data)
-    return supervise(lambda: _forked_worker(args, site, data), watchdog_s=args.watchdog_s)
+    return site, data
 
 
-def _forked_worker(args: argparse.Namespace, site: Any, data: Path) -> int:
-    """The supervisor's worker, a fork of it: the brain on the site and data checked once, above; a
-    mistake met only now (the port taken meanwhile) is one line and status 2, as `rdbot.cli.main` has it."""
+def _forked_worker(args: argparse.Namespace) -> int:
+    """The supervisor's worker, a fork of it: its libraries load while the supervisor checks the
+    options, then the brain. A mistake met only here (the port taken meanwhile) is one line and
+    status 2, as `rdbot.cli.main` has it."""
+    import uvicorn  # noqa: F401  (loaded now, beside the checks; used by serve_brain)
+
+    import rdbot.run.realtime  # noqa: F401
+    import rdbot.web.app  # noqa: F401
+    from rdbot.run.supervisor import wait_for_checks
+
+    wait_for_checks()
     try:
-        return _brain_worker(args, site, data)
+        return _brain_worker(args, *_checked(args))
     except CliError as exc:
         print(f"rdbot: error: {exc}", file=sys.stderr)
         return 2

@@ -7,9 +7,10 @@ systemd's watchdog with the worker's beats. A worker that exits with status 2 (a
 a bad site, a missing port) is not restarted; the mistake would only repeat.
 
 The worker is a command (`argv`, a new program) or a function: then each worker is a fork of the
-supervisor, running that function and exiting with the status it returns. `rdbot brain` forks:
-its worker starts with what the supervisor already loaded (the interpreter, numpy, the checked
-site), not from nothing, and nothing of an old worker survives in a new one.
+supervisor, running that function and exiting with the status it returns; nothing of an old
+worker survives in a new one. `rdbot brain` forks, with `checks`: the supervisor checks the
+command line while its first worker loads its libraries, and the worker goes on past
+`wait_for_checks()` only once they passed (two cores start it in about the time of the longer).
 """
 
 from __future__ import annotations
@@ -27,7 +28,8 @@ from dataclasses import dataclass
 from rdbot.run.sdnotify import Notifier
 
 HEARTBEAT_ENV = "RDBOT_HEARTBEAT_FD"
-READY, BEAT = b"R", b"."
+CHECKS_ENV = "RDBOT_CHECKS_FD"  # a forked worker's end of the pipe that says the checks passed
+READY, BEAT, CHECKED = b"R", b".", b"C"
 USER_MISTAKE = 2  # the exit status of `rdbot` for a one-line user error (rdbot.cli.CliError)
 
 
@@ -80,15 +82,37 @@ Worker = Sequence[str] | Callable[[], int]
 """A worker: the command to run, or the function a forked process runs (its result: the exit status)."""
 
 
-class _Forked:
-    """A fork of this process running `work()` with the heartbeat pipe `beat_fd`; Popen's few methods."""
+def wait_for_checks() -> None:
+    """In a forked worker: return once the supervisor's checks passed (at once if it runs none);
+    exit quietly if they failed (the supervisor says why)."""
+    value = os.environ.pop(CHECKS_ENV, None)
+    if value is None:
+        return
+    fd = int(value)
+    try:
+        passed = os.read(fd, 1) == CHECKED
+    finally:
+        os.close(fd)
+    if not passed:
+        raise SystemExit(0)
 
-    def __init__(self, work: Callable[[], int], beat_fd: int, read_fd: int) -> None:
+
+class _Forked:
+    """A fork of this process running `work()` with the heartbeat pipe `beat_fd`; Popen's few methods.
+
+    `checks` is a pipe (read end, write end) whose read end the worker waits on (`wait_for_checks`).
+    """
+
+    def __init__(self, work: Callable[[], int], beat_fd: int, read_fd: int,
+                 checks: tuple[int, int] | None) -> None:
         sys.stdout.flush()
         sys.stderr.flush()
         self.returncode: int | None = None
         self.pid = os.fork()
         if self.pid == 0:
+            if checks is not None:
+                os.close(checks[1])
+                os.environ[CHECKS_ENV] = str(checks[0])
             _run_forked(work, beat_fd, read_fd)
 
     def poll(self) -> int | None:
@@ -132,22 +156,30 @@ def _run_forked(work: Callable[[], int], beat_fd: int, read_fd: int) -> None:
 
 def run_once(
     worker: Worker, watchdog_s: float, notifier: Notifier, log: Callable[[str], None],
-    startup_s: float = 120.0,
+    startup_s: float = 120.0, checks: Callable[[], None] | None = None,
 ) -> Exit:
-    """Start the worker, feed systemd while it beats, SIGKILL it if it is silent for too long."""
+    """Start the worker, feed systemd while it beats, SIGKILL it if it is silent for too long.
+
+    `checks` (a forked worker only) run here while the worker starts; what they raise ends the
+    worker and is raised here."""
     read_fd, write_fd = os.pipe()
     os.set_blocking(write_fd, False)
+    gate = os.pipe() if checks is not None and callable(worker) else None
     child: subprocess.Popen[bytes] | _Forked
     if callable(worker):
-        child = _Forked(worker, write_fd, read_fd)
+        child = _Forked(worker, write_fd, read_fd, gate)
     else:
         env = {**os.environ, HEARTBEAT_ENV: str(write_fd)}
         env.pop("NOTIFY_SOCKET", None)  # the supervisor speaks to systemd, not the worker
         child = subprocess.Popen(list(worker), pass_fds=(write_fd,), env=env)
     os.close(write_fd)
     ready = False
-    last_beat = time.monotonic()
     try:
+        if gate is not None and checks is not None:
+            os.close(gate[0])
+            checks()  # meanwhile the worker loads its libraries
+            os.write(gate[1], CHECKED)
+        last_beat = time.monotonic()
         while True:
             readable, _, _ = select.select([read_fd], [], [], 1.0)
             if readable:
@@ -170,6 +202,8 @@ def run_once(
                 return Exit(child.returncode, hung=False)
     finally:
         os.close(read_fd)
+        if gate is not None:
+            os.close(gate[1])
         if child.poll() is None:
             child.kill()
             child.wait()
@@ -182,10 +216,12 @@ def supervise(
     startup_s: float = 120.0,
     max_restarts: int | None = None,
     log: Callable[[str], None] = lambda text: print(f"rdbot supervisor: {text}", file=sys.stderr),
+    checks: Callable[[], None] | None = None,
 ) -> int:
     """Run `worker` until it exits cleanly, restarting it after a crash or a hang.
 
     Returns the worker's last exit status. SIGTERM/SIGINT to the supervisor stop the worker too.
+    `checks` run once, beside the first (forked) worker's start: see the module docstring.
     The pause before a restart grows with quick successive failures and resets after a worker
     that ran for a minute.
     """
@@ -203,7 +239,8 @@ def supervise(
         while True:
             started = time.monotonic()
             try:
-                result = run_once(worker, watchdog_s, notifier, log, startup_s)
+                result = run_once(worker, watchdog_s, notifier, log, startup_s, checks)
+                checks = None
             except KeyboardInterrupt:
                 return 0
             if stopping or (result.returncode in (0, USER_MISTAKE) and not result.hung):
