@@ -111,3 +111,15 @@ def test_checks_that_fail_end_the_forked_worker_before_it_goes_on(tmp_path):
         supervise(_forked(tmp_path, crash_first=False), watchdog_s=5, startup_s=5, log=lambda _: None,
                   checks=refuse)
     assert not (tmp_path / "past-checks-1").exists()
+
+
+def test_checks_come_before_a_command_worker_which_cannot_wait_for_them(tmp_path):
+    def refuse() -> None:
+        raise ValueError("--port: in use")
+
+    script = tmp_path / "worker.py"
+    script.write_text(WORKER)
+    with pytest.raises(ValueError, match="--port"):
+        supervise([sys.executable, str(script), str(tmp_path / "runs"), "ok"], log=lambda _: None,
+                  checks=refuse)
+    assert not (tmp_path / "runs").exists()

@@ -160,8 +160,10 @@ def run_once(
 ) -> Exit:
     """Start the worker, feed systemd while it beats, SIGKILL it if it is silent for too long.
 
-    `checks` (a forked worker only) run here while the worker starts; what they raise ends the
-    worker and is raised here."""
+    `checks` run here while a forked worker starts (before a command, which cannot wait for them);
+    what they raise ends the worker and is raised here."""
+    if checks is not None and not callable(worker):
+        checks()
     read_fd, write_fd = os.pipe()
     os.set_blocking(write_fd, False)
     gate = os.pipe() if checks is not None and callable(worker) else None
