@@ -116,8 +116,8 @@ def _checked(args: argparse.Namespace) -> tuple[Any, Path]:
 
 def _forked_worker(args: argparse.Namespace) -> int:
     """The supervisor's worker, a fork of it: its libraries load while the supervisor checks the
-    options, then the brain. A mistake met only here (the port taken meanwhile) is one line and
-    status 2, as `rdbot.cli.main` has it."""
+    options (`_checked`, not again here), then the brain. A mistake met only here (the port taken
+    meanwhile) is one line and status 2, as `rdbot.cli.main` has it."""
     import uvicorn  # noqa: F401  (loaded now, beside the checks; used by serve_brain)
 
     import rdbot.run.realtime  # noqa: F401
@@ -126,7 +126,7 @@ def _forked_worker(args: argparse.Namespace) -> int:
 
     wait_for_checks()
     try:
-        return _brain_worker(args, *_checked(args))
+        return _brain_worker(args, site_arg(args.site), data_folder(args.data))
     except CliError as exc:
         print(f"rdbot: error: {exc}", file=sys.stderr)
         return 2
