@@ -100,9 +100,9 @@ def test_a_wall_met_at_a_slant_is_no_cue():
 
 
 def test_the_squareness_test_marching_only_while_open_answers_as_all_three_rays_would():
-    """`_square` stops at the first ray that settles it; the plain rule (three rays, then the spread) on
-    the demo floor's walls at random poses and angles, walls met squarely, at a slant and not at all."""
-    from rdbot.locate.walls import _march, _square
+    """`wallrays.square` stops at the first ray that settles it; the plain rule (three rays, then the
+    spread) on the demo floor's walls at random poses and angles: walls met squarely, at a slant, none."""
+    from rdbot.locate.wallrays import march, square
     from rdbot.sites import demo_site
 
     site = demo_site()
@@ -114,9 +114,9 @@ def test_the_squareness_test_marching_only_while_open_answers_as_all_three_rays_
     for _ in range(3000):
         x, y = rng.uniform(0, width * mpp), rng.uniform(0, height * mpp)
         angle = rng.uniform(-math.pi, math.pi)
-        rays = [_march(walls, mpp, x, y, math.cos(a), math.sin(a), step, reach)
+        rays = [march(walls, mpp, x, y, math.cos(a), math.sin(a), step, reach)
                 for a in (angle - cone, angle, angle + cone)]
         plain = -1.0 if min(rays) < 0 or max(rays) - min(rays) > tolerance else rays[1]
-        assert _square(walls, mpp, x, y, angle, cone, tolerance, step, reach) == plain
+        assert square(walls, mpp, x, y, angle, cone, tolerance, step, reach) == plain
         answers.add("none" if min(rays) < 0 else "slant" if plain < 0 else "square")
     assert answers == {"none", "slant", "square"}

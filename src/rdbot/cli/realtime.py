@@ -93,7 +93,15 @@ def _brain(args: argparse.Namespace) -> int:
 
     if args.watchdog_s <= 0:
         raise CliError(f"--watchdog-s must be positive, got {args.watchdog_s}")
-    site = site_arg(args.site)  # every user mistake is refused here, once, not in a restart loop
+    if args.no_supervisor:
+        return _brain_worker(args, *_checked(args))
+    # every user mistake is refused by the supervisor, once, not in a restart loop
+    return supervise(lambda: _forked_worker(args), watchdog_s=args.watchdog_s, checks=lambda: _checked(args))
+
+
+def _checked(args: argparse.Namespace) -> tuple[Any, Path]:
+    """The site and the data folder of `rdbot brain`, every option checked; a one-line CliError if not."""
+    site = site_arg(args.site)
     exposure_from_args(args)
     data = data_folder(args.data)
     open_serial(args.serial).close()
@@ -103,21 +111,25 @@ def _brain(args: argparse.Namespace) -> int:
         _keypad_pins(site)
     check_record(args)
     check_tls(args.tls), load_camera_file(args.camera_file)
-    if args.no_supervisor:
-        return _brain_worker(args, site, data)
-    return supervise(_worker_argv(args, data), watchdog_s=args.watchdog_s)
+    return site, data
 
 
-def _worker_argv(args: argparse.Namespace, data: Path) -> list[str]:
-    argv = [sys.executable, "-m", "rdbot", "brain", "--site", args.site, "--serial", args.serial,
-            "--host", args.host, "--port", str(args.port), "--data", str(data), "--no-supervisor",
-            *exposure_from_args(args).argv()]
-    argv += ["--record", str(args.record), "--record-limits", args.record_limits] if args.record else []
-    argv += ["--record-camera-hz", str(args.record_camera_hz)]
-    argv += ["--foxglove", str(args.foxglove), "--foxglove-host", args.foxglove_host] if args.foxglove else []
-    argv += ["--tls", *map(str, args.tls)] if args.tls else []
-    argv += ["--camera-file", str(args.camera_file)] if args.camera_file else []
-    return argv + (["--virtual-base"] if args.virtual_base else []) + ["--keypad", args.keypad]
+def _forked_worker(args: argparse.Namespace) -> int:
+    """The supervisor's worker, a fork of it: its libraries load while the supervisor checks the
+    options (`_checked`, not again here), then the brain. A mistake met only here (the port taken
+    meanwhile) is one line and status 2, as `rdbot.cli.main` has it."""
+    import uvicorn  # noqa: F401  (loaded now, beside the checks; used by serve_brain)
+
+    import rdbot.run.realtime  # noqa: F401
+    import rdbot.web.app  # noqa: F401
+    from rdbot.run.supervisor import wait_for_checks
+
+    wait_for_checks()
+    try:
+        return _brain_worker(args, site_arg(args.site), data_folder(args.data))
+    except CliError as exc:
+        print(f"rdbot: error: {exc}", file=sys.stderr)
+        return 2
 
 
 def _keypad_pins(site: Any) -> Any:
