@@ -87,38 +87,15 @@ _EVENTS = tuple(Event)
 _FIELDS = struct.Struct("<xBBBBhBBbBx")
 
 
-def _table_decode(data: bytes) -> int:
+def _table_decode(data: bytes, rows: bool = False) -> int:
     """Per byte with a table CRC: wait for 0xBB, fold each byte into the CRC as it comes, and at 12
     bytes check CRC and fields and build the packet (the unchecked constructor ours uses); on a
-    failure rescan after that header. The plain fast decoder: the peer of issue 17's 4x target."""
+    failure rescan after that header. The plain fast decoder: the peer of issue 17's 4x target.
+    `rows`: keep each packet as its tuple of fields instead (no value object), the cheapest thing a
+    per-byte decoder can hand a consumer that reads every field: the honest peer of the batch
+    (`Decoder.feed_batch`)."""
     table, new, events, unpack = CRC8_TABLE, _NEW_TELEMETRY, _EVENTS, _FIELDS.unpack_from
-    packets: list[Telemetry] = []
-    index, end, size = 0, len(data), TELEMETRY_SIZE
-    start, crc = -1, 0
-    while index < end:
-        byte = data[index]
-        index += 1
-        if start < 0:
-            if byte == 0xBB:
-                start, crc = index - 1, table[byte]
-            continue
-        crc = table[crc ^ byte]
-        if index - start == size:
-            left, right, front, back, imu, button, event, delta, battery = unpack(data, start)
-            if crc == 0 and button <= 1 and event <= 2 and (battery <= 100 or battery == 255):
-                packets.append(new(left, right, front, back, imu, button, events[event], delta, battery))
-            else:
-                index = start + 1
-            start = -1
-    return len(packets)
-
-
-def _table_decode_rows(data: bytes) -> int:
-    """`_table_decode` keeping each packet as its tuple of fields (no value object): the cheapest
-    thing a per-byte decoder can hand a consumer that reads every field, for the honest comparison
-    with the batch (`Decoder.feed_batch`)."""
-    table, unpack = CRC8_TABLE, _FIELDS.unpack_from
-    rows: list[tuple[int, ...]] = []
+    packets: list[object] = []
     index, end, size = 0, len(data), TELEMETRY_SIZE
     start, crc = -1, 0
     while index < end:
@@ -131,12 +108,14 @@ def _table_decode_rows(data: bytes) -> int:
         crc = table[crc ^ byte]
         if index - start == size:
             row = unpack(data, start)
-            if crc == 0 and row[5] <= 1 and row[6] <= 2 and (row[8] <= 100 or row[8] == 255):
-                rows.append(row)
+            left, right, front, back, imu, button, event, delta, battery = row
+            if crc == 0 and button <= 1 and event <= 2 and (battery <= 100 or battery == 255):
+                packets.append(row if rows else
+                               new(left, right, front, back, imu, button, events[event], delta, battery))
             else:
                 index = start + 1
             start = -1
-    return len(rows)
+    return len(packets)
 
 
 def _columns(data: bytes) -> list[list]:
@@ -229,8 +208,8 @@ def main() -> None:
     measure("decode  ours, 10 % garbage, 12-byte chunks", lambda: _ours(12)(dirty))
     measure("decode  peer: per byte, table CRC, clean", lambda: _table_decode(clean))
     measure("decode  peer: per byte, table CRC, 10 % garbage", lambda: _table_decode(dirty))
-    measure("decode  peer: per byte, table CRC, tuples, clean", lambda: _table_decode_rows(clean))
-    measure("decode  peer: per byte, table CRC, tuples, garbage", lambda: _table_decode_rows(dirty))
+    measure("decode  peer: per byte, table CRC, tuples, clean", lambda: _table_decode(clean, rows=True))
+    measure("decode  peer: per byte, table CRC, tuples, garbage", lambda: _table_decode(dirty, rows=True))
     measure("decode  peer: naive state machine, clean", lambda: _naive_decode(clean_few))
     measure("decode  peer: naive state machine, 10 % garbage", lambda: _naive_decode(dirty_few))
     measure("decode  peer: struct.iter_unpack, clean (bound)", lambda: _struct_upper_bound(clean))
