@@ -6,7 +6,7 @@ says the robot is, against where the odometry alone put it. One sighting says th
 first sighting of a marker is often a far one (2-3 m), some 10 cm off along the drive, which is 2 %
 of a 5 m drive, as much as the scale is to learn. So a drive is not judged by the fix that ends it
 but by where the fixes that follow settle: the lesson stays open while the robot passes the marker,
-each further fix of the pass moves the judged point (the estimate after it, its error smaller with
+each further measured fix of the pass moves the judged point (the estimate after it, its error smaller with
 each sighting), and the lesson is taught when the pass ends: the robot has driven `scale_pass_m`
 past its last fix (`end_pass`), or the next drive that can teach ends in a fix. (Seed 5150's runs of
 tests/run/test_run_noisy_line.py: the first sightings of a pass, 2-2.5 m off, put the drive's scale
@@ -97,8 +97,8 @@ class OdometryScale:
         lesson, scale = self._lesson, self.scale
         if leg.travelled_m >= c.scale_min_travel_m:  # a new drive that can teach: the open one is judged
             self.end_pass()
-            if math.hypot(leg.dx, leg.dy) >= _STRAIGHT * leg.travelled_m:
-                lesson = self._lesson = _Lesson(*start, scale)
+            straight = math.hypot(leg.dx, leg.dy) >= _STRAIGHT * leg.travelled_m
+            lesson = self._lesson = _Lesson(*start, scale) if straight else None
         if lesson is None:
             return
         lesson.add(leg)

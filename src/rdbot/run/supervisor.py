@@ -15,6 +15,7 @@ command line while its first worker loads its libraries, and the worker goes on 
 
 from __future__ import annotations
 
+import contextlib
 import os
 import select
 import signal
@@ -108,12 +109,19 @@ class _Forked:
         sys.stdout.flush()
         sys.stderr.flush()
         self.returncode: int | None = None
-        self.pid = os.fork()
+        stops = {signal.SIGTERM, signal.SIGINT}  # held over the fork: the supervisor's handlers are not
+        signal.pthread_sigmask(signal.SIG_BLOCK, stops)  # the child's, and a stop meanwhile waits for its own
+        try:
+            self.pid = os.fork()
+        except OSError:
+            signal.pthread_sigmask(signal.SIG_UNBLOCK, stops)
+            raise
         if self.pid == 0:
             if checks is not None:
                 os.close(checks[1])
                 os.environ[CHECKS_ENV] = str(checks[0])
-            _run_forked(work, beat_fd, read_fd)
+            _run_forked(work, beat_fd, read_fd, stops)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, stops)
 
     def poll(self) -> int | None:
         if self.returncode is None:
@@ -132,18 +140,25 @@ class _Forked:
             os.kill(self.pid, signal.SIGKILL)
 
 
-def _run_forked(work: Callable[[], int], beat_fd: int, read_fd: int) -> None:
-    """The forked worker's whole life: `work()`, then exit with its status (1 if it raised)."""
-    status = 1
+def _run_forked(work: Callable[[], int], beat_fd: int, read_fd: int, stops: set[signal.Signals]) -> None:
+    """The forked worker's whole life: `work()`, then exit with its status (1 if it raised). `stops` are
+    the signals blocked over the fork, unblocked once the worker's own handlers are in place."""
+    status: object = 1
     try:
         os.close(read_fd)
         signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the supervisor's handlers are not the worker's
         signal.signal(signal.SIGINT, signal.default_int_handler)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, stops)
         os.environ.pop("NOTIFY_SOCKET", None)  # the supervisor speaks to systemd, not the worker
         os.environ[HEARTBEAT_ENV] = str(beat_fd)
         status = work()
-    except SystemExit as exc:
-        status = exc.code if isinstance(exc.code, int) else 1
+    except SystemExit as exc:  # as the interpreter exits: None is 0, a message is printed and is 1
+        status = exc.code
+        if status is None:
+            status = 0
+        elif not isinstance(status, int):
+            print(status, file=sys.stderr)
+            status = 1
     except KeyboardInterrupt:
         status = 130
     except BaseException:
@@ -151,7 +166,7 @@ def _run_forked(work: Callable[[], int], beat_fd: int, read_fd: int) -> None:
     finally:
         sys.stdout.flush()
         sys.stderr.flush()
-        os._exit(status)
+        os._exit(status if isinstance(status, int) else 1)
 
 
 def run_once(
@@ -180,7 +195,8 @@ def run_once(
         if gate is not None and checks is not None:
             os.close(gate[0])
             checks()  # meanwhile the worker loads its libraries
-            os.write(gate[1], CHECKED)
+            with contextlib.suppress(BrokenPipeError):  # the worker died: its status is read below
+                os.write(gate[1], CHECKED)
         last_beat = time.monotonic()
         while True:
             readable, _, _ = select.select([read_fd], [], [], 1.0)

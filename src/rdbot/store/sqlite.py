@@ -119,13 +119,13 @@ class Store:
 
     Durable: every commit holding an order, audit or mission record is fsynced before `apply`
     returns (persist before ack). A commit of pose records only (the estimate, a forecast for a
-    restart, replaced about twice a second while driving and acknowledged to nobody) is written
+    restart, replaced once a second while driving and acknowledged to nobody) is written
     to the WAL at once, so a brain that crashes, hangs or is killed leaves its successor the
     latest (the operating system holds it), but fsynced only if `POSE_FSYNC_S` of brain time
     (the records' `at`) has passed since the last fsync; otherwise the next fsync (WAL order)
     makes it durable with what follows. A power cut loses at most that much of the pose's
     history, never a state change. Why not every save: an fsync costs about 160 us of CPU and
-    4 ms of waiting on the development machine, a third of the brain's whole CPU (docs/missions.md).
+    4 ms of waiting on the development machine, about a fifth of the brain's CPU (docs/missions.md).
     """
 
     def __init__(self, path: str | os.PathLike[str], *, durable: bool = True) -> None:
@@ -317,7 +317,7 @@ def _row(record: Record, stamp: str) -> tuple[str, tuple[Any, ...]]:
 def _pose_values(data: Mapping[str, Any]) -> tuple[Any, ...]:
     """A pose record's column values (`POSE_COLUMNS`, then `POSE_COUNTERS`). A brain's own record
     (finite floats, theta already in (-pi, pi], counters floats or None) is taken as it is, without
-    the `SavedPose` round trip, about twice a second; any other goes through it: normalised, or
+    the `SavedPose` round trip, once a second; any other goes through it: normalised, or
     refused with the field named."""
     values = tuple(data.get(name) for name in _POSE_FIELDS)
     x, y, theta, position_m, heading, yaw, odometer = values
