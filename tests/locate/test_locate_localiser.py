@@ -278,6 +278,22 @@ def test_a_drive_is_judged_by_where_its_pass_of_sightings_settles_not_by_its_fir
     assert abs(passed - 1.0) < (alone - 1.0) / 3
 
 
+def test_odometry_taken_back_after_a_stall_teaches_the_scale_nothing():
+    # The base counted 0.3 m while the robot stood stuck; the brain took it back. The sighting that
+    # ends the drive agrees with the taken-back estimate: the wheels are as the drives taught.
+    loc = _taught()
+    for _ in range(60):
+        feed(loc, 0, 10, 10.0)
+    held = loc.pose
+    for _ in range(3):
+        feed(loc, 0, 10, 10.5)
+    loc.take_back(held.x, held.y)
+    loc.recalibrate(Detection(7, 1.0, 0.0, 0.0), REGISTRY, 11.0)
+    for _ in range(20):
+        feed(loc, 0, -10, 13.0)
+    assert abs(loc.odometry_scale - 1.0) < 0.002
+
+
 def test_a_lesson_far_off_what_the_drives_taught_is_not_taught():
     loc = _taught()
     for _ in range(60):

@@ -107,8 +107,7 @@ class PoseKeeper:
 
     def hold(self, held: Pose) -> Pose:
         """Take the estimate back to `held`'s position (odometry counted while nothing moved)."""
-        pose = self._localiser.pose
-        return self._localiser.shift(held.x - pose.x, held.y - pose.y)
+        return self._localiser.take_back(held.x, held.y)
 
     def match_walls(self, packet: Sensed, pose: Pose) -> Pose:
         """Correct the estimate from the side and front ranges when `packet` drove straight ahead."""

@@ -305,6 +305,16 @@ class Localiser:
         self._learn_bias(dtheta)
         return self._pose
 
+    def take_back(self, x: float, y: float) -> Pose:
+        """Take the estimate back to (x, y): odometry the base counted while nothing moved (a stall).
+        The distance leaves the drive's displacement too, so no scale lesson counts it as driven (it
+        stays in the distance travelled, so the drive reads as bent and teaches little or nothing)."""
+        pose = self._pose
+        ex, ey = self._driven
+        self._driven = (ex + x - pose.x, ey + y - pose.y)
+        self._pose = Pose(x, y, pose.theta)
+        return self._pose
+
     def recalibrate(
         self, detection: Detection, registry: Mapping[int, MarkerLike], now: float | None = None
     ) -> Recalibration:
