@@ -20,9 +20,9 @@ How far a step goes (`SimOptions.stepping`):
   (`World.advance_to`). While the base calibrates or pivots toward a goal it wants a tick every
   `step_s`.
 - "fixed" (the default): every `step_s` (5 ms by default), the reference event stepping is checked
-  against. The world's physics is the same exact one (each step a span of `step_s`); event stepping
-  is the faster, but its runs still part from the reference's by more than issue 17's 2 cm once the
-  base's gyro rounds a threshold the other way, so fixed stays the default (docs/simulator.md,
+  against. The world's physics is the same exact one (each step a span of `step_s`), and the event
+  base integrates the span's gyro samples one by one (`World.gyro_samples`), so both give the same
+  run; they cost about the same on the full stack, and fixed stays the default (docs/simulator.md,
   "Event stepping").
   The firmware base (`firmware`, simavr) always steps fixed: it runs its own clock cycles.
 """
