@@ -166,7 +166,7 @@ def test_a_bad_counter_is_refused_naming_it(store):
 @pytest.mark.parametrize(("field", "value"), [("heading", -0.1), ("x", math.inf), ("base_yaw", math.nan),
                                               ("position_m", True)])
 def test_a_pose_record_past_the_brains_own_form_is_still_checked(store, field, value):
-    """Records as a brain writes them skip the SavedPose round trip; anything else still takes it."""
+    """A pose record not in the form a brain writes is refused, naming the field (SavedPose reads it)."""
     bad = {"x": 1.0, "y": 1.0, "theta": 0.0, "position_m": 0.2, "heading": 0.1, field: value}
     with pytest.raises(ValueError, match=f"saved pose field '{field}' must"):
         store.apply([Record("pose", bad, 2.0)])

@@ -45,7 +45,6 @@ INSERT INTO schema_version VALUES ({SCHEMA_VERSION});
 """
 POSE_COLUMNS = ("x", "y", "theta", "position_m", "heading")
 POSE_COUNTERS = ("base_yaw", "base_odometer_m")  # the base's counters at the pose; NULL: unknown
-_POSE_FIELDS = (*POSE_COLUMNS, *POSE_COUNTERS)
 # Added to version 1 stores as they are opened (a store written before it simply has no pose yet),
 # and the counters' columns to a pose table written before them (its row loads with them NULL).
 _POSE_TABLE = f"""
@@ -251,7 +250,7 @@ class Store:
 
     def restore_pose(self) -> SavedPose | None:
         """The last pose estimate a brain saved (only the latest is kept), or None if there is none."""
-        names = _POSE_FIELDS
+        names = (*POSE_COLUMNS, *POSE_COUNTERS)
         rows = self._query(f"SELECT {', '.join(names)} FROM pose", ())
         if not rows:
             return None
@@ -309,25 +308,10 @@ def _row(record: Record, stamp: str) -> tuple[str, tuple[Any, ...]]:
             raise ValueError(f"a mission record needs 'state'; got keys {sorted(data)}")
         return _PUT_MISSION, (json.dumps(dict(data), sort_keys=True), stamp)
     if record.kind == "pose":
-        values = _pose_values(_mapping(record))
-        return _PUT_POSE, (*values[:5], float(record.at), stamp, *values[5:])
+        saved = SavedPose.from_data(_mapping(record)).as_data()  # normalised, or refused naming the field
+        return _PUT_POSE, (*(saved[c] for c in POSE_COLUMNS), float(record.at), stamp,
+                           *(saved[c] for c in POSE_COUNTERS))
     raise ValueError(f"record kind must be 'order', 'audit', 'mission' or 'pose', got {record.kind!r}")
-
-
-def _pose_values(data: Mapping[str, Any]) -> tuple[Any, ...]:
-    """A pose record's column values (`POSE_COLUMNS`, then `POSE_COUNTERS`). A brain's own record
-    (finite floats, theta already in (-pi, pi], counters floats or None) is taken as it is, without
-    the `SavedPose` round trip, once a second; any other goes through it: normalised, or
-    refused with the field named."""
-    values = tuple(data.get(name) for name in _POSE_FIELDS)
-    x, y, theta, position_m, heading, yaw, odometer = values
-    if (all(type(v) is float for v in values[:5]) and math.isfinite(x + y + theta + position_m + heading)
-            and position_m >= 0.0 and heading >= 0.0 and -math.pi < theta <= math.pi
-            and (yaw is None or (type(yaw) is float and math.isfinite(yaw)))
-            and (odometer is None or (type(odometer) is float and math.isfinite(odometer)))):
-        return values
-    saved = SavedPose.from_data(data).as_data()
-    return tuple(saved[name] for name in _POSE_FIELDS)
 
 
 def _mapping(record: Record) -> Mapping[str, Any]:
